@@ -1,0 +1,114 @@
+//! The control laws (scheme §6; paper eq. 12 and 18): the desired
+//! actuator output divided by `m_hat`, `v`, which the dead-zone inverse
+//! ([`crate::deadzone::DeadZone::inverse`]) turns into the command `u`.
+
+use crate::dot;
+
+/// Which control law computes `v` (scheme §6).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Law {
+    /// Eq. 12: `v = sum_i h_i (a_d - a_hat_i) . z / (m_hat b_hat_i)`.
+    #[default]
+    Paper,
+    /// `v = (a_d - sum_i h_i a_hat_i) . z / (m_hat sum_i h_i b_hat_i)`: makes
+    /// the fuzzy model's last row equal `a_d . z` exactly.
+    CertaintyEquivalence,
+}
+
+/// Eq. 12 (and 18, summed over all `R` rules): `v = sum_i h_i (a_d -
+/// a_hat_i) . z / (m_hat b_hat_i)`. `a_hat` is rule-major (`R x n`).
+/// Rules with `h_i = 0` are skipped, so their `b_hat_i` is never divided by.
+#[inline]
+pub fn paper_law(h: &[f64], a_d: &[f64], a_hat: &[f64], b_hat: &[f64], m_hat: f64, z: &[f64]) -> f64 {
+    let n = a_d.len();
+    let mut v = 0.0;
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
+        if *hi == 0.0 {
+            continue;
+        }
+        let mut num = 0.0;
+        for ((ad, a), zj) in a_d.iter().zip(ai).zip(z) {
+            num += (ad - a) * zj;
+        }
+        v += hi * num / (m_hat * bi);
+    }
+    v
+}
+
+/// The certainty-equivalence law: `v = (a_d - sum_i h_i a_hat_i) . z /
+/// (m_hat sum_i h_i b_hat_i)`.
+#[inline]
+pub fn certainty_equivalence_law(
+    h: &[f64],
+    a_d: &[f64],
+    a_hat: &[f64],
+    b_hat: &[f64],
+    m_hat: f64,
+    z: &[f64],
+) -> f64 {
+    let n = a_d.len();
+    let mut num = dot(a_d, z);
+    let mut bsum = 0.0;
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
+        if *hi == 0.0 {
+            continue;
+        }
+        num -= hi * dot(ai, z);
+        bsum += hi * bi;
+    }
+    num / (m_hat * bsum)
+}
+
+impl Law {
+    /// `v` by this law.
+    #[inline]
+    pub fn evaluate(
+        self,
+        h: &[f64],
+        a_d: &[f64],
+        a_hat: &[f64],
+        b_hat: &[f64],
+        m_hat: f64,
+        z: &[f64],
+    ) -> f64 {
+        match self {
+            Law::Paper => paper_law(h, a_d, a_hat, b_hat, m_hat, z),
+            Law::CertaintyEquivalence => certainty_equivalence_law(h, a_d, a_hat, b_hat, m_hat, z),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn laws_agree_when_all_b_hat_are_equal_and_differ_otherwise() {
+        let h = [0.2, 0.5, 0.3];
+        let a_d = [-6.0, -11.0, -6.0];
+        let a_hat = [1.0, 2.0, 3.0, -1.0, 0.5, 0.0, 4.0, -2.0, 1.0];
+        let z = [0.3, -0.2, 0.7];
+        let b = [2.0; 3];
+        let p = paper_law(&h, &a_d, &a_hat, &b, 1.5, &z);
+        let c = certainty_equivalence_law(&h, &a_d, &a_hat, &b, 1.5, &z);
+        assert!((p - c).abs() < 1e-14);
+        // by hand: sum_i h_i (a_d - a_i).z / (m b)
+        let mut want = 0.0;
+        for i in 0..3 {
+            let num: f64 = (0..3).map(|j| (a_d[j] - a_hat[i * 3 + j]) * z[j]).sum();
+            want += h[i] * num / (1.5 * 2.0);
+        }
+        assert!((p - want).abs() < 1e-14);
+        let b2 = [1.0, 2.0, 4.0];
+        let p2 = paper_law(&h, &a_d, &a_hat, &b2, 1.5, &z);
+        let c2 = certainty_equivalence_law(&h, &a_d, &a_hat, &b2, 1.5, &z);
+        assert!((p2 - c2).abs() > 1e-3);
+        // certainty equivalence makes the model's last row a_d . z:
+        // sum h a_i . z + (sum h b_i) m v = a_d . z
+        let model: f64 = (0..3)
+            .map(|i| h[i] * (0..3).map(|j| a_hat[i * 3 + j] * z[j]).sum::<f64>())
+            .sum::<f64>()
+            + (0..3).map(|i| h[i] * b2[i]).sum::<f64>() * 1.5 * c2;
+        assert!((model - dot(&a_d, &z)).abs() < 1e-13);
+    }
+}

@@ -1,0 +1,237 @@
+//! The scheme bound together: a validated [`Controller`] whose
+//! [`Controller::step`] turns a measured `z` and the current estimates into
+//! `u` with a breakdown of its terms, and whose
+//! [`Controller::estimator_derivative`] is the right-hand side of the
+//! estimator and adaptive laws. The same code serves the simulator (inside
+//! its RK4 stages) and a real loop.
+
+use crate::control::Law;
+use crate::deadzone::{DeadZone, Inverse};
+use crate::error::CoreError;
+use crate::estimator::{adaptation_signal, adaptive_laws, z_hat_derivative};
+use crate::rules::RuleBase;
+
+/// The estimator's state, borrowed: `z_hat` (`n`), `a_hat` (rule-major
+/// `R x n`), `b_hat` (`R`).
+#[derive(Clone, Copy, Debug)]
+pub struct Estimates<'b> {
+    /// The estimator's state `z_hat`.
+    pub z_hat: &'b [f64],
+    /// The rules' last rows `a_hat_i`, rule-major.
+    pub a_hat: &'b [f64],
+    /// The rules' input gains `b_hat_i`.
+    pub b_hat: &'b [f64],
+}
+
+/// Mutable counterpart of [`Estimates`] (for derivatives).
+#[derive(Debug)]
+pub struct EstimatesMut<'b> {
+    /// `z_hat` or its derivative.
+    pub z_hat: &'b mut [f64],
+    /// `a_hat` or its derivative.
+    pub a_hat: &'b mut [f64],
+    /// `b_hat` or its derivative.
+    pub b_hat: &'b mut [f64],
+}
+
+/// What one evaluation of the controller produced (a breakdown in the
+/// manner of the `pid` crate).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlOutput {
+    /// The command sent to the actuator.
+    pub u: f64,
+    /// The desired actuator output divided by `m_hat` (scheme §6).
+    pub v: f64,
+    /// `s = p1 . (z - z_hat)`.
+    pub s: f64,
+    /// `Phi_hat(u)`: what the controller's model says the actuator delivers.
+    pub phi_hat: f64,
+    /// Sum of the raw rule weights (0 would mean no rule fires).
+    pub weight_sum: f64,
+}
+
+/// Parameters of a [`Controller`] besides its rule base.
+#[derive(Clone, Copy, Debug)]
+pub struct ControllerParams<'a> {
+    /// Last row of `A_s` (length `n`, Hurwitz).
+    pub a_d: &'a [f64],
+    /// Last row of `P` (length `n`).
+    pub p1: &'a [f64],
+    /// The controller's dead-zone model.
+    pub model: DeadZone,
+    /// The control law.
+    pub law: Law,
+    /// The dead-zone inverse.
+    pub inverse: Inverse,
+    /// Adaptation gains of the `a_hat_i` (length `R`, `>= 0`).
+    pub gamma_a: &'a [f64],
+    /// Adaptation gains of the `b_hat_i` (length `R`, `>= 0`).
+    pub gamma_b: &'a [f64],
+    /// Projection bounds (length `R`, `> 0`).
+    pub b_min: &'a [f64],
+    /// `false` freezes `a_hat` and `b_hat` (scheme §5).
+    pub adapt: bool,
+}
+
+/// A validated controller: rule base, reference dynamics, dead-zone model,
+/// law, inverse and adaptation gains. `Copy`; holds no estimator state.
+#[derive(Clone, Copy, Debug)]
+pub struct Controller<'a> {
+    rules: RuleBase<'a>,
+    p: ControllerParams<'a>,
+}
+
+fn len_check(what: &'static str, expected: usize, got: usize) -> Result<(), CoreError> {
+    if expected != got {
+        return Err(CoreError::Length { what, expected, got });
+    }
+    Ok(())
+}
+
+impl<'a> Controller<'a> {
+    /// Checks every length and value; the step functions can then not
+    /// index out of bounds or divide by a zero `b_hat_i` of a firing rule
+    /// (the projection keeps `|b_hat_i| >= b_min_i`).
+    pub fn new(rules: RuleBase<'a>, p: ControllerParams<'a>) -> Result<Self, CoreError> {
+        let n = p.a_d.len();
+        let r = rules.rule_count();
+        len_check("p1", n, p.p1.len())?;
+        len_check("gamma_a", r, p.gamma_a.len())?;
+        len_check("gamma_b", r, p.gamma_b.len())?;
+        len_check("b_min", r, p.b_min.len())?;
+        if p.a_d.iter().chain(p.p1).any(|x| !x.is_finite()) {
+            return Err(CoreError::Value {
+                what: "a_d and p1 must be finite",
+            });
+        }
+        if p.gamma_a.iter().chain(p.gamma_b).any(|g| !(g.is_finite() && *g >= 0.0)) {
+            return Err(CoreError::Value {
+                what: "adaptation gains must be finite and >= 0",
+            });
+        }
+        if p.b_min.iter().any(|b| !(b.is_finite() && *b > 0.0)) {
+            return Err(CoreError::Value {
+                what: "b_min must be finite and > 0",
+            });
+        }
+        DeadZone::new(p.model.m, p.model.br, p.model.bl)?;
+        if let Inverse::Smooth { width } = p.inverse {
+            if !(width.is_finite() && width > 0.0) {
+                return Err(CoreError::Value {
+                    what: "smooth inverse width must be finite and > 0",
+                });
+            }
+        }
+        for p_idx in 0..rules.premise_count() {
+            if rules.premise(p_idx).is_none_or(|s| s >= n) {
+                return Err(CoreError::Value {
+                    what: "premise index beyond the state dimension",
+                });
+            }
+        }
+        Ok(Controller { rules, p })
+    }
+
+    /// The state dimension `n`.
+    pub fn states(&self) -> usize {
+        self.p.a_d.len()
+    }
+
+    /// The rule count `R`.
+    pub fn rules(&self) -> usize {
+        self.rules.rule_count()
+    }
+
+    /// The rule base.
+    pub fn rule_base(&self) -> &RuleBase<'a> {
+        &self.rules
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ControllerParams<'a> {
+        &self.p
+    }
+
+    /// Checks that `e` has the lengths this controller needs.
+    pub fn check_estimates(&self, e: &Estimates<'_>) -> Result<(), CoreError> {
+        let (n, r) = (self.states(), self.rules());
+        len_check("z_hat", n, e.z_hat.len())?;
+        len_check("a_hat", n * r, e.a_hat.len())?;
+        len_check("b_hat", r, e.b_hat.len())?;
+        for (b, bmin) in e.b_hat.iter().zip(self.p.b_min) {
+            if !(crate::abs(*b) >= *bmin) {
+                return Err(CoreError::Value {
+                    what: "every |b_hat_i| must be >= b_min_i",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The normalized rule weights `h_i(z)` into `h` (length `R`); returns
+    /// the raw weight sum.
+    #[inline]
+    pub fn weights(&self, z: &[f64], h: &mut [f64]) -> f64 {
+        self.rules.normalized_weights(z, h)
+    }
+
+    /// `v` and `u` (scheme §6) for weights `h` already computed at `z`.
+    #[inline]
+    pub fn command(&self, z: &[f64], h: &[f64], a_hat: &[f64], b_hat: &[f64]) -> (f64, f64) {
+        let v = self.p.law.evaluate(h, self.p.a_d, a_hat, b_hat, self.p.model.m, z);
+        (self.p.model.inverse(self.p.inverse, v), v)
+    }
+
+    /// The step entry point: from the measured `z` and the estimates,
+    /// computes `h_i(z)` into `h` and returns `u` with its breakdown.
+    #[inline]
+    pub fn step(&self, z: &[f64], est: Estimates<'_>, h: &mut [f64]) -> ControlOutput {
+        let weight_sum = self.weights(z, h);
+        let (u, v) = self.command(z, h, est.a_hat, est.b_hat);
+        ControlOutput {
+            u,
+            v,
+            s: adaptation_signal(self.p.p1, z, est.z_hat),
+            phi_hat: self.p.model.output_via_psi(u),
+            weight_sum,
+        }
+    }
+
+    /// The estimator's right-hand side (scheme §5) at the measured `z`,
+    /// with weights `h = h(z)` and the command `u`, into `d`. Returns `s`
+    /// and how many `b_hat_i` the projection held.
+    #[inline]
+    pub fn estimator_derivative(
+        &self,
+        z: &[f64],
+        est: Estimates<'_>,
+        h: &[f64],
+        u: f64,
+        d: EstimatesMut<'_>,
+    ) -> (f64, usize) {
+        let m = &self.p.model;
+        let u_plus_psi = u + m.psi(u);
+        let phi_hat = m.m * u_plus_psi;
+        z_hat_derivative(self.p.a_d, z, est.z_hat, h, est.a_hat, est.b_hat, phi_hat, d.z_hat);
+        let s = adaptation_signal(self.p.p1, z, est.z_hat);
+        if self.p.adapt {
+            let held = adaptive_laws(
+                self.p.gamma_a,
+                self.p.gamma_b,
+                self.p.b_min,
+                h,
+                s,
+                z,
+                u_plus_psi,
+                est.b_hat,
+                d.a_hat,
+                d.b_hat,
+            );
+            (s, held)
+        } else {
+            d.a_hat.iter_mut().for_each(|x| *x = 0.0);
+            d.b_hat.iter_mut().for_each(|x| *x = 0.0);
+            (s, 0)
+        }
+    }
+}

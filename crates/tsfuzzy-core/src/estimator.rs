@@ -1,0 +1,145 @@
+//! The series-parallel estimator and its adaptive laws with projection
+//! (scheme §5; paper eq. 8, 11, 13, 14).
+//!
+//! With `e = z - z_hat`, `s = p1 . e` (`p1` the last row of `P`) and the
+//! controller's dead-zone model `Phi_hat(u) = m_hat (u + psi_hat(u))`:
+//!
+//! ```text
+//! z_hat'   = A_s z_hat + e_n [ sum_i h_i (a_hat_i - a_d) . z + (sum_i h_i b_hat_i) Phi_hat(u) ]
+//! a_hat_i' = gamma_a_i h_i s z
+//! b_hat_i' = gamma_b_i h_i s (u + psi_hat(u))
+//! ```
+//!
+//! and the projection of eq. 11: whenever `|b_hat_i| <= b_min_i` and
+//! `b_hat_i' sign(b_hat_i) < 0` (`sign(0) = +1`), `b_hat_i' = 0`.
+
+/// `s = p1 . (z - z_hat)`, the scalar that drives all adaptation.
+#[inline]
+pub fn adaptation_signal(p1: &[f64], z: &[f64], z_hat: &[f64]) -> f64 {
+    let mut s = 0.0;
+    for ((p, zj), zh) in p1.iter().zip(z).zip(z_hat) {
+        s += p * (zj - zh);
+    }
+    s
+}
+
+/// `z_hat'` of eq. 8 into `dz_hat`, given the normalized weights `h` at the
+/// measured `z` and the model's output `phi_hat = Phi_hat(u)`.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn z_hat_derivative(
+    a_d: &[f64],
+    z: &[f64],
+    z_hat: &[f64],
+    h: &[f64],
+    a_hat: &[f64],
+    b_hat: &[f64],
+    phi_hat: f64,
+    dz_hat: &mut [f64],
+) {
+    let n = a_d.len();
+    if n == 0 || dz_hat.len() < n || z_hat.len() < n {
+        return;
+    }
+    // A_s z_hat: the shift, then the last row a_d . z_hat
+    for j in 0..n - 1 {
+        dz_hat[j] = z_hat[j + 1];
+    }
+    let mut last = crate::dot(a_d, z_hat);
+    let mut corr = 0.0;
+    let mut bsum = 0.0;
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
+        let mut d = 0.0;
+        for ((a, ad), zj) in ai.iter().zip(a_d).zip(z) {
+            d += (a - ad) * zj;
+        }
+        corr += hi * d;
+        bsum += hi * bi;
+    }
+    last += corr + bsum * phi_hat;
+    dz_hat[n - 1] = last;
+}
+
+/// The projection of eq. 11 applied to one derivative: returns the
+/// derivative to use and whether the projection zeroed it.
+#[inline]
+pub fn project(b_hat: f64, db_hat: f64, b_min: f64) -> (f64, bool) {
+    let sign = if b_hat >= 0.0 { 1.0 } else { -1.0 };
+    if libm::fabs(b_hat) <= b_min && db_hat * sign < 0.0 {
+        (0.0, true)
+    } else {
+        (db_hat, false)
+    }
+}
+
+/// The adaptive laws (eq. 13, 14) with the projection (eq. 11) into
+/// `da_hat` (rule-major `R x n`) and `db_hat` (`R`); `u_plus_psi = u +
+/// psi_hat(u)`. Returns how many `b_hat_i` the projection held.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn adaptive_laws(
+    gamma_a: &[f64],
+    gamma_b: &[f64],
+    b_min: &[f64],
+    h: &[f64],
+    s: f64,
+    z: &[f64],
+    u_plus_psi: f64,
+    b_hat: &[f64],
+    da_hat: &mut [f64],
+    db_hat: &mut [f64],
+) -> usize {
+    let n = z.len();
+    if n == 0 {
+        return 0;
+    }
+    for ((dai, ga), hi) in da_hat.chunks_exact_mut(n).zip(gamma_a).zip(h) {
+        let g = ga * hi * s;
+        for (d, zj) in dai.iter_mut().zip(z) {
+            *d = g * zj;
+        }
+    }
+    let mut held = 0;
+    for ((((db, gb), hi), bi), bmin) in db_hat.iter_mut().zip(gamma_b).zip(h).zip(b_hat).zip(b_min) {
+        let (d, active) = project(*bi, gb * hi * s * u_plus_psi, *bmin);
+        *db = d;
+        held += active as usize;
+    }
+    held
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn projection_only_blocks_motion_towards_zero_inside_the_band() {
+        assert_eq!(project(0.004, -1.0, 0.005), (0.0, true));
+        assert_eq!(project(0.004, 1.0, 0.005), (1.0, false));
+        assert_eq!(project(-0.004, 1.0, 0.005), (0.0, true));
+        assert_eq!(project(-0.004, -1.0, 0.005), (-1.0, false));
+        assert_eq!(project(0.5, -1.0, 0.005), (-1.0, false));
+        // sign(0) = +1
+        assert_eq!(project(0.0, -1.0, 0.005), (0.0, true));
+        assert_eq!(project(0.0, 1.0, 0.005), (1.0, false));
+        // on the boundary itself the projection acts
+        assert_eq!(project(0.005, -1.0, 0.005), (0.0, true));
+    }
+
+    #[test]
+    fn z_hat_derivative_by_hand() {
+        let a_d = [-2.0, -3.0];
+        let z = [1.0, 2.0];
+        let zh = [0.5, -1.0];
+        let h = [0.25, 0.75];
+        let a_hat = [1.0, 0.0, 0.0, 1.0];
+        let b_hat = [2.0, 4.0];
+        let mut d = [0.0; 2];
+        z_hat_derivative(&a_d, &z, &zh, &h, &a_hat, &b_hat, 0.5, &mut d);
+        assert_eq!(d[0], -1.0);
+        // a_d.zh = -1 + 3 = 2; corr = 0.25 (3*1 + 3*2) + 0.75 (2*1 + 4*2) = 2.25 + 7.5
+        // bsum = 0.5 + 3 = 3.5 -> 3.5 * 0.5 = 1.75
+        assert!((d[1] - (2.0 + 9.75 + 1.75)).abs() < 1e-14);
+        assert!((adaptation_signal(&[1.0, 2.0], &z, &zh) - (0.5 + 6.0)).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,201 @@
+//! Membership functions (scheme §3, the paper's Figs. 2 and 3).
+//!
+//! The scheme's premises use *triangular partitions with saturating
+//! shoulders* ([`triangular_partition`]): given ordered peaks
+//! `c_1 < ... < c_K`, the first set is 1 left of `c_1`, the last is 1 right
+//! of `c_K`, and the grades of all `K` sets sum to one on the whole line.
+//! The other shapes ([`Membership`]) are for later extensions.
+
+/// Grade of set `k` (0-based) of the triangular partition with `peaks`
+/// (scheme §3):
+///
+/// - `k = 0`: 1 for `v <= c_1`, falling linearly to 0 at `c_2`;
+/// - `0 < k < K-1`: a triangle with peak 1 at `c_k`, feet at its neighbours;
+/// - `k = K-1`: 1 for `v >= c_K`, falling linearly to 0 at `c_{K-1}`.
+///
+/// Returns 0 for a `k` out of range or fewer than two peaks (never panics).
+#[inline]
+pub fn triangular_partition(peaks: &[f64], k: usize, v: f64) -> f64 {
+    let last = match peaks.len() {
+        0 | 1 => return 0.0,
+        len => len - 1,
+    };
+    let Some(&c) = peaks.get(k) else {
+        return 0.0;
+    };
+    if v <= c {
+        if k == 0 {
+            return 1.0;
+        }
+        let l = peaks[k - 1];
+        if v <= l {
+            0.0
+        } else {
+            (v - l) / (c - l)
+        }
+    } else {
+        if k == last {
+            return 1.0;
+        }
+        let r = peaks[k + 1];
+        if v >= r {
+            0.0
+        } else {
+            (r - v) / (r - c)
+        }
+    }
+}
+
+/// A single membership function of one of the common shapes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Membership {
+    /// Triangle with feet `a`, `c` and peak `b` (`a <= b <= c`).
+    Triangle {
+        /// Left foot.
+        a: f64,
+        /// Peak.
+        b: f64,
+        /// Right foot.
+        c: f64,
+    },
+    /// Trapezoid rising on `[a, b]`, 1 on `[b, c]`, falling on `[c, d]`.
+    Trapezoid {
+        /// Left foot.
+        a: f64,
+        /// Left shoulder.
+        b: f64,
+        /// Right shoulder.
+        c: f64,
+        /// Right foot.
+        d: f64,
+    },
+    /// Gaussian `exp(-(v - c)^2 / (2 sigma^2))`.
+    Gaussian {
+        /// Centre.
+        c: f64,
+        /// Width (> 0).
+        sigma: f64,
+    },
+    /// Generalized bell `1 / (1 + |(v - c) / a|^(2 b))`.
+    Bell {
+        /// Half width (> 0).
+        a: f64,
+        /// Slope exponent (> 0).
+        b: f64,
+        /// Centre.
+        c: f64,
+    },
+}
+
+impl Membership {
+    /// The grade of `v`, in `[0, 1]` for valid parameters.
+    pub fn grade(&self, v: f64) -> f64 {
+        match *self {
+            Membership::Triangle { a, b, c } => Membership::Trapezoid { a, b, c: b, d: c }.grade(v),
+            Membership::Trapezoid { a, b, c, d } => {
+                if v < a || v > d {
+                    0.0
+                } else if v < b {
+                    (v - a) / (b - a)
+                } else if v <= c {
+                    1.0
+                } else if v < d {
+                    (d - v) / (d - c)
+                } else {
+                    // v == d with c == d
+                    1.0
+                }
+            }
+            Membership::Gaussian { c, sigma } => {
+                let x = (v - c) / sigma;
+                libm::exp(-0.5 * x * x)
+            }
+            Membership::Bell { a, b, c } => {
+                let x = libm::fabs((v - c) / a);
+                1.0 / (1.0 + libm::pow(x, 2.0 * b))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const PEAKS: [f64; 3] = [-core::f64::consts::PI, 0.0, core::f64::consts::PI];
+
+    #[test]
+    fn shoulders_saturate_and_peaks_are_one() {
+        assert_eq!(triangular_partition(&PEAKS, 0, -10.0), 1.0);
+        assert_eq!(triangular_partition(&PEAKS, 2, 10.0), 1.0);
+        assert_eq!(triangular_partition(&PEAKS, 1, 10.0), 0.0);
+        for k in 0..3 {
+            assert_eq!(triangular_partition(&PEAKS, k, PEAKS[k]), 1.0);
+        }
+        // halfway between peaks: one half each
+        let v = -core::f64::consts::FRAC_PI_2;
+        assert!((triangular_partition(&PEAKS, 0, v) - 0.5).abs() < 1e-15);
+        assert!((triangular_partition(&PEAKS, 1, v) - 0.5).abs() < 1e-15);
+        assert_eq!(triangular_partition(&PEAKS, 2, v), 0.0);
+        // out of range set or degenerate partition: 0, no panic
+        assert_eq!(triangular_partition(&PEAKS, 3, 0.0), 0.0);
+        assert_eq!(triangular_partition(&[1.0], 0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn other_shapes() {
+        let t = Membership::Trapezoid {
+            a: 0.0,
+            b: 1.0,
+            c: 2.0,
+            d: 4.0,
+        };
+        assert_eq!(t.grade(-1.0), 0.0);
+        assert_eq!(t.grade(0.5), 0.5);
+        assert_eq!(t.grade(1.5), 1.0);
+        assert_eq!(t.grade(3.0), 0.5);
+        assert_eq!(t.grade(5.0), 0.0);
+        let tri = Membership::Triangle {
+            a: -1.0,
+            b: 0.0,
+            c: 1.0,
+        };
+        assert_eq!(tri.grade(0.0), 1.0);
+        assert_eq!(tri.grade(0.25), 0.75);
+        let g = Membership::Gaussian { c: 1.0, sigma: 2.0 };
+        assert_eq!(g.grade(1.0), 1.0);
+        assert!((g.grade(3.0) - (-0.5f64).exp()).abs() < 1e-15);
+        let b = Membership::Bell {
+            a: 2.0,
+            b: 3.0,
+            c: 0.0,
+        };
+        assert_eq!(b.grade(0.0), 1.0);
+        assert!((b.grade(2.0) - 0.5).abs() < 1e-15);
+    }
+
+    fn sorted_peaks() -> impl Strategy<Value = std::vec::Vec<f64>> {
+        proptest::collection::vec(0.01f64..5.0, 2..7).prop_map(|gaps| {
+            let mut acc = -7.0;
+            gaps.iter()
+                .map(|g| {
+                    acc += g;
+                    acc
+                })
+                .collect()
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn partition_sums_to_one_everywhere(peaks in sorted_peaks(), v in -50.0f64..50.0) {
+            let sum: f64 = (0..peaks.len()).map(|k| triangular_partition(&peaks, k, v)).sum();
+            prop_assert!((sum - 1.0).abs() < 1e-12, "sum {sum}");
+            for k in 0..peaks.len() {
+                let g = triangular_partition(&peaks, k, v);
+                prop_assert!((0.0..=1.0).contains(&g));
+            }
+        }
+    }
+}

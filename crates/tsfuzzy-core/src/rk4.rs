@@ -1,0 +1,111 @@
+//! Classic fixed-step Runge-Kutta 4 (scheme §7), over caller storage.
+//!
+//! ```text
+//! k1 = f(t, y), k2 = f(t + h/2, y + h/2 k1), k3 = f(t + h/2, y + h/2 k2),
+//! k4 = f(t + h, y + h k3), y <- y + h/6 (k1 + 2 k2 + 2 k3 + k4)
+//! ```
+
+use crate::error::CoreError;
+
+/// Workspace length that [`Rk4::new`] needs for a state of `dim` numbers.
+pub const fn workspace_len(dim: usize) -> usize {
+    5 * dim
+}
+
+/// An RK4 integrator bound to its workspace (five vectors of `dim`).
+#[derive(Debug)]
+pub struct Rk4<'w> {
+    k1: &'w mut [f64],
+    k2: &'w mut [f64],
+    k3: &'w mut [f64],
+    k4: &'w mut [f64],
+    stage: &'w mut [f64],
+}
+
+impl<'w> Rk4<'w> {
+    /// Binds `work` (at least [`workspace_len`]`(dim)` numbers).
+    pub fn new(work: &'w mut [f64], dim: usize) -> Result<Self, CoreError> {
+        if work.len() < workspace_len(dim) {
+            return Err(CoreError::Length {
+                what: "RK4 workspace",
+                expected: workspace_len(dim),
+                got: work.len(),
+            });
+        }
+        let (k1, rest) = work.split_at_mut(dim);
+        let (k2, rest) = rest.split_at_mut(dim);
+        let (k3, rest) = rest.split_at_mut(dim);
+        let (k4, rest) = rest.split_at_mut(dim);
+        let stage = &mut rest[..dim];
+        Ok(Rk4 {
+            k1,
+            k2,
+            k3,
+            k4,
+            stage,
+        })
+    }
+
+    /// The state dimension.
+    pub fn dim(&self) -> usize {
+        self.k1.len()
+    }
+
+    /// One step of size `h` from `(t, y)`; `f(t, y, dy)` writes `y'`.
+    /// `y` must have `dim` numbers (extra ones are left alone).
+    pub fn step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, h: f64, y: &mut [f64]) {
+        let half = 0.5 * h;
+        f(t, y, self.k1);
+        for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k1.iter()) {
+            *s = yi + half * k;
+        }
+        f(t + half, self.stage, self.k2);
+        for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k2.iter()) {
+            *s = yi + half * k;
+        }
+        f(t + half, self.stage, self.k3);
+        for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k3.iter()) {
+            *s = yi + h * k;
+        }
+        f(t + h, self.stage, self.k4);
+        let sixth = h / 6.0;
+        for (i, yi) in y.iter_mut().enumerate().take(self.k1.len()) {
+            *yi += sixth * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fourth_order_on_exponential_and_oscillator() {
+        // y' = -y: one step's error is h^5/120 to leading order
+        let mut w = [0.0; 5];
+        let mut rk = Rk4::new(&mut w, 1).unwrap();
+        let mut f = |_t: f64, y: &[f64], d: &mut [f64]| d[0] = -y[0];
+        let mut errs = [0.0; 2];
+        for (e, h) in errs.iter_mut().zip([0.1, 0.05]) {
+            let mut y = [1.0];
+            let steps = (1.0 / h) as usize;
+            for k in 0..steps {
+                rk.step(&mut f, k as f64 * h, h, &mut y);
+            }
+            *e = (y[0] - (-1.0f64).exp()).abs();
+        }
+        // global error O(h^4): halving h divides it by about 16
+        let ratio = errs[0] / errs[1];
+        assert!((ratio - 16.0).abs() < 1.0, "ratio {ratio}");
+        // time-dependent right-hand side: y' = cos t, y = sin t
+        let mut w = [0.0; 5];
+        let mut rk = Rk4::new(&mut w, 1).unwrap();
+        let mut g = |t: f64, _y: &[f64], d: &mut [f64]| d[0] = t.cos();
+        let mut y = [0.0];
+        for k in 0..100 {
+            rk.step(&mut g, k as f64 * 0.01, 0.01, &mut y);
+        }
+        assert!((y[0] - 1.0f64.sin()).abs() < 1e-10);
+        assert!(Rk4::new(&mut [0.0; 4], 1).is_err());
+    }
+}

@@ -1,0 +1,252 @@
+//! The T-S rule base: premises, rule order, product inference and the
+//! normalized weights `h_i` (scheme §3; paper eq. 1, 2, 17).
+//!
+//! Rules are all combinations of one set per premise variable, the first
+//! premise variable varying slowest: with premises `(z1, z2)` and three sets
+//! each, rule 1 is `(set 1, set 1)`, rule 2 `(set 1, set 2)`, ..., rule 9
+//! `(set 3, set 3)`.
+
+use crate::error::CoreError;
+use crate::membership::triangular_partition;
+use crate::MAX_STATES;
+
+/// A rule base over triangular partitions, borrowing caller storage.
+///
+/// `peaks` holds the peaks of every premise's partition back to back, and
+/// `counts[p]` says how many belong to premise `p`. `premises[p]` is the
+/// 0-based index of the state component that drives premise `p`.
+#[derive(Clone, Copy, Debug)]
+pub struct RuleBase<'a> {
+    premises: &'a [usize],
+    peaks: &'a [f64],
+    counts: &'a [usize],
+    rules: usize,
+}
+
+impl<'a> RuleBase<'a> {
+    /// Checks and binds the storage. `n` is the state dimension; every
+    /// premise must index a state component, each partition needs at least
+    /// two strictly increasing finite peaks.
+    pub fn new(
+        n: usize,
+        premises: &'a [usize],
+        peaks: &'a [f64],
+        counts: &'a [usize],
+    ) -> Result<Self, CoreError> {
+        if premises.is_empty() || premises.len() > MAX_STATES || premises.len() > n {
+            return Err(CoreError::Dimension {
+                what: "premise count",
+                got: premises.len(),
+            });
+        }
+        if counts.len() != premises.len() {
+            return Err(CoreError::Length {
+                what: "partition counts",
+                expected: premises.len(),
+                got: counts.len(),
+            });
+        }
+        let total: usize = counts.iter().sum();
+        if total != peaks.len() {
+            return Err(CoreError::Length {
+                what: "peaks",
+                expected: total,
+                got: peaks.len(),
+            });
+        }
+        for (i, &p) in premises.iter().enumerate() {
+            if p >= n || premises[..i].contains(&p) {
+                return Err(CoreError::Value {
+                    what: "premises must be distinct state indices below n",
+                });
+            }
+        }
+        let mut rules = 1usize;
+        let mut start = 0;
+        for &k in counts {
+            if k < 2 {
+                return Err(CoreError::Value {
+                    what: "every partition needs at least two peaks",
+                });
+            }
+            let part = &peaks[start..start + k];
+            if part.iter().any(|c| !c.is_finite()) || part.windows(2).any(|w| w[0] >= w[1]) {
+                return Err(CoreError::Value {
+                    what: "peaks must be finite and strictly increasing",
+                });
+            }
+            start += k;
+            rules = rules.checked_mul(k).ok_or(CoreError::Value {
+                what: "too many rules",
+            })?;
+        }
+        Ok(RuleBase {
+            premises,
+            peaks,
+            counts,
+            rules,
+        })
+    }
+
+    /// Number of rules `R` (the product of the partition sizes).
+    pub fn rule_count(&self) -> usize {
+        self.rules
+    }
+
+    /// Number of premise variables.
+    pub fn premise_count(&self) -> usize {
+        self.premises.len()
+    }
+
+    /// The 0-based state index of premise `p`.
+    pub fn premise(&self, p: usize) -> Option<usize> {
+        self.premises.get(p).copied()
+    }
+
+    /// The peaks of premise `p`'s partition.
+    pub fn partition(&self, p: usize) -> Option<&'a [f64]> {
+        let k = *self.counts.get(p)?;
+        let start: usize = self.counts[..p].iter().sum();
+        self.peaks.get(start..start + k)
+    }
+
+    /// The set (0-based) that rule `rule` uses for premise `p`: the rule
+    /// index written in mixed radix, the first premise as the most
+    /// significant digit.
+    pub fn set_of(&self, rule: usize, p: usize) -> Option<usize> {
+        if rule >= self.rules || p >= self.premises.len() {
+            return None;
+        }
+        let below: usize = self.counts[p + 1..].iter().product();
+        Some((rule / below) % self.counts[p])
+    }
+
+    /// The centre of rule `rule`: each premise variable at its set's peak,
+    /// every other component 0 (scheme §3). `out` has length `n`.
+    pub fn centre(&self, rule: usize, out: &mut [f64]) -> Result<(), CoreError> {
+        if rule >= self.rules {
+            return Err(CoreError::Value {
+                what: "rule index out of range",
+            });
+        }
+        out.iter_mut().for_each(|x| *x = 0.0);
+        for p in 0..self.premises.len() {
+            let (Some(set), Some(part)) = (self.set_of(rule, p), self.partition(p)) else {
+                continue;
+            };
+            if let Some(slot) = out.get_mut(self.premises[p]) {
+                *slot = part[set];
+            }
+        }
+        Ok(())
+    }
+
+    /// Product-inference weights `w_i` into `w` (length `R`); returns their
+    /// sum. `w_i` is the product, first premise first, of rule `i`'s grades.
+    pub fn weights(&self, z: &[f64], w: &mut [f64]) -> f64 {
+        let np = self.premises.len();
+        let mut grades = [0.0f64; MAX_STATES];
+        let mut sum = 0.0;
+        for (rule, wi) in w.iter_mut().take(self.rules).enumerate() {
+            // decode the digits, last premise fastest
+            let mut rem = rule;
+            let mut end = self.peaks.len();
+            for p in (0..np).rev() {
+                let k = self.counts[p];
+                let start = end - k;
+                let v = z.get(self.premises[p]).copied().unwrap_or(f64::NAN);
+                grades[p] = triangular_partition(&self.peaks[start..end], rem % k, v);
+                rem /= k;
+                end = start;
+            }
+            let mut prod = grades[0];
+            for g in &grades[1..np] {
+                prod *= g;
+            }
+            *wi = prod;
+            sum += prod;
+        }
+        sum
+    }
+
+    /// Normalized weights `h_i = w_i / sum_j w_j` into `h` (length `R`);
+    /// returns the sum of the raw weights (for triangular partitions it is 1
+    /// up to rounding, and never 0 for a finite `z`).
+    pub fn normalized_weights(&self, z: &[f64], h: &mut [f64]) -> f64 {
+        let sum = self.weights(z, h);
+        for hi in h.iter_mut().take(self.rules) {
+            *hi /= sum;
+        }
+        sum
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::PI;
+    use proptest::prelude::*;
+
+    const PEAKS: [f64; 6] = [-PI, 0.0, PI, -PI, 0.0, PI];
+
+    fn paper() -> RuleBase<'static> {
+        RuleBase::new(4, &[0, 1], &PEAKS, &[3, 3]).unwrap()
+    }
+
+    #[test]
+    fn rule_order_first_premise_slowest() {
+        let rb = paper();
+        assert_eq!(rb.rule_count(), 9);
+        let mut c = [0.0; 4];
+        let expect = [
+            (-PI, -PI),
+            (-PI, 0.0),
+            (-PI, PI),
+            (0.0, -PI),
+            (0.0, 0.0),
+            (0.0, PI),
+            (PI, -PI),
+            (PI, 0.0),
+            (PI, PI),
+        ];
+        for (i, &(a, b)) in expect.iter().enumerate() {
+            rb.centre(i, &mut c).unwrap();
+            assert_eq!(c, [a, b, 0.0, 0.0], "rule {}", i + 1);
+        }
+        // at a rule's centre, that rule has h = 1
+        for i in 0..9 {
+            rb.centre(i, &mut c).unwrap();
+            let mut h = [0.0; 9];
+            rb.normalized_weights(&c, &mut h);
+            for (j, hj) in h.iter().enumerate() {
+                assert_eq!(*hj, if i == j { 1.0 } else { 0.0 });
+            }
+        }
+    }
+
+    #[test]
+    fn bad_rule_bases_are_errors() {
+        assert!(RuleBase::new(4, &[0, 0], &PEAKS, &[3, 3]).is_err());
+        assert!(RuleBase::new(4, &[0, 4], &PEAKS, &[3, 3]).is_err());
+        assert!(RuleBase::new(4, &[0, 1], &PEAKS, &[3, 2]).is_err());
+        assert!(RuleBase::new(4, &[0, 1], &[0.0, 0.0, 1.0, 2.0], &[2, 2]).is_err());
+        assert!(RuleBase::new(4, &[0], &[1.0], &[1]).is_err());
+        assert!(RuleBase::new(4, &[], &[], &[]).is_err());
+    }
+
+    proptest! {
+        #[test]
+        fn weights_sum_to_one(z1 in -10.0f64..10.0, z2 in -10.0f64..10.0, z3 in -3.0f64..3.0) {
+            // three premises, uneven partitions
+            let peaks = [-2.0, 0.5, -1.0, 0.0, 1.0, 3.0, -1.0, 1.0];
+            let rb = RuleBase::new(3, &[2, 0, 1], &peaks, &[2, 4, 2]).unwrap();
+            prop_assert_eq!(rb.rule_count(), 16);
+            let mut h = [0.0; 16];
+            let sum = rb.normalized_weights(&[z1, z2, z3], &mut h);
+            prop_assert!((sum - 1.0).abs() < 1e-12);
+            let hs: f64 = h.iter().sum();
+            prop_assert!((hs - 1.0).abs() < 1e-12);
+            prop_assert!(h.iter().all(|x| (0.0..=1.0 + 1e-15).contains(x)));
+        }
+    }
+}
