@@ -1,1 +1,136 @@
-fn main(){}
+//! `tsfuzzy`: the command-line front end. It only parses arguments, calls
+//! the library and reports; exit codes follow the scenario format spec:
+//! 0 done, 2 invalid scenario or flag, 3 the run diverged, 1 anything else.
+
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use tsfuzzy::{RunError, Scenario, ScenarioError, Setup, Summary};
+
+/// T-S fuzzy indirect adaptive control with actuator dead-zone
+/// compensation (Chen & Yu): simulate, check and report.
+#[derive(Debug, Parser)]
+#[command(name = "tsfuzzy", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run one scenario and write trajectory.csv, summary.json and
+    /// scenario.toml.
+    Run {
+        /// The scenario TOML file; without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output folder [default: runs/<name>/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+}
+
+/// Exit code 2: the scenario or a flag is invalid.
+const EXIT_INVALID: u8 = 2;
+/// Exit code 3: the run diverged.
+const EXIT_DIVERGED: u8 = 3;
+
+fn load(path: Option<&Path>) -> Result<Scenario, ScenarioError> {
+    match path {
+        Some(p) => Scenario::from_path(p),
+        None => Ok(Scenario::paper()),
+    }
+}
+
+/// A folder name from a scenario name: letters, digits, `.`, `-`, `_` kept.
+fn folder_name(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    let s = s.trim_matches('.').to_string();
+    if s.is_empty() {
+        "run".into()
+    } else {
+        s
+    }
+}
+
+fn print_summary(s: &Summary, dir: &Path) {
+    let settle = s
+        .settling_time_z1
+        .map_or("never".to_string(), |t| format!("{t:.3} s"));
+    println!(
+        "{}: {} steps, {} rows recorded, {:.3} s wall time",
+        s.name, s.steps, s.rows, s.wall_time_s
+    );
+    if s.diverged {
+        println!(
+            "  DIVERGED at t = {} s ({} left the allowed range)",
+            s.diverged_at.unwrap_or(f64::NAN),
+            s.diverged_component.as_deref().unwrap_or("?")
+        );
+    }
+    println!(
+        "  final |z| = {:.3e}   max |u| = {:.4}   settling time of z1 (2%) = {}",
+        s.final_z_norm, s.max_abs_u, settle
+    );
+    println!("  wrote {}", dir.display());
+}
+
+fn run_cmd(scenario: Option<&Path>, out: Option<&Path>, quiet: bool) -> Result<ExitCode, RunError> {
+    let sc = load(scenario)?;
+    let setup = Setup::new(&sc)?;
+    let dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("runs").join(folder_name(&sc.name)));
+    let summary = tsfuzzy::run_to_dir(&setup, &dir)?;
+    if !quiet {
+        print_summary(&summary, &dir);
+    }
+    Ok(if summary.diverged {
+        ExitCode::from(EXIT_DIVERGED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn report(e: &RunError) -> ExitCode {
+    eprintln!("error: {e}");
+    match e {
+        RunError::Scenario(ScenarioError::Parse { .. } | ScenarioError::Invalid { .. }) => {
+            ExitCode::from(EXIT_INVALID)
+        }
+        _ => ExitCode::FAILURE,
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return match e.kind() {
+                clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion => {
+                    ExitCode::SUCCESS
+                }
+                _ => ExitCode::from(EXIT_INVALID),
+            };
+        }
+    };
+    match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            quiet,
+        } => run_cmd(scenario.as_deref(), out.as_deref(), quiet).unwrap_or_else(|e| report(&e)),
+    }
+}

@@ -323,11 +323,18 @@ mod tests {
             .iter()
             .map(|c| (c.re, c.im))
             .collect();
-        want.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap().then(y.1.partial_cmp(&x.1).unwrap()));
+        want.sort_by(|x, y| {
+            x.0.partial_cmp(&y.0)
+                .unwrap()
+                .then(y.1.partial_cmp(&x.1).unwrap())
+        });
         let mut e = [Complex::default(); 6];
         eigenvalues(&a_d, &mut e).unwrap();
         for (g, w) in e.iter().zip(&want) {
-            assert!((g.re - w.0).abs() < 1e-9 && (g.im - w.1).abs() < 1e-9, "{g} vs {w:?}");
+            assert!(
+                (g.re - w.0).abs() < 1e-9 && (g.im - w.1).abs() < 1e-9,
+                "{g} vs {w:?}"
+            );
         }
     }
 }

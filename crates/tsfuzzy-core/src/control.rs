@@ -19,7 +19,14 @@ pub enum Law {
 /// a_hat_i) . z / (m_hat b_hat_i)`. `a_hat` is rule-major (`R x n`).
 /// Rules with `h_i = 0` are skipped, so their `b_hat_i` is never divided by.
 #[inline]
-pub fn paper_law(h: &[f64], a_d: &[f64], a_hat: &[f64], b_hat: &[f64], m_hat: f64, z: &[f64]) -> f64 {
+pub fn paper_law(
+    h: &[f64],
+    a_d: &[f64],
+    a_hat: &[f64],
+    b_hat: &[f64],
+    m_hat: f64,
+    z: &[f64],
+) -> f64 {
     let n = a_d.len();
     let mut v = 0.0;
     for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {

@@ -83,7 +83,11 @@ pub struct Controller<'a> {
 
 fn len_check(what: &'static str, expected: usize, got: usize) -> Result<(), CoreError> {
     if expected != got {
-        return Err(CoreError::Length { what, expected, got });
+        return Err(CoreError::Length {
+            what,
+            expected,
+            got,
+        });
     }
     Ok(())
 }
@@ -104,7 +108,11 @@ impl<'a> Controller<'a> {
                 what: "a_d and p1 must be finite",
             });
         }
-        if p.gamma_a.iter().chain(p.gamma_b).any(|g| !(g.is_finite() && *g >= 0.0)) {
+        if p.gamma_a
+            .iter()
+            .chain(p.gamma_b)
+            .any(|g| !(g.is_finite() && *g >= 0.0))
+        {
             return Err(CoreError::Value {
                 what: "adaptation gains must be finite and >= 0",
             });
@@ -178,7 +186,10 @@ impl<'a> Controller<'a> {
     /// `v` and `u` (scheme §6) for weights `h` already computed at `z`.
     #[inline]
     pub fn command(&self, z: &[f64], h: &[f64], a_hat: &[f64], b_hat: &[f64]) -> (f64, f64) {
-        let v = self.p.law.evaluate(h, self.p.a_d, a_hat, b_hat, self.p.model.m, z);
+        let v = self
+            .p
+            .law
+            .evaluate(h, self.p.a_d, a_hat, b_hat, self.p.model.m, z);
         (self.p.model.inverse(self.p.inverse, v), v)
     }
 
@@ -212,7 +223,9 @@ impl<'a> Controller<'a> {
         let m = &self.p.model;
         let u_plus_psi = u + m.psi(u);
         let phi_hat = m.m * u_plus_psi;
-        z_hat_derivative(self.p.a_d, z, est.z_hat, h, est.a_hat, est.b_hat, phi_hat, d.z_hat);
+        z_hat_derivative(
+            self.p.a_d, z, est.z_hat, h, est.a_hat, est.b_hat, phi_hat, d.z_hat,
+        );
         let s = adaptation_signal(self.p.p1, z, est.z_hat);
         if self.p.adapt {
             let held = adaptive_laws(

@@ -100,7 +100,8 @@ pub fn adaptive_laws(
         }
     }
     let mut held = 0;
-    for ((((db, gb), hi), bi), bmin) in db_hat.iter_mut().zip(gamma_b).zip(h).zip(b_hat).zip(b_min) {
+    for ((((db, gb), hi), bi), bmin) in db_hat.iter_mut().zip(gamma_b).zip(h).zip(b_hat).zip(b_min)
+    {
         let (d, active) = project(*bi, gb * hi * s * u_plus_psi, *bmin);
         *db = d;
         held += active as usize;

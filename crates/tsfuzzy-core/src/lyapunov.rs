@@ -215,7 +215,10 @@ mod tests {
             for j in 0..4 {
                 let (g, w) = (p[i * 4 + j], want[i][j]);
                 // the spec prints 5 or 6 significant digits
-                assert!((g - w).abs() <= 5e-6 * w.abs().max(1e-3), "P[{i}][{j}] = {g}, spec {w}");
+                assert!(
+                    (g - w).abs() <= 5e-6 * w.abs().max(1e-3),
+                    "P[{i}][{j}] = {g}, spec {w}"
+                );
             }
         }
     }
@@ -246,7 +249,13 @@ mod tests {
         );
         // A with eigenvalues 1 and -1: singular Kronecker system
         assert_eq!(
-            solve_lyapunov(&[0.0, 1.0, 1.0, 0.0], &[1.0, 0.0, 0.0, 1.0], 2, &mut p2, &mut w),
+            solve_lyapunov(
+                &[0.0, 1.0, 1.0, 0.0],
+                &[1.0, 0.0, 0.0, 1.0],
+                2,
+                &mut p2,
+                &mut w
+            ),
             Err(CoreError::Singular)
         );
     }
@@ -258,7 +267,9 @@ mod tests {
             let n = 2 + (seed as usize % 7);
             let mut x = seed;
             let mut rnd = || {
-                x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
             };
             let mm = nalgebra::DMatrix::from_fn(n, n, |_, _| rnd());

@@ -53,7 +53,13 @@ impl<'w> Rk4<'w> {
 
     /// One step of size `h` from `(t, y)`; `f(t, y, dy)` writes `y'`.
     /// `y` must have `dim` numbers (extra ones are left alone).
-    pub fn step<F: FnMut(f64, &[f64], &mut [f64])>(&mut self, f: &mut F, t: f64, h: f64, y: &mut [f64]) {
+    pub fn step<F: FnMut(f64, &[f64], &mut [f64])>(
+        &mut self,
+        f: &mut F,
+        t: f64,
+        h: f64,
+        y: &mut [f64],
+    ) {
         let half = 0.5 * h;
         f(t, y, self.k1);
         for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k1.iter()) {

@@ -84,7 +84,10 @@ mod tests {
     fn singular_is_an_error() {
         let mut a = [1.0, 2.0, 2.0, 4.0];
         let mut b = [1.0, 1.0];
-        assert_eq!(lu_solve_in_place(&mut a, &mut b, 2), Err(CoreError::Singular));
+        assert_eq!(
+            lu_solve_in_place(&mut a, &mut b, 2),
+            Err(CoreError::Singular)
+        );
         let mut a = [1.0, 2.0];
         assert!(lu_solve_in_place(&mut a, &mut b, 2).is_err());
     }

@@ -11,7 +11,11 @@ pub use jacobi::symmetric_eigenvalues;
 pub use lu::lu_solve_in_place;
 
 /// Checks that `a` is an `n x n` row-major matrix.
-pub(crate) fn check_square(a: &[f64], n: usize, what: &'static str) -> Result<(), crate::CoreError> {
+pub(crate) fn check_square(
+    a: &[f64],
+    n: usize,
+    what: &'static str,
+) -> Result<(), crate::CoreError> {
     if a.len() != n * n {
         return Err(crate::CoreError::Length {
             what,

@@ -1,0 +1,120 @@
+//! The reference design (scheme §4; paper eq. 10): `A_s` from `a_d`, its
+//! eigenvalues and Hurwitz test, and the Lyapunov matrix `P` with its last
+//! row `p1`. A thin owner of storage around the core's solvers.
+
+use tsfuzzy_core::companion::{companion_matrix, eigenvalues, is_hurwitz};
+use tsfuzzy_core::linalg::symmetric_eigenvalues;
+use tsfuzzy_core::lyapunov::{residual, solve_lyapunov, workspace_len};
+use tsfuzzy_core::{Complex, CoreError, MAX_STATES};
+
+/// `A_s`, `P` and everything derived from them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Design {
+    /// The last row of `A_s`.
+    pub a_d: Vec<f64>,
+    /// `A_s`, row-major `n x n`.
+    pub a_s: Vec<f64>,
+    /// Eigenvalues of `A_s`, ascending real part.
+    pub eigenvalues: Vec<Complex>,
+    /// `Q`, row-major.
+    pub q: Vec<f64>,
+    /// `P`, row-major.
+    pub p: Vec<f64>,
+    /// The last row of `P`.
+    pub p1: Vec<f64>,
+    /// Eigenvalues of `P`, ascending (all > 0).
+    pub p_eigenvalues: Vec<f64>,
+    /// `max |A_s^T P + P A_s + Q|`.
+    pub residual: f64,
+}
+
+/// The eigenvalues of the companion matrix of `a_d`.
+pub fn companion_eigenvalues(a_d: &[f64]) -> Result<Vec<Complex>, CoreError> {
+    let mut e = vec![Complex::default(); a_d.len()];
+    eigenvalues(a_d, &mut e)?;
+    Ok(e)
+}
+
+impl Design {
+    /// Designs from `a_d` and `Q` (row-major `n x n`). Errors: `A_s` not
+    /// Hurwitz (with its eigenvalues), `Q` not symmetric positive definite.
+    pub fn new(a_d: &[f64], q: &[f64]) -> Result<Design, CoreError> {
+        let n = a_d.len();
+        if n == 0 || n > MAX_STATES {
+            return Err(CoreError::Dimension {
+                what: "state dimension",
+                got: n,
+            });
+        }
+        let eig = companion_eigenvalues(a_d)?;
+        let mut a_s = vec![0.0; n * n];
+        companion_matrix(a_d, &mut a_s)?;
+        let not_hurwitz = || {
+            let mut arr = [Complex::new(f64::NAN, f64::NAN); MAX_STATES];
+            arr[..n].copy_from_slice(&eig);
+            CoreError::NotHurwitz {
+                eigenvalues: arr,
+                n,
+            }
+        };
+        if !is_hurwitz(a_d) {
+            return Err(not_hurwitz());
+        }
+        let mut p = vec![0.0; n * n];
+        let mut work = vec![0.0; workspace_len(n)];
+        match solve_lyapunov(&a_s, q, n, &mut p, &mut work) {
+            Ok(()) => {}
+            Err(CoreError::NotHurwitz { .. }) | Err(CoreError::Singular) => {
+                return Err(not_hurwitz())
+            }
+            Err(e) => return Err(e),
+        }
+        let mut scratch = p.clone();
+        let mut p_eig = vec![0.0; n];
+        symmetric_eigenvalues(&mut scratch, n, &mut p_eig)?;
+        Ok(Design {
+            a_d: a_d.to_vec(),
+            p1: p[(n - 1) * n..].to_vec(),
+            residual: residual(&a_s, &p, q, n),
+            a_s,
+            eigenvalues: eig,
+            q: q.to_vec(),
+            p,
+            p_eigenvalues: p_eig,
+        })
+    }
+
+    /// `P` as rows.
+    pub fn p_rows(&self) -> Vec<Vec<f64>> {
+        self.p.chunks(self.a_d.len()).map(<[f64]>::to_vec).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_design_matches_the_spec_test_vectors() {
+        let mut q = vec![0.0; 16];
+        for i in 0..4 {
+            q[i * 5] = 0.01;
+        }
+        let d = Design::new(&[-625.0, -500.0, -150.0, -20.0], &q).unwrap();
+        assert!(d.residual < 1e-14);
+        let want = [2.5979531e-4, 7.6227365e-3, 5.2479699e-2, 1.7410285];
+        for (g, w) in d.p_eigenvalues.iter().zip(want) {
+            assert!((g - w).abs() < 1e-7 * w.max(1e-3) + 1e-10, "{g} vs {w}");
+        }
+        let p1 = [8.0e-6, 1.6404e-3, 1.3024e-3, 3.1512e-4];
+        for (g, w) in d.p1.iter().zip(p1) {
+            assert!((g - w).abs() < 5e-9 + 1e-4 * w, "{g} vs {w}");
+        }
+        // the eigenvalues of A_s cluster at the quadruple pole -5
+        for e in &d.eigenvalues {
+            assert!((*e - Complex::real(-5.0)).abs() < 1e-2, "{e}");
+        }
+        let err = Design::new(&[-15.5; 4], &q).unwrap_err();
+        assert!(err.eigenvalues().is_some_and(|e| e[3].re > 0.0));
+    }
+}

@@ -1,0 +1,171 @@
+//! Errors of the simulator library. A scenario error lists every problem
+//! found, each naming its key path (`controller.poles[2]`) and what is
+//! allowed; the CLI maps [`ScenarioError`] to exit code 2.
+
+use std::fmt;
+
+/// One problem with a scenario: the key path (TOML dotted path with
+/// 0-based `[index]`, empty for the whole file) and what is wrong.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Issue {
+    /// TOML key path, e.g. `controller.poles[2]`.
+    pub key: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl Issue {
+    /// A new issue.
+    pub fn new(key: &str, message: &str) -> Issue {
+        Issue {
+            key: key.to_string(),
+            message: message.to_string(),
+        }
+    }
+}
+
+impl fmt::Display for Issue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.key.is_empty() {
+            f.write_str(&self.message)
+        } else {
+            write!(f, "{}: {}", self.key, self.message)
+        }
+    }
+}
+
+/// Why a scenario cannot be run.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("cannot read scenario {path}: {message}")]
+    Read {
+        /// The path.
+        path: String,
+        /// The OS error.
+        message: String,
+    },
+    /// TOML syntax, unknown key, wrong type or missing key.
+    #[error("{}", list(issues))]
+    Parse {
+        /// The problems (usually one: parsing stops at the first).
+        issues: Vec<Issue>,
+    },
+    /// The values are well-formed but do not make a valid scenario.
+    #[error("{}", list(issues))]
+    Invalid {
+        /// Every problem found.
+        issues: Vec<Issue>,
+    },
+}
+
+impl ScenarioError {
+    /// The individual issues (empty for a read error).
+    pub fn issues(&self) -> &[Issue] {
+        match self {
+            ScenarioError::Read { .. } => &[],
+            ScenarioError::Parse { issues } | ScenarioError::Invalid { issues } => issues,
+        }
+    }
+}
+
+fn list(issues: &[Issue]) -> String {
+    let mut s = String::from("invalid scenario:");
+    for i in issues {
+        s.push_str("\n  - ");
+        s.push_str(&i.to_string().replace('\n', "\n    "));
+    }
+    s
+}
+
+/// Why a run failed (other than the scenario being invalid).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The scenario is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// Writing outputs failed.
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A core set-up step failed (should have been caught by validation).
+    #[error("set-up failed: {0}")]
+    Core(tsfuzzy_core::CoreError),
+}
+
+/// 1-based line and column of byte offset `at` in `text`.
+pub(crate) fn line_col(text: &str, at: usize) -> (usize, usize) {
+    let at = at.min(text.len());
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Levenshtein distance (for "did you mean" suggestions).
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != *cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// The candidate nearest to `word`, if it is near enough to be a typo.
+pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let lw = word.to_lowercase();
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(&lw, &c.to_lowercase()), c))
+        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+/// Adds "did you mean" to serde's "unknown field `x`, expected one of `a`,
+/// `b`" and "unknown variant" messages.
+pub(crate) fn with_suggestion(message: &str) -> String {
+    let ticked = |s: &str| -> Vec<String> {
+        s.split('`')
+            .enumerate()
+            .filter(|(i, _)| i % 2 == 1)
+            .map(|(_, w)| w.to_string())
+            .collect()
+    };
+    if message.starts_with("unknown field") || message.starts_with("unknown variant") {
+        let words = ticked(message);
+        if let Some((bad, expected)) = words.split_first() {
+            if let Some(s) = nearest(bad, expected.iter().map(String::as_str)) {
+                return format!("{message}; did you mean `{s}`?");
+            }
+        }
+    }
+    message.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggestions() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(nearest("duraton", ["duration", "step"]), Some("duration"));
+        assert_eq!(nearest("zzzzzz", ["duration", "step"]), None);
+        let m = with_suggestion(
+            "unknown field `recordevery`, expected one of `duration`, `record_every`",
+        );
+        assert!(m.ends_with("did you mean `record_every`?"), "{m}");
+        assert_eq!(line_col("a\nbc\nd", 4), (2, 3));
+    }
+}

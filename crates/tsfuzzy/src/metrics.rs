@@ -1,0 +1,87 @@
+//! Run metrics (scheme §8), accumulated row by row as the run records, so
+//! nothing is stored: IAE and ISE of `z1` by the trapezoid rule, the total
+//! variation of `u`, `max |u|`, and the 2% settling time of `z1`, all over
+//! the recorded rows.
+
+/// Streaming accumulator of the scheme §8 metrics.
+#[derive(Clone, Debug, Default)]
+pub struct Metrics {
+    prev: Option<(f64, f64, f64)>,
+    threshold: f64,
+    /// Integral of `|z1|` (trapezoid rule over recorded rows).
+    pub iae_z1: f64,
+    /// Integral of `z1^2`.
+    pub ise_z1: f64,
+    /// Sum of `|u_k - u_{k-1}|` over recorded rows.
+    pub total_variation_u: f64,
+    /// Largest `|u|` over recorded rows.
+    pub max_abs_u: f64,
+    settled_since: Option<f64>,
+    /// Rows seen.
+    pub rows: u64,
+}
+
+impl Metrics {
+    /// An empty accumulator.
+    pub fn new() -> Metrics {
+        Metrics::default()
+    }
+
+    /// Takes one recorded row.
+    pub fn observe(&mut self, t: f64, z1: f64, u: f64) {
+        match self.prev {
+            None => self.threshold = 0.02 * z1.abs(),
+            Some((t0, z0, u0)) => {
+                let dt = t - t0;
+                self.iae_z1 += 0.5 * (z0.abs() + z1.abs()) * dt;
+                self.ise_z1 += 0.5 * (z0 * z0 + z1 * z1) * dt;
+                self.total_variation_u += (u - u0).abs();
+            }
+        }
+        if !(u.abs() <= self.max_abs_u) {
+            self.max_abs_u = u.abs();
+        }
+        // settled: |z1| <= 2% of |z1(0)| from this row to the end
+        if z1.abs() <= self.threshold {
+            if self.settled_since.is_none() {
+                self.settled_since = Some(t);
+            }
+        } else {
+            self.settled_since = None;
+        }
+        self.prev = Some((t, z1, u));
+        self.rows += 1;
+    }
+
+    /// First time after which `|z1| <= 2% |z1(0)|` for the rest of the run.
+    pub fn settling_time_z1(&self) -> Option<f64> {
+        self.settled_since
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trapezoid_integrals_of_a_ramp_and_settling() {
+        // z1 = 1 - t on [0, 1], then 0: IAE = 1/2, ISE = 1/3 (trapezoid: close)
+        let mut m = Metrics::new();
+        let dt = 0.001;
+        for k in 0..=2000 {
+            let t = k as f64 * dt;
+            let z1 = (1.0 - t).max(0.0);
+            m.observe(t, z1, if k % 2 == 0 { 1.0 } else { -1.0 });
+        }
+        assert!((m.iae_z1 - 0.5).abs() < 1e-9);
+        assert!((m.ise_z1 - 1.0 / 3.0).abs() < 1e-6);
+        assert_eq!(m.total_variation_u, 4000.0);
+        assert_eq!(m.max_abs_u, 1.0);
+        // |z1| <= 0.02 from t = 0.98 on
+        let s = m.settling_time_z1().unwrap();
+        assert!((s - 0.98).abs() < 1.5e-3, "{s}");
+        // a late excursion resets it; ending outside the band means none
+        m.observe(2.001, 0.5, 0.0);
+        assert_eq!(m.settling_time_z1(), None);
+    }
+}

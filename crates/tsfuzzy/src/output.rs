@@ -1,0 +1,234 @@
+//! Outputs of a run (`shared/spec/scenario-format.md`): the trajectory
+//! sinks, the CSV columns, `summary.json`, and the run folder written
+//! through temporary names and renamed into place at the end.
+
+use crate::error::RunError;
+use crate::sim::Summary;
+use std::fs;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Where recorded rows go. Rows are streamed: a sink sees each row once,
+/// in order, and must not keep the slice.
+pub trait RowSink {
+    /// Called once before the first row with the column names.
+    fn begin(&mut self, columns: &[String]) -> io::Result<()>;
+    /// One recorded row, in column order.
+    fn row(&mut self, values: &[f64]) -> io::Result<()>;
+    /// Called once after the last row.
+    fn finish(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Discards rows (benchmarks, metrics-only runs).
+#[derive(Debug, Default)]
+pub struct NullSink;
+
+impl RowSink for NullSink {
+    fn begin(&mut self, _: &[String]) -> io::Result<()> {
+        Ok(())
+    }
+    fn row(&mut self, _: &[f64]) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Keeps every row in memory (tests, small runs).
+#[derive(Debug, Default, Clone)]
+pub struct MemorySink {
+    /// Column names.
+    pub columns: Vec<String>,
+    /// Rows.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl MemorySink {
+    /// The values of column `name`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[j]).collect())
+    }
+    /// The last row's value of column `name`.
+    pub fn last(&self, name: &str) -> Option<f64> {
+        let j = self.columns.iter().position(|c| c == name)?;
+        self.rows.last().map(|r| r[j])
+    }
+}
+
+impl RowSink for MemorySink {
+    fn begin(&mut self, columns: &[String]) -> io::Result<()> {
+        self.columns = columns.to_vec();
+        Ok(())
+    }
+    fn row(&mut self, values: &[f64]) -> io::Result<()> {
+        self.rows.push(values.to_vec());
+        Ok(())
+    }
+}
+
+/// Writes CSV: a header, then one line per row, numbers in the shortest
+/// form that reads back to the same `f64` (ryu). One reused line buffer.
+#[derive(Debug)]
+pub struct CsvSink<W: Write> {
+    out: W,
+    line: Vec<u8>,
+}
+
+impl<W: Write> CsvSink<W> {
+    /// A CSV sink over `out` (wrap files in a `BufWriter`).
+    pub fn new(out: W) -> CsvSink<W> {
+        CsvSink {
+            out,
+            line: Vec::with_capacity(4096),
+        }
+    }
+    /// The writer back.
+    pub fn into_inner(self) -> W {
+        self.out
+    }
+}
+
+impl<W: Write> RowSink for CsvSink<W> {
+    fn begin(&mut self, columns: &[String]) -> io::Result<()> {
+        self.out.write_all(columns.join(",").as_bytes())?;
+        self.out.write_all(b"\n")
+    }
+    fn row(&mut self, values: &[f64]) -> io::Result<()> {
+        self.line.clear();
+        let mut buf = ryu::Buffer::new();
+        for (i, v) in values.iter().enumerate() {
+            if i > 0 {
+                self.line.push(b',');
+            }
+            self.line.extend_from_slice(buf.format(*v).as_bytes());
+        }
+        self.line.push(b'\n');
+        self.out.write_all(&self.line)
+    }
+    fn finish(&mut self) -> io::Result<()> {
+        self.out.flush()
+    }
+}
+
+/// The trajectory columns of the format spec, in order: `t`, `z1..zn`,
+/// `zhat1..zhatn`, `e1..en`, `u`, `phi`, `v`, `a_hat_<i>_<j>` (rule-major),
+/// `b_hat_<i>`, `h_<i>`, and `x1..xn` when the plant has its own
+/// coordinates. Indices are 1-based.
+pub fn columns(n: usize, r: usize, physical: bool) -> Vec<String> {
+    let mut c = vec!["t".to_string()];
+    for prefix in ["z", "zhat", "e"] {
+        c.extend((1..=n).map(|j| format!("{prefix}{j}")));
+    }
+    c.extend(["u", "phi", "v"].map(String::from));
+    for i in 1..=r {
+        c.extend((1..=n).map(|j| format!("a_hat_{i}_{j}")));
+    }
+    c.extend((1..=r).map(|i| format!("b_hat_{i}")));
+    c.extend((1..=r).map(|i| format!("h_{i}")));
+    if physical {
+        c.extend((1..=n).map(|j| format!("x{j}")));
+    }
+    c
+}
+
+/// File names inside a run folder.
+pub const TRAJECTORY: &str = "trajectory.csv";
+/// The summary file.
+pub const SUMMARY: &str = "summary.json";
+/// The scenario as run.
+pub const SCENARIO: &str = "scenario.toml";
+
+fn partial(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!(".{name}.partial"))
+}
+
+fn io_err(path: &Path) -> impl FnOnce(io::Error) -> RunError + '_ {
+    move |source| RunError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// A run folder being written: files go to hidden `.NAME.partial` names
+/// and are renamed into place by [`RunDir::commit`], `summary.json` last,
+/// so a folder with a `summary.json` always holds a finished run.
+#[derive(Debug)]
+pub struct RunDir {
+    dir: PathBuf,
+}
+
+impl RunDir {
+    /// Creates the folder (and parents).
+    pub fn create(dir: &Path) -> Result<RunDir, RunError> {
+        fs::create_dir_all(dir).map_err(io_err(dir))?;
+        Ok(RunDir {
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// The folder.
+    pub fn path(&self) -> &Path {
+        &self.dir
+    }
+
+    /// A CSV sink writing the trajectory to its temporary name.
+    pub fn trajectory_sink(&self) -> Result<CsvSink<BufWriter<fs::File>>, RunError> {
+        let p = partial(&self.dir, TRAJECTORY);
+        let f = fs::File::create(&p).map_err(io_err(&p))?;
+        Ok(CsvSink::new(BufWriter::with_capacity(1 << 16, f)))
+    }
+
+    /// Writes the summary and the scenario, then renames all three files
+    /// into place (trajectory, scenario, summary).
+    pub fn commit(self, summary: &Summary, scenario_toml: &str) -> Result<(), RunError> {
+        let sp = partial(&self.dir, SUMMARY);
+        let json = serde_json::to_string_pretty(summary).map_err(|e| RunError::Io {
+            path: sp.display().to_string(),
+            source: io::Error::other(e),
+        })?;
+        fs::write(&sp, json + "\n").map_err(io_err(&sp))?;
+        let cp = partial(&self.dir, SCENARIO);
+        fs::write(&cp, scenario_toml).map_err(io_err(&cp))?;
+        for name in [TRAJECTORY, SCENARIO, SUMMARY] {
+            let from = partial(&self.dir, name);
+            let to = self.dir.join(name);
+            fs::rename(&from, &to).map_err(io_err(&to))?;
+        }
+        Ok(())
+    }
+
+    /// Removes the temporary files (after a failure).
+    pub fn abandon(self) {
+        for name in [TRAJECTORY, SCENARIO, SUMMARY] {
+            let _ = fs::remove_file(partial(&self.dir, name));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_for_two_states_two_rules() {
+        assert_eq!(
+            columns(2, 2, true).join(","),
+            "t,z1,z2,zhat1,zhat2,e1,e2,u,phi,v,a_hat_1_1,a_hat_1_2,a_hat_2_1,a_hat_2_2,b_hat_1,b_hat_2,h_1,h_2,x1,x2"
+        );
+    }
+
+    #[test]
+    fn csv_numbers_round_trip() {
+        let vals = [0.1, 1.0 / 3.0, -2.5e-300, 1e21, f64::MAX, 0.0, f64::NAN];
+        let mut s = CsvSink::new(Vec::new());
+        s.begin(&["a".into()]).unwrap();
+        s.row(&vals).unwrap();
+        let text = String::from_utf8(s.into_inner()).unwrap();
+        let line = text.lines().nth(1).unwrap();
+        for (field, v) in line.split(',').zip(vals) {
+            let back: f64 = field.parse().unwrap();
+            assert!(back == v || (back.is_nan() && v.is_nan()), "{field}");
+        }
+    }
+}

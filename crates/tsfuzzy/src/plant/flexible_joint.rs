@@ -1,0 +1,240 @@
+//! The single-link flexible-joint manipulator (scheme §1; paper eq. 15, 16).
+
+use super::{LocalModels, Plant};
+
+/// Physical parameters of the flexible joint (all > 0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlexibleJoint {
+    /// Link mass times gravity times distance to the centre of mass.
+    pub mgl: f64,
+    /// Link inertia.
+    pub i: f64,
+    /// Rotor inertia.
+    pub j: f64,
+    /// Joint stiffness.
+    pub k: f64,
+}
+
+impl FlexibleJoint {
+    /// The parameters assumed for the paper scenario (scheme §9):
+    /// `MgL = 5, I = 1, J = 1, k = 40`.
+    pub const PAPER: FlexibleJoint = FlexibleJoint {
+        mgl: 5.0,
+        i: 1.0,
+        j: 1.0,
+        k: 40.0,
+    };
+
+    /// Eq. 15 with the `k/J` fix of scheme §9: `x = [q1, q1', q2, q2']`.
+    pub fn physical_derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
+        let (x1, x2, x3, x4) = (x[0], x[1], x[2], x[3]);
+        dx[0] = x2;
+        dx[1] = -(self.mgl / self.i) * x1.sin() - (self.k / self.i) * (x1 - x3);
+        dx[2] = x4;
+        dx[3] = (self.k / self.j) * (x1 - x3) + phi / self.j;
+    }
+
+    /// `a(z)` of eq. 16 as derived again in scheme §1.
+    pub fn a(&self, z: &[f64]) -> f64 {
+        let g = self.mgl / self.i;
+        g * z[0].sin() * (z[1] * z[1] - self.k / self.j)
+            - z[2] * (self.k / self.i + self.k / self.j + g * z[0].cos())
+    }
+
+    /// `b = k / (I J)`.
+    pub fn b(&self) -> f64 {
+        self.k / (self.i * self.j)
+    }
+
+    /// The normal form (eq. 16): a chain of integrators ending in
+    /// `z4' = a(z) + b Phi`.
+    pub fn normal_form_derivative(&self, z: &[f64], phi: f64, dz: &mut [f64]) {
+        dz[0] = z[1];
+        dz[1] = z[2];
+        dz[2] = z[3];
+        dz[3] = self.a(z) + self.b() * phi;
+    }
+
+    /// The analytic gradient of `a(z)` (scheme §1).
+    pub fn grad_a(&self, z: &[f64], out: &mut [f64]) {
+        let g = self.mgl / self.i;
+        let (s, c) = (z[0].sin(), z[0].cos());
+        out[0] = g * (c * (z[1] * z[1] - self.k / self.j) + s * z[2]);
+        out[1] = 2.0 * g * z[1] * s;
+        out[2] = -(self.k / self.i + self.k / self.j + g * c);
+        out[3] = 0.0;
+    }
+
+    /// `z = T(x)` (scheme §1).
+    pub fn to_normal_form(&self, x: &[f64], z: &mut [f64]) {
+        let g = self.mgl / self.i;
+        let ki = self.k / self.i;
+        z[0] = x[0];
+        z[1] = x[1];
+        z[2] = -g * x[0].sin() - ki * (x[0] - x[2]);
+        z[3] = -g * x[0].cos() * x[1] - ki * (x[1] - x[3]);
+    }
+
+    /// `x = T^{-1}(z)` (scheme §1).
+    pub fn from_normal_form(&self, z: &[f64], x: &mut [f64]) {
+        let g = self.mgl / self.i;
+        let ik = self.i / self.k;
+        x[0] = z[0];
+        x[1] = z[1];
+        x[2] = z[0] + ik * (z[2] + g * z[0].sin());
+        x[3] = z[1] + ik * (z[3] + g * z[0].cos() * z[1]);
+    }
+}
+
+impl LocalModels for FlexibleJoint {
+    fn linearize(&self, z: &[f64], a_row: &mut [f64]) -> f64 {
+        self.grad_a(z, a_row);
+        self.b()
+    }
+}
+
+/// The flexible joint as a [`Plant`], integrated either in normal form or
+/// in its physical coordinates (eq. 15) and measured through `T`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlexibleJointPlant {
+    /// The parameters.
+    pub params: FlexibleJoint,
+    /// `true`: integrate eq. 15 in `x`; `false`: integrate eq. 16 in `z`.
+    pub physical: bool,
+}
+
+impl Plant for FlexibleJointPlant {
+    fn name(&self) -> &str {
+        "flexible-joint"
+    }
+    fn dim(&self) -> usize {
+        4
+    }
+    fn derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
+        if self.physical {
+            self.params.physical_derivative(x, phi, dx)
+        } else {
+            self.params.normal_form_derivative(x, phi, dx)
+        }
+    }
+    fn measure(&self, x: &[f64], z: &mut [f64]) {
+        if self.physical {
+            self.params.to_normal_form(x, z)
+        } else {
+            z.copy_from_slice(x)
+        }
+    }
+    fn state_from_normal_form(&self, z: &[f64], x: &mut [f64]) {
+        if self.physical {
+            self.params.from_normal_form(z, x)
+        } else {
+            x.copy_from_slice(z)
+        }
+    }
+    fn has_own_coordinates(&self) -> bool {
+        self.physical
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: FlexibleJoint = FlexibleJoint {
+        mgl: 3.7,
+        i: 1.3,
+        j: 0.7,
+        k: 25.0,
+    };
+
+    #[test]
+    fn t_and_its_inverse_round_trip() {
+        let x = [0.4, -1.1, 0.9, 2.5];
+        let (mut z, mut back) = ([0.0; 4], [0.0; 4]);
+        P.to_normal_form(&x, &mut z);
+        P.from_normal_form(&z, &mut back);
+        for (a, b) in x.iter().zip(&back) {
+            assert!((a - b).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn normal_form_is_the_chain_rule_of_t() {
+        // d/dt T(x) = J_T(x) f(x, Phi) must equal the normal form at z = T(x)
+        let x = [0.7, 0.3, -0.2, 1.4];
+        let phi = 0.8;
+        let mut fx = [0.0; 4];
+        P.physical_derivative(&x, phi, &mut fx);
+        let eps = 1e-6;
+        let mut dz_fd = [0.0; 4];
+        let (mut zp, mut zm, mut xp, mut xm) = ([0.0; 4], [0.0; 4], x, x);
+        for i in 0..4 {
+            xp[i] = x[i] + eps * fx[i];
+            xm[i] = x[i] - eps * fx[i];
+        }
+        P.to_normal_form(&xp, &mut zp);
+        P.to_normal_form(&xm, &mut zm);
+        for i in 0..4 {
+            dz_fd[i] = (zp[i] - zm[i]) / (2.0 * eps);
+        }
+        let mut z = [0.0; 4];
+        P.to_normal_form(&x, &mut z);
+        let mut dz = [0.0; 4];
+        P.normal_form_derivative(&z, phi, &mut dz);
+        for i in 0..4 {
+            assert!(
+                (dz[i] - dz_fd[i]).abs() < 1e-6,
+                "component {i}: {} vs {}",
+                dz[i],
+                dz_fd[i]
+            );
+        }
+    }
+
+    #[test]
+    fn gradient_agrees_with_finite_differences() {
+        for z in [
+            [0.6, 0.6, 0.6, 0.0],
+            [-2.0, 1.5, -3.0, 4.0],
+            [3.1, -3.1, 0.2, -0.5],
+        ] {
+            let mut g = [0.0; 4];
+            P.grad_a(&z, &mut g);
+            for j in 0..4 {
+                let h = 1e-5;
+                let (mut zp, mut zm) = (z, z);
+                zp[j] += h;
+                zm[j] -= h;
+                let fd = (P.a(&zp) - P.a(&zm)) / (2.0 * h);
+                assert!(
+                    (g[j] - fd).abs() < 1e-7 * (1.0 + fd.abs()),
+                    "da/dz{}: {} vs {fd}",
+                    j + 1,
+                    g[j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn spec_linearized_models() {
+        use std::f64::consts::PI;
+        let p = FlexibleJoint::PAPER;
+        let c = 5.0 * (PI * PI - 40.0);
+        let cases = [
+            ([-PI, -PI], [-c, 0.0, -75.0, 0.0]),
+            ([-PI, 0.0], [200.0, 0.0, -75.0, 0.0]),
+            ([0.0, -PI], [c, 0.0, -85.0, 0.0]),
+            ([0.0, 0.0], [-200.0, 0.0, -85.0, 0.0]),
+            ([PI, PI], [-c, 0.0, -75.0, 0.0]),
+        ];
+        for (centre, want) in cases {
+            let mut a = [0.0; 4];
+            let b = p.linearize(&[centre[0], centre[1], 0.0, 0.0], &mut a);
+            assert_eq!(b, 40.0);
+            for (g, w) in a.iter().zip(want) {
+                assert!((g - w).abs() < 1e-9, "{centre:?}: {a:?} vs {want:?}");
+            }
+        }
+    }
+}

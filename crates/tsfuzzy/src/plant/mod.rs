@@ -1,0 +1,46 @@
+//! Plants: the systems the controller drives (scheme §1).
+//!
+//! A [`Plant`] integrates in its own coordinates `x` and is measured in the
+//! normal-form coordinates `z = T(x)` that the controller works in. A plant
+//! whose dynamics in `z` end in `z_n' = a(z) + b(z) Phi` can also offer
+//! [`LocalModels`]: the "linearized" rule consequents of scheme §3.
+
+mod flexible_joint;
+
+pub use flexible_joint::{FlexibleJoint, FlexibleJointPlant};
+
+/// A continuous-time plant driven by the actuator's output `Phi`.
+pub trait Plant: Send + Sync {
+    /// A short name (e.g. `"flexible-joint"`).
+    fn name(&self) -> &str;
+
+    /// Dimension of the plant's own state `x` (and of `z`).
+    fn dim(&self) -> usize;
+
+    /// `x' = f(x, Phi)` into `dx`.
+    fn derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]);
+
+    /// The measurement `z = T(x)` in normal-form coordinates. The default
+    /// is the identity (a plant already in normal form).
+    fn measure(&self, x: &[f64], z: &mut [f64]) {
+        z.copy_from_slice(x);
+    }
+
+    /// `x = T^{-1}(z)`, used to start the plant from a `z0`. Default: the
+    /// identity.
+    fn state_from_normal_form(&self, z: &[f64], x: &mut [f64]) {
+        x.copy_from_slice(z);
+    }
+
+    /// Whether `x` differs from `z` (then runs also record `x1..xn`).
+    fn has_own_coordinates(&self) -> bool {
+        false
+    }
+}
+
+/// Local linear models in normal form (scheme §3): at a point `z*`, the
+/// last row `a = grad a(z*)` and the input gain `b(z*)`.
+pub trait LocalModels: Send + Sync {
+    /// Writes `grad a(z)` into `a_row` and returns `b(z)`.
+    fn linearize(&self, z: &[f64], a_row: &mut [f64]) -> f64;
+}

@@ -1,0 +1,255 @@
+//! Scenario files (`shared/spec/scenario-format.md`): the TOML that
+//! describes one closed-loop run completely.
+//!
+//! [`Scenario`] mirrors the file key for key; unknown keys are errors.
+//! [`Scenario::from_toml`] parses it (syntax and types, with the key path of
+//! any error), and [`Setup::new`](crate::Setup::new) checks its meaning and
+//! turns it into numbers ready to run.
+
+mod values;
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+pub use values::{AHat0, Gains, GainsOrLinearized, Pole, QSpec};
+
+use crate::error::{Issue, ScenarioError};
+
+/// The built-in paper scenario (`scenarios/chen-yu.toml`), embedded.
+pub const PAPER_SCENARIO_TOML: &str = include_str!("../../../../scenarios/chen-yu.toml");
+
+/// One scenario file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Free text, copied into the outputs (and the default output folder).
+    pub name: String,
+    /// Optional free text.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// `[simulation]`.
+    pub simulation: SimulationSpec,
+    /// `[plant]`.
+    pub plant: PlantSpec,
+    /// `[deadzone]`: the actuator's true dead-zone.
+    pub deadzone: DeadZoneSpec,
+    /// `[fuzzy]`.
+    pub fuzzy: FuzzySpec,
+    /// `[controller]`.
+    pub controller: ControllerSpec,
+    /// `[estimator]`.
+    pub estimator: EstimatorSpec,
+}
+
+/// `[simulation]` (scheme §7).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Seconds, > 0.
+    pub duration: f64,
+    /// RK4 step `h` in seconds, > 0 and <= duration.
+    pub step: f64,
+    /// Record every N-th step (step 0 and the last always). Default 1.
+    #[serde(default = "default_record_every")]
+    pub record_every: u64,
+    /// How the command is computed. Default `"continuous"`.
+    #[serde(default)]
+    pub control: ControlMode,
+    /// Seconds, only with `"sampled"`: an integer multiple of `step`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_period: Option<f64>,
+    /// A state component beyond this magnitude means divergence. Default 1e6.
+    #[serde(default = "default_divergence_limit")]
+    pub divergence_limit: f64,
+}
+
+fn default_record_every() -> u64 {
+    1
+}
+fn default_divergence_limit() -> f64 {
+    1e6
+}
+fn default_true() -> bool {
+    true
+}
+
+/// `simulation.control` (scheme §7).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControlMode {
+    /// `u` recomputed at every RK4 stage.
+    #[default]
+    Continuous,
+    /// `u` computed every `sample_period` and held (zero-order hold).
+    Sampled,
+}
+
+/// `plant.coordinates`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Coordinates {
+    /// Integrate the normal form (eq. 16) directly.
+    #[default]
+    NormalForm,
+    /// Integrate the physical model (eq. 15) and measure `z = T(x)`.
+    Physical,
+}
+
+/// `[plant]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// Built-in plant name: `"flexible-joint"`.
+    pub model: String,
+    /// Default `"normal-form"`.
+    #[serde(default)]
+    pub coordinates: Coordinates,
+    /// The plant's parameters by name (flexible joint: `MgL`, `I`, `J`, `k`).
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+    /// Initial state in normal-form coordinates.
+    pub z0: Vec<f64>,
+}
+
+/// A dead-zone `{ m, br, bl }` (scheme §2).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeadZoneSpec {
+    /// Slope, > 0.
+    pub m: f64,
+    /// Right break point, >= 0.
+    pub br: f64,
+    /// Left break point, <= 0, < br.
+    pub bl: f64,
+}
+
+/// `[fuzzy]` (scheme §3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FuzzySpec {
+    /// Which components of z (1-based) drive the rules.
+    pub premises: Vec<usize>,
+    /// Strictly increasing peaks of each premise's triangular partition.
+    pub peaks: Vec<Vec<f64>>,
+}
+
+/// `controller.law`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawSpec {
+    /// Eq. 12.
+    #[default]
+    Paper,
+    /// Scheme §6's certainty-equivalence law.
+    CertaintyEquivalence,
+}
+
+/// `controller.inverse`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InverseSpec {
+    /// The exact inverse.
+    #[default]
+    Exact,
+    /// The tanh-smoothed inverse with `smooth_width`.
+    Smooth,
+}
+
+/// `[controller]` (scheme §4, §6).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Default `"paper"`.
+    #[serde(default)]
+    pub law: LawSpec,
+    /// Poles of `A_s` (numbers, or `[re, im]` pairs); or give `a_d`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poles: Option<Vec<Pole>>,
+    /// Last row of `A_s`; or give `poles`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a_d: Option<Vec<f64>>,
+    /// `Q`: a number (times identity) or `n` rows of `n` numbers.
+    #[serde(rename = "Q")]
+    pub q: QSpec,
+    /// Default `"exact"`.
+    #[serde(default)]
+    pub inverse: InverseSpec,
+    /// `eps` of the smooth inverse; default 0.01 when `inverse = "smooth"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smooth_width: Option<f64>,
+    /// The controller's dead-zone model; default: equal to `[deadzone]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deadzone: Option<DeadZoneSpec>,
+}
+
+/// `[estimator]` (scheme §5).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EstimatorSpec {
+    /// `false` freezes `a_hat` and `b_hat`. Default `true`.
+    #[serde(default = "default_true")]
+    pub adapt: bool,
+    /// Initial estimator state.
+    pub zhat0: Vec<f64>,
+    /// `"linearized"` (default) or `R` rows of `n` numbers.
+    #[serde(default)]
+    pub a_hat0: AHat0,
+    /// `R` numbers, one number, or `"linearized"`.
+    pub b_hat0: GainsOrLinearized,
+    /// Adaptation gains of `a_hat_i`.
+    pub gamma_a: Gains,
+    /// Adaptation gains of `b_hat_i`.
+    pub gamma_b: Gains,
+    /// Projection bounds.
+    pub b_min: Gains,
+}
+
+impl Scenario {
+    /// Parses a scenario from TOML text. Errors name the key path, the
+    /// line and column, and for an unknown key the nearest valid one.
+    pub fn from_toml(text: &str) -> Result<Scenario, ScenarioError> {
+        let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError::Parse {
+            issues: vec![Issue::new("", e.to_string().trim_end())],
+        })?;
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let path = if path == "." { String::new() } else { path };
+            let inner = e.into_inner();
+            let message = crate::error::with_suggestion(inner.message());
+            let location = inner
+                .span()
+                .map(|s| {
+                    let (line, col) = crate::error::line_col(text, s.start);
+                    format!(" (line {line}, column {col})")
+                })
+                .unwrap_or_default();
+            ScenarioError::Parse {
+                issues: vec![Issue::new(&path, &format!("{message}{location}"))],
+            }
+        })
+    }
+
+    /// Reads and parses a scenario file.
+    pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Scenario::from_toml(&text)
+    }
+
+    /// The built-in paper scenario.
+    pub fn paper() -> Scenario {
+        match Scenario::from_toml(PAPER_SCENARIO_TOML) {
+            Ok(s) => s,
+            // The embedded file is checked by the test suite.
+            Err(e) => unreachable!("embedded paper scenario is invalid: {e}"),
+        }
+    }
+
+    /// The scenario as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialize: {e}\n"))
+    }
+}

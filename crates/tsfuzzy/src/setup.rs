@@ -1,0 +1,696 @@
+//! From a parsed [`Scenario`] to a [`Setup`]: every value checked against
+//! the scheme (each problem reported with its key path), defaults filled
+//! in, local models built and the reference design solved. A `Setup` is
+//! immutable and can run any number of times.
+
+use crate::design::Design;
+use crate::error::{nearest, Issue, ScenarioError};
+use crate::plant::{FlexibleJoint, FlexibleJointPlant, LocalModels, Plant};
+use crate::scenario::{
+    AHat0, ControlMode, Coordinates, DeadZoneSpec, Gains, GainsOrLinearized, InverseSpec, LawSpec,
+    Pole, QSpec, Scenario,
+};
+use tsfuzzy_core::companion::a_d_from_poles;
+use tsfuzzy_core::{Complex, Controller, CoreError, DeadZone, Inverse, Law, RuleBase, MAX_STATES};
+
+/// Built-in plant models.
+pub const PLANT_MODELS: &[&str] = &["flexible-joint"];
+
+/// Largest rule count a scenario may ask for.
+pub const MAX_RULES: usize = 100_000;
+
+/// Default `controller.smooth_width` when `inverse = "smooth"`.
+pub const DEFAULT_SMOOTH_WIDTH: f64 = 0.01;
+
+/// A scenario checked and turned into numbers.
+pub struct Setup {
+    /// The scenario as it will run, every default filled in.
+    pub scenario: Scenario,
+    /// State dimension `n`.
+    pub n: usize,
+    /// Rule count `R`.
+    pub r: usize,
+    /// The plant.
+    pub plant: Box<dyn Plant>,
+    /// The actuator's dead-zone.
+    pub truth: DeadZone,
+    /// The controller's dead-zone model.
+    pub model: DeadZone,
+    /// Premise state indices, 0-based.
+    pub premises: Vec<usize>,
+    /// All partitions' peaks, back to back.
+    pub peaks: Vec<f64>,
+    /// Peaks per premise.
+    pub counts: Vec<usize>,
+    /// `A_s`, `P`, `p1`.
+    pub design: Design,
+    /// The control law.
+    pub law: Law,
+    /// The dead-zone inverse.
+    pub inverse: Inverse,
+    /// Whether the estimates adapt.
+    pub adapt: bool,
+    /// Per-rule gains and bounds.
+    pub gamma_a: Vec<f64>,
+    /// Per-rule gains of `b_hat`.
+    pub gamma_b: Vec<f64>,
+    /// Per-rule projection bounds.
+    pub b_min: Vec<f64>,
+    /// Initial `z`.
+    pub z0: Vec<f64>,
+    /// Initial plant state (`T^{-1}(z0)` in physical coordinates).
+    pub x0: Vec<f64>,
+    /// Initial `z_hat`.
+    pub zhat0: Vec<f64>,
+    /// Initial `a_hat`, rule-major `R x n`.
+    pub a_hat0: Vec<f64>,
+    /// Initial `b_hat`.
+    pub b_hat0: Vec<f64>,
+    /// Control mode.
+    pub control: ControlMode,
+    /// RK4 step `h`.
+    pub step: f64,
+    /// `N = round(duration / h)`.
+    pub steps: u64,
+    /// Record every this many steps.
+    pub record_every: u64,
+    /// Steps per sampling period (sampled control).
+    pub sample_every: Option<u64>,
+    /// Divergence limit.
+    pub divergence_limit: f64,
+}
+
+#[derive(Default)]
+struct Checker {
+    issues: Vec<Issue>,
+}
+
+impl Checker {
+    fn bad(&mut self, key: impl AsRef<str>, msg: impl AsRef<str>) {
+        self.issues.push(Issue::new(key.as_ref(), msg.as_ref()));
+    }
+    /// Finite, else an issue; returns whether it was.
+    fn finite(&mut self, key: &str, v: f64) -> bool {
+        if !v.is_finite() {
+            self.bad(key, format!("must be a finite number, got {v}"));
+            return false;
+        }
+        true
+    }
+    fn positive(&mut self, key: &str, v: f64) -> bool {
+        if self.finite(key, v) && v <= 0.0 {
+            self.bad(key, format!("must be > 0, got {v}"));
+            return false;
+        }
+        v.is_finite() && v > 0.0
+    }
+    fn all_finite(&mut self, key: &str, v: &[f64]) -> bool {
+        let mut ok = true;
+        for (i, x) in v.iter().enumerate() {
+            ok &= self.finite(&format!("{key}[{i}]"), *x);
+        }
+        ok
+    }
+    fn length(&mut self, key: &str, v: &[f64], n: usize, what: &str) -> bool {
+        if v.len() != n {
+            self.bad(
+                key,
+                format!("must have {n} entries ({what}), got {}", v.len()),
+            );
+            return false;
+        }
+        self.all_finite(key, v)
+    }
+    fn gains(&mut self, key: &str, g: &Gains, r: usize) -> Option<Vec<f64>> {
+        match g.expand(r) {
+            Some(v) => {
+                if let Gains::All(x) = g {
+                    if !self.finite(key, *x) {
+                        return None;
+                    }
+                } else if !self.all_finite(key, &v) {
+                    return None;
+                }
+                Some(v)
+            }
+            None => {
+                let got = match g {
+                    Gains::PerRule(v) => v.len(),
+                    Gains::All(_) => 1,
+                };
+                self.bad(
+                    key,
+                    format!("must be one number or a list of {r} numbers (one per rule), got {got} numbers"),
+                );
+                None
+            }
+        }
+    }
+    fn deadzone(&mut self, key: &str, d: &DeadZoneSpec) -> Option<DeadZone> {
+        let mut ok = self.positive(&format!("{key}.m"), d.m);
+        ok &= self.finite(&format!("{key}.br"), d.br);
+        ok &= self.finite(&format!("{key}.bl"), d.bl);
+        if !ok {
+            return None;
+        }
+        if d.br < 0.0 {
+            self.bad(format!("{key}.br"), format!("must be >= 0, got {}", d.br));
+            ok = false;
+        }
+        if d.bl > 0.0 {
+            self.bad(format!("{key}.bl"), format!("must be <= 0, got {}", d.bl));
+            ok = false;
+        }
+        if ok && d.bl >= d.br && !(d.bl == 0.0 && d.br == 0.0) {
+            self.bad(
+                key,
+                format!("needs bl < br, got bl = {} and br = {}", d.bl, d.br),
+            );
+            ok = false;
+        }
+        if !ok {
+            return None;
+        }
+        DeadZone::new(d.m, d.br, d.bl).ok()
+    }
+}
+
+fn build_plant(s: &Scenario, c: &mut Checker) -> Option<(Box<dyn Plant>, Box<dyn LocalModels>)> {
+    let spec = &s.plant;
+    match spec.model.as_str() {
+        "flexible-joint" => {
+            const NAMES: [&str; 4] = ["MgL", "I", "J", "k"];
+            let mut ok = true;
+            for key in spec.params.keys() {
+                if !NAMES.contains(&key.as_str()) {
+                    let hint = nearest(key, NAMES)
+                        .map(|n| format!("; did you mean `{n}`?"))
+                        .unwrap_or_default();
+                    c.bad(
+                        format!("plant.params.{key}"),
+                        format!("unknown parameter of the flexible-joint plant (it has MgL, I, J, k){hint}"),
+                    );
+                    ok = false;
+                }
+            }
+            let mut vals = [0.0; 4];
+            for (v, name) in vals.iter_mut().zip(NAMES) {
+                match spec.params.get(name) {
+                    Some(x) => ok &= c.positive(&format!("plant.params.{name}"), *x),
+                    None => {
+                        c.bad(
+                            format!("plant.params.{name}"),
+                            "missing: the flexible-joint plant needs MgL, I, J and k (all > 0)",
+                        );
+                        ok = false;
+                    }
+                }
+                *v = spec.params.get(name).copied().unwrap_or(f64::NAN);
+            }
+            if !ok {
+                return None;
+            }
+            let params = FlexibleJoint {
+                mgl: vals[0],
+                i: vals[1],
+                j: vals[2],
+                k: vals[3],
+            };
+            let plant = FlexibleJointPlant {
+                params,
+                physical: spec.coordinates == Coordinates::Physical,
+            };
+            Some((Box::new(plant), Box::new(params)))
+        }
+        other => {
+            let hint = nearest(other, PLANT_MODELS.iter().copied())
+                .map(|n| format!("; did you mean \"{n}\"?"))
+                .unwrap_or_default();
+            c.bad(
+                "plant.model",
+                format!(
+                    "unknown plant model \"{other}\" (built-in: {}){hint}",
+                    PLANT_MODELS.join(", ")
+                ),
+            );
+            None
+        }
+    }
+}
+
+impl Setup {
+    /// Checks `scenario` and builds everything a run needs. Every problem
+    /// found is reported, each with its key path.
+    pub fn new(scenario: &Scenario) -> Result<Setup, ScenarioError> {
+        let mut c = Checker::default();
+        let mut sc = scenario.clone();
+
+        // [simulation]
+        let sim = &sc.simulation;
+        let dur_ok = c.positive("simulation.duration", sim.duration);
+        let step_ok = c.positive("simulation.step", sim.step);
+        let mut steps = 0u64;
+        if dur_ok && step_ok {
+            if sim.step > sim.duration {
+                c.bad(
+                    "simulation.step",
+                    format!(
+                        "must be <= simulation.duration ({}), got {}",
+                        sim.duration, sim.step
+                    ),
+                );
+            } else {
+                let ratio = (sim.duration / sim.step).round();
+                if ratio > 1e12 {
+                    c.bad(
+                        "simulation.step",
+                        format!("gives {ratio:e} steps; at most 1e12 are allowed"),
+                    );
+                } else {
+                    steps = ratio as u64;
+                }
+            }
+        }
+        if sim.record_every == 0 {
+            c.bad(
+                "simulation.record_every",
+                "must be >= 1 (1 records every step)",
+            );
+        }
+        c.positive("simulation.divergence_limit", sim.divergence_limit);
+        let mut sample_every = None;
+        if sim.control == ControlMode::Sampled {
+            match sim.sample_period {
+                None => c.bad(
+                    "simulation.sample_period",
+                    "missing: control = \"sampled\" needs a sample_period (an integer multiple of step)",
+                ),
+                Some(tp) => {
+                    if c.positive("simulation.sample_period", tp) && step_ok {
+                        let k = (tp / sim.step).round();
+                        if k < 1.0 || ((tp / sim.step) - k).abs() > 1e-9 * k {
+                            c.bad(
+                                "simulation.sample_period",
+                                format!(
+                                    "must be an integer multiple of simulation.step ({}), got {tp} = {} steps",
+                                    sim.step,
+                                    tp / sim.step
+                                ),
+                            );
+                        } else {
+                            sample_every = Some(k as u64);
+                        }
+                    }
+                }
+            }
+        }
+
+        // [plant]
+        let built = build_plant(&sc, &mut c);
+        let n = built.as_ref().map_or(sc.plant.z0.len(), |(p, _)| p.dim());
+        let z0_ok = c.length("plant.z0", &sc.plant.z0, n, "one per state");
+
+        // [deadzone], [controller.deadzone]
+        let truth = c.deadzone("deadzone", &sc.deadzone);
+        let model_spec = sc.controller.deadzone.unwrap_or(sc.deadzone);
+        let model = c.deadzone("controller.deadzone", &model_spec);
+        sc.controller.deadzone = Some(model_spec);
+
+        // [fuzzy]
+        let fz = &sc.fuzzy;
+        let mut premises = Vec::new();
+        let mut fuzzy_ok = true;
+        if fz.premises.is_empty() {
+            c.bad(
+                "fuzzy.premises",
+                "must list at least one state component (1-based)",
+            );
+            fuzzy_ok = false;
+        }
+        if fz.premises.len() > MAX_STATES {
+            c.bad(
+                "fuzzy.premises",
+                format!("at most {MAX_STATES} premises are supported"),
+            );
+            fuzzy_ok = false;
+        }
+        for (i, &p) in fz.premises.iter().enumerate() {
+            let key = format!("fuzzy.premises[{i}]");
+            if p < 1 || p > n {
+                c.bad(
+                    &key,
+                    format!("must be a state component between 1 and {n}, got {p}"),
+                );
+                fuzzy_ok = false;
+            } else if fz.premises[..i].contains(&p) {
+                c.bad(
+                    &key,
+                    format!("z{p} is already a premise; each component may appear once"),
+                );
+                fuzzy_ok = false;
+            } else {
+                premises.push(p - 1);
+            }
+        }
+        if fz.peaks.len() != fz.premises.len() {
+            c.bad(
+                "fuzzy.peaks",
+                format!(
+                    "must have one list of peaks per premise ({}), got {}",
+                    fz.premises.len(),
+                    fz.peaks.len()
+                ),
+            );
+            fuzzy_ok = false;
+        }
+        let mut peaks = Vec::new();
+        let mut counts = Vec::new();
+        let mut r: usize = 1;
+        for (i, part) in fz.peaks.iter().enumerate() {
+            let key = format!("fuzzy.peaks[{i}]");
+            if part.len() < 2 {
+                c.bad(&key, format!("needs at least 2 peaks, got {}", part.len()));
+                fuzzy_ok = false;
+                continue;
+            }
+            if !c.all_finite(&key, part) {
+                fuzzy_ok = false;
+                continue;
+            }
+            if let Some(j) = part.windows(2).position(|w| w[0] >= w[1]) {
+                c.bad(
+                    format!("{key}[{}]", j + 1),
+                    format!(
+                        "peaks must be strictly increasing, but {} follows {}",
+                        part[j + 1],
+                        part[j]
+                    ),
+                );
+                fuzzy_ok = false;
+            }
+            peaks.extend_from_slice(part);
+            counts.push(part.len());
+            r = r.saturating_mul(part.len());
+        }
+        if r > MAX_RULES {
+            c.bad(
+                "fuzzy.peaks",
+                format!("gives {r} rules; at most {MAX_RULES} are supported"),
+            );
+            fuzzy_ok = false;
+        }
+
+        // [controller]
+        let ctl = &sc.controller;
+        let mut a_d: Option<Vec<f64>> = None;
+        match (&ctl.poles, &ctl.a_d) {
+            (Some(_), Some(_)) => c.bad("controller", "give either poles or a_d, not both"),
+            (None, None) => c.bad(
+                "controller",
+                "missing: give poles (e.g. poles = [-5.0, -5.0, -5.0, -5.0]) or a_d, the last row of A_s",
+            ),
+            (None, Some(v)) => {
+                if c.length("controller.a_d", v, n, "the last row of A_s, one per state") {
+                    a_d = Some(v.clone());
+                }
+            }
+            (Some(poles), None) => {
+                let mut ok = true;
+                if poles.len() != n {
+                    c.bad(
+                        "controller.poles",
+                        format!("must have {n} poles (one per state), got {}", poles.len()),
+                    );
+                    ok = false;
+                }
+                let cs: Vec<Complex> = poles
+                    .iter()
+                    .map(|p| match *p {
+                        Pole::Real(re) => Complex::real(re),
+                        Pole::Complex([re, im]) => Complex::new(re, im),
+                    })
+                    .collect();
+                for (i, p) in cs.iter().enumerate() {
+                    let key = format!("controller.poles[{i}]");
+                    if !p.is_finite() {
+                        c.bad(&key, "must be finite");
+                        ok = false;
+                    } else if p.re >= 0.0 {
+                        c.bad(&key, format!("must lie in the open left half plane (real part < 0), got {p}"));
+                        ok = false;
+                    }
+                }
+                if ok {
+                    let mut v = vec![0.0; n];
+                    match a_d_from_poles(&cs, &mut v) {
+                        Ok(()) => a_d = Some(v),
+                        Err(CoreError::PolesNotConjugate) => c.bad(
+                            "controller.poles",
+                            "complex poles must come in conjugate pairs: [re, im] needs a [re, -im]",
+                        ),
+                        Err(e) => c.bad("controller.poles", e.to_string()),
+                    }
+                }
+            }
+        }
+        let q: Option<Vec<f64>> = match &ctl.q {
+            QSpec::Scalar(x) => {
+                if c.positive("controller.Q", *x) {
+                    let mut q = vec![0.0; n * n];
+                    for i in 0..n {
+                        q[i * n + i] = *x;
+                    }
+                    Some(q)
+                } else {
+                    None
+                }
+            }
+            QSpec::Matrix(rows) => {
+                let mut ok = rows.len() == n;
+                if !ok {
+                    c.bad(
+                        "controller.Q",
+                        format!("must have {n} rows of {n} numbers, got {} rows", rows.len()),
+                    );
+                }
+                for (i, row) in rows.iter().enumerate() {
+                    ok &= c.length(&format!("controller.Q[{i}]"), row, n, "a row of Q");
+                }
+                ok.then(|| rows.iter().flatten().copied().collect())
+            }
+        };
+        let mut design = None;
+        if let (Some(a_d), Some(q)) = (&a_d, &q) {
+            let key = if ctl.poles.is_some() {
+                "controller.poles"
+            } else {
+                "controller.a_d"
+            };
+            match Design::new(a_d, q) {
+                Ok(d) => design = Some(d),
+                Err(e @ CoreError::NotHurwitz { .. }) => c.bad(
+                    key,
+                    format!(
+                        "{e}; A_s must be Hurwitz (every eigenvalue with negative real part) for a positive definite P to exist"
+                    ),
+                ),
+                Err(CoreError::QNotSymmetric) => c.bad("controller.Q", "must be symmetric"),
+                Err(CoreError::QNotPositiveDefinite) => c.bad("controller.Q", "must be positive definite"),
+                Err(e) => c.bad(key, e.to_string()),
+            }
+        }
+        let mut smooth_fill = None;
+        let inverse = match ctl.inverse {
+            InverseSpec::Exact => Inverse::Exact,
+            InverseSpec::Smooth => {
+                let w = ctl.smooth_width.unwrap_or(DEFAULT_SMOOTH_WIDTH);
+                smooth_fill = Some(w);
+                c.positive("controller.smooth_width", w);
+                Inverse::Smooth { width: w }
+            }
+        };
+        let law = match ctl.law {
+            LawSpec::Paper => Law::Paper,
+            LawSpec::CertaintyEquivalence => Law::CertaintyEquivalence,
+        };
+
+        // [estimator]
+        let est = &sc.estimator;
+        let zhat_ok = c.length("estimator.zhat0", &est.zhat0, n, "one per state");
+        let gamma_a = c.gains("estimator.gamma_a", &est.gamma_a, r);
+        let gamma_b = c.gains("estimator.gamma_b", &est.gamma_b, r);
+        let b_min = c.gains("estimator.b_min", &est.b_min, r);
+        for (key, g) in [
+            ("estimator.gamma_a", &gamma_a),
+            ("estimator.gamma_b", &gamma_b),
+        ] {
+            for (i, x) in g.iter().flatten().enumerate() {
+                if *x < 0.0 {
+                    c.bad(format!("{key}[{i}]"), format!("must be >= 0, got {x}"));
+                }
+            }
+        }
+        let mut b_min_ok = b_min.is_some();
+        for (i, x) in b_min.iter().flatten().enumerate() {
+            if *x <= 0.0 {
+                c.bad(
+                    format!("estimator.b_min[{i}]"),
+                    format!("must be > 0, got {x}"),
+                );
+                b_min_ok = false;
+            }
+        }
+
+        // local models at the rule centres, when asked for
+        let mut a_hat0 = Vec::new();
+        let rule_base = if fuzzy_ok && n > 0 {
+            RuleBase::new(n, &premises, &peaks, &counts).ok()
+        } else {
+            None
+        };
+        let wants_linear = matches!(est.a_hat0, AHat0::Linearized(_))
+            || matches!(est.b_hat0, GainsOrLinearized::Linearized(_));
+        let mut lin_a = Vec::new();
+        let mut lin_b = Vec::new();
+        if let (true, Some(rb), Some((_, local))) = (wants_linear, &rule_base, &built) {
+            let mut centre = vec![0.0; n];
+            let mut row = vec![0.0; n];
+            for i in 0..r {
+                if rb.centre(i, &mut centre).is_ok() {
+                    lin_b.push(local.linearize(&centre, &mut row));
+                    lin_a.extend_from_slice(&row);
+                }
+            }
+        }
+        match &est.a_hat0 {
+            AHat0::Linearized(_) => a_hat0 = lin_a,
+            AHat0::Rows(rows) => {
+                if rows.len() != r {
+                    c.bad(
+                        "estimator.a_hat0",
+                        format!("must be \"linearized\" or {r} rows (one per rule) of {n} numbers, got {} rows", rows.len()),
+                    );
+                }
+                for (i, row) in rows.iter().enumerate() {
+                    c.length(
+                        &format!("estimator.a_hat0[{i}]"),
+                        row,
+                        n,
+                        "the rule's last row a_hat_i",
+                    );
+                    a_hat0.extend_from_slice(row);
+                }
+            }
+        }
+        let b_hat0 = match &est.b_hat0 {
+            GainsOrLinearized::Linearized(_) => lin_b,
+            GainsOrLinearized::Values(g) => c.gains("estimator.b_hat0", g, r).unwrap_or_default(),
+        };
+        if b_min_ok && b_hat0.len() == r {
+            for (i, (b, bm)) in b_hat0.iter().zip(b_min.iter().flatten()).enumerate() {
+                if b.abs() < *bm {
+                    c.bad(
+                        format!("estimator.b_hat0[{i}]"),
+                        format!(
+                            "|b_hat0| = {} is below b_min = {bm}: the projection needs every |b_hat_i(0)| >= b_min_i",
+                            b.abs()
+                        ),
+                    );
+                }
+            }
+        }
+
+        if smooth_fill.is_some() {
+            sc.controller.smooth_width = smooth_fill;
+        }
+        if !c.issues.is_empty() {
+            return Err(ScenarioError::Invalid { issues: c.issues });
+        }
+        // Everything needed is present when no issue was raised.
+        let (
+            Some((plant, _)),
+            Some(truth),
+            Some(model),
+            Some(design),
+            Some(gamma_a),
+            Some(gamma_b),
+            Some(b_min),
+        ) = (built, truth, model, design, gamma_a, gamma_b, b_min)
+        else {
+            return Err(ScenarioError::Invalid {
+                issues: vec![Issue::new("", "incomplete scenario")],
+            });
+        };
+        debug_assert!(z0_ok && zhat_ok);
+        let mut x0 = vec![0.0; n];
+        plant.state_from_normal_form(&sc.plant.z0, &mut x0);
+        let setup = Setup {
+            n,
+            r,
+            plant,
+            truth,
+            model,
+            premises,
+            peaks,
+            counts,
+            design,
+            law,
+            inverse,
+            adapt: sc.estimator.adapt,
+            gamma_a,
+            gamma_b,
+            b_min,
+            z0: sc.plant.z0.clone(),
+            x0,
+            zhat0: sc.estimator.zhat0.clone(),
+            a_hat0,
+            b_hat0,
+            control: sc.simulation.control,
+            step: sc.simulation.step,
+            steps,
+            record_every: sc.simulation.record_every,
+            sample_every,
+            divergence_limit: sc.simulation.divergence_limit,
+            scenario: sc,
+        };
+        // a last consistency check through the core's own validation
+        setup.controller().map_err(|e| ScenarioError::Invalid {
+            issues: vec![Issue::new("", &format!("controller set-up failed: {e}"))],
+        })?;
+        Ok(setup)
+    }
+
+    /// The rule base over this set-up's storage.
+    pub fn rule_base(&self) -> Result<RuleBase<'_>, CoreError> {
+        RuleBase::new(self.n, &self.premises, &self.peaks, &self.counts)
+    }
+
+    /// The core controller over this set-up's storage.
+    pub fn controller(&self) -> Result<Controller<'_>, CoreError> {
+        Controller::new(
+            self.rule_base()?,
+            tsfuzzy_core::controller::ControllerParams {
+                a_d: &self.design.a_d,
+                p1: &self.design.p1,
+                model: self.model,
+                law: self.law,
+                inverse: self.inverse,
+                gamma_a: &self.gamma_a,
+                gamma_b: &self.gamma_b,
+                b_min: &self.b_min,
+                adapt: self.adapt,
+            },
+        )
+    }
+
+    /// The rule centres (`R x n`, rule-major).
+    pub fn rule_centres(&self) -> Vec<f64> {
+        let mut out = vec![0.0; self.r * self.n];
+        if let Ok(rb) = self.rule_base() {
+            for (i, c) in out.chunks_exact_mut(self.n).enumerate() {
+                let _ = rb.centre(i, c);
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,191 @@
+//! Closed-loop properties of the paper scenario and its variants
+//! (scheme §5 to §8). Run with `cargo test --release` for speed.
+
+use tsfuzzy::output::MemorySink;
+use tsfuzzy::scenario::{ControlMode, Coordinates, Gains};
+use tsfuzzy::{run, Scenario, Setup, Summary};
+
+fn simulate(s: &Scenario) -> (Summary, MemorySink) {
+    let setup = Setup::new(s).unwrap_or_else(|e| panic!("{e}"));
+    let mut rows = MemorySink::default();
+    let summary = run(&setup, &mut rows).expect("run");
+    (summary, rows)
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn paper_scenario_converges_and_stays_finite() {
+    let (s, rows) = simulate(&Scenario::paper());
+    assert!(!s.diverged);
+    assert_eq!(s.steps, 10_000);
+    assert_eq!(rows.rows.len(), 1001);
+    assert_eq!(s.t_end, 10.0);
+    let norm = s.final_z.iter().map(|v| v * v).sum::<f64>().sqrt();
+    assert!(norm < 1e-3, "|z(10 s)| = {norm}");
+    assert!(rows.rows.iter().flatten().all(|v| v.is_finite()));
+    // rows are at t_k = k h for k = 0, 10, 20, ... (a product, not a sum)
+    let t = rows.column("t").unwrap();
+    for (i, ti) in t.iter().enumerate() {
+        assert_eq!(*ti, (10 * i) as f64 * 0.001);
+    }
+    // e = z - zhat in every row, phi = Phi(u) of the actuator
+    for r in &rows.rows {
+        for j in 0..4 {
+            assert_eq!(r[9 + j], r[1 + j] - r[5 + j]);
+        }
+        let u = r[13];
+        let phi = if u >= 0.75 {
+            u - 0.75
+        } else if u <= -0.75 {
+            u + 0.75
+        } else {
+            0.0
+        };
+        assert_eq!(r[14], phi);
+    }
+    // the metrics agree with the recorded rows
+    let u = rows.column("u").unwrap();
+    assert_eq!(s.max_abs_u, u.iter().fold(0.0f64, |m, x| m.max(x.abs())));
+    assert_eq!(s.final_z[0], rows.last("z1").unwrap());
+}
+
+#[test]
+fn frozen_estimates_give_a_different_trajectory() {
+    let mut sc = Scenario::paper();
+    sc.estimator.adapt = false;
+    let (frozen, rows_f) = simulate(&sc);
+    let (adaptive, rows_a) = simulate(&Scenario::paper());
+    assert!(frozen.final_z.iter().all(|v| v.is_finite()));
+    // a_hat and b_hat never move when frozen
+    let first = &rows_f.rows[0];
+    for r in &rows_f.rows {
+        assert_eq!(r[16..16 + 45], first[16..16 + 45]);
+    }
+    let z1f = rows_f.column("z1").unwrap();
+    let z1a = rows_a.column("z1").unwrap();
+    assert!(
+        max_abs_diff(&z1f, &z1a) > 1e-3,
+        "adaptation made no difference"
+    );
+    assert_ne!(frozen.iae_z1, adaptive.iae_z1);
+}
+
+#[test]
+fn physical_and_normal_form_coordinates_agree() {
+    let mut phys = Scenario::paper();
+    phys.plant.coordinates = Coordinates::Physical;
+    let (sp, rp) = simulate(&phys);
+    let (sn, rn) = simulate(&Scenario::paper());
+    assert!(!sp.diverged && !sn.diverged);
+    assert!(rp
+        .columns
+        .ends_with(&["x1".into(), "x2".into(), "x3".into(), "x4".into()]));
+    for j in 1..=4 {
+        let name = format!("z{j}");
+        let d = max_abs_diff(&rp.column(&name).unwrap(), &rn.column(&name).unwrap());
+        assert!(d < 1e-6, "{name} differs by {d}");
+    }
+    // and x1 = z1, x2 = z2 in the physical run
+    assert_eq!(rp.column("x1").unwrap(), rp.column("z1").unwrap());
+}
+
+/// Smallest |b_hat_i| over all rules and rows, and the largest change of
+/// any b_hat_i over one step that starts within 0.05 above `b_min`: what
+/// one RK4 step can overshoot the projection's boundary by.
+fn closest_b_hat(rows: &MemorySink, b_min: f64) -> (f64, f64) {
+    let (mut closest, mut jump) = (f64::INFINITY, 0.0f64);
+    for i in 1..=9 {
+        let b = rows.column(&format!("b_hat_{i}")).unwrap();
+        for v in b.iter().filter(|v| v.is_finite()) {
+            closest = closest.min(v.abs());
+        }
+        for w in b.windows(2) {
+            if w[0].abs() >= b_min && w[0].abs() <= b_min + 0.05 {
+                jump = jump.max((w[1] - w[0]).abs());
+            }
+        }
+    }
+    (closest, jump)
+}
+
+#[test]
+fn projection_keeps_b_hat_away_from_zero() {
+    // A ten times faster b_hat adaptation than the paper's drives several
+    // b_hat_i down from 1.9: with b_min = 1.8 the projection must stop them
+    // there (up to one step's overshoot) ...
+    let mut sc = Scenario::paper();
+    sc.simulation.duration = 2.0;
+    sc.simulation.record_every = 1;
+    sc.estimator.gamma_b = Gains::All(1e4);
+    sc.estimator.b_min = Gains::All(1.8);
+    let (s, rows) = simulate(&sc);
+    assert!(!s.diverged);
+    let (closest, jump) = closest_b_hat(&rows, 1.8);
+    assert!(
+        jump > 0.0 && jump < 0.01,
+        "one step near the bound moves {jump}"
+    );
+    assert!(
+        closest >= 1.8 - jump,
+        "closest |b_hat| = {closest}, one step moves {jump}"
+    );
+    assert!(
+        closest < 1.8 + 1e-3,
+        "the projection never acted (closest {closest})"
+    );
+
+    // ... while with the paper's tiny b_min the same law takes them far
+    // below 1.8 (and, here, through zero): the projection is what held them.
+    sc.estimator.b_min = Gains::All(0.0051);
+    let (_, free) = simulate(&sc);
+    let (closest_free, _) = closest_b_hat(&free, 0.0051);
+    assert!(
+        closest_free < 1.0,
+        "without projection |b_hat| stayed >= {closest_free}"
+    );
+}
+
+#[test]
+fn sampled_control_holds_u_between_samples() {
+    let mut sc = Scenario::paper();
+    sc.simulation.duration = 1.0;
+    sc.simulation.record_every = 1;
+    sc.simulation.control = ControlMode::Sampled;
+    sc.simulation.sample_period = Some(0.005);
+    let (s, rows) = simulate(&sc);
+    assert!(!s.diverged);
+    let u = rows.column("u").unwrap();
+    for (k, w) in u.windows(2).enumerate() {
+        // u changes only at sampling instants (every 5 steps)
+        if (k + 1) % 5 != 0 {
+            assert_eq!(w[0], w[1], "u changed between samples at step {}", k + 1);
+        }
+    }
+    // and it does change at some instants
+    assert!(u.windows(2).any(|w| w[0] != w[1]));
+}
+
+#[test]
+fn a_blowing_up_run_stops_and_reports_divergence() {
+    // An unstable plant start with a tiny divergence limit.
+    let mut sc = Scenario::paper();
+    sc.simulation.divergence_limit = 5.0;
+    sc.simulation.record_every = 100;
+    let (s, rows) = simulate(&sc);
+    assert!(s.diverged);
+    let at = s.diverged_at.unwrap();
+    assert!(at > 0.0 && at < 10.0);
+    // the last recorded row is the diverged step
+    assert_eq!(rows.last("t").unwrap(), at);
+    assert_eq!(s.t_end, at);
+    assert!(s.diverged_component.is_some());
+    let last = rows.rows.last().unwrap();
+    assert!(last.iter().any(|v| v.abs() > 5.0 || !v.is_finite()));
+}
