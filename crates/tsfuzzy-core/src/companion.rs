@@ -110,7 +110,7 @@ pub fn is_hurwitz(a_d: &[f64]) -> bool {
     let mut r1 = [0.0f64; MAX_STATES / 2 + 2];
     for j in 0..width {
         r0[j] = d.get(2 * j).copied().unwrap_or(0.0);
-        r1[j] = if 2 * j + 1 <= n { d[2 * j + 1] } else { 0.0 };
+        r1[j] = if 2 * j < n { d[2 * j + 1] } else { 0.0 };
     }
     // rows 2..=n of the Routh array; every first-column entry must be > 0
     for _ in 2..=n {

@@ -2,8 +2,6 @@
 //! instead of panicking; the per-step functions are infallible (non-finite
 //! numbers propagate and are caught by the simulator's divergence check).
 
-use crate::Complex;
-use crate::MAX_STATES;
 use core::fmt;
 
 /// What went wrong while setting up a piece of the scheme.
@@ -31,15 +29,10 @@ pub enum CoreError {
         /// Which value (and the constraint it breaks).
         what: &'static str,
     },
-    /// The companion matrix `A_s` is not Hurwitz (scheme §4): some eigenvalue
-    /// has a non-negative real part. The eigenvalues are reported, sorted by
-    /// ascending real part.
-    NotHurwitz {
-        /// The eigenvalues of `A_s`; only the first `n` are meaningful.
-        eigenvalues: [Complex; MAX_STATES],
-        /// The state dimension.
-        n: usize,
-    },
+    /// `A_s` is not Hurwitz (scheme §4): some eigenvalue has a non-negative
+    /// real part, so no positive definite `P` exists.
+    /// [`crate::companion::eigenvalues`] says which.
+    NotHurwitz,
     /// `Q` is not symmetric.
     QNotSymmetric,
     /// `Q` is not positive definite.
@@ -53,16 +46,6 @@ pub enum CoreError {
     NoConvergence,
 }
 
-impl CoreError {
-    /// The eigenvalues carried by [`CoreError::NotHurwitz`], if any.
-    pub fn eigenvalues(&self) -> Option<&[Complex]> {
-        match self {
-            CoreError::NotHurwitz { eigenvalues, n } => eigenvalues.get(..*n),
-            _ => None,
-        }
-    }
-}
-
 impl fmt::Display for CoreError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -73,15 +56,8 @@ impl fmt::Display for CoreError {
             } => write!(f, "{what}: expected length {expected}, got {got}"),
             CoreError::Dimension { what, got } => write!(f, "{what}: unsupported size {got}"),
             CoreError::Value { what } => write!(f, "invalid value: {what}"),
-            CoreError::NotHurwitz { .. } => {
-                f.write_str("A_s is not Hurwitz (an eigenvalue has a non-negative real part); eigenvalues: ")?;
-                for (i, e) in self.eigenvalues().unwrap_or(&[]).iter().enumerate() {
-                    if i > 0 {
-                        f.write_str(", ")?;
-                    }
-                    write!(f, "{e}")?;
-                }
-                Ok(())
+            CoreError::NotHurwitz => {
+                f.write_str("A_s is not Hurwitz (an eigenvalue has a non-negative real part)")
             }
             CoreError::QNotSymmetric => f.write_str("Q is not symmetric"),
             CoreError::QNotPositiveDefinite => f.write_str("Q is not positive definite"),

@@ -42,9 +42,7 @@ pub fn z_hat_derivative(
         return;
     }
     // A_s z_hat: the shift, then the last row a_d . z_hat
-    for j in 0..n - 1 {
-        dz_hat[j] = z_hat[j + 1];
-    }
+    dz_hat[..n - 1].copy_from_slice(&z_hat[1..n]);
     let mut last = crate::dot(a_d, z_hat);
     let mut corr = 0.0;
     let mut bsum = 0.0;

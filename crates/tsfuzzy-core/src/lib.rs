@@ -26,6 +26,10 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// Comparisons are written `!(x > 0.0)` on purpose: NaN must fail them.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Dense kernels index several arrays by the same counters.
+#![allow(clippy::needless_range_loop)]
 
 #[cfg(test)]
 extern crate std;

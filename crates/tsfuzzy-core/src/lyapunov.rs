@@ -61,9 +61,7 @@ pub fn check_q(q: &[f64], n: usize, work: &mut [f64]) -> Result<(), CoreError> {
 ///
 /// Errors: `Q` not symmetric or not positive definite; the system is
 /// singular; or the solution is not positive definite, which by Lyapunov's
-/// theorem means `A` is not Hurwitz ([`CoreError::NotHurwitz`], whose
-/// eigenvalue list is filled in by [`crate::companion`]-aware callers; here
-/// it is left as NaN since `A` is general).
+/// theorem means `A` is not Hurwitz ([`CoreError::NotHurwitz`]).
 pub fn solve_lyapunov(
     a: &[f64],
     q: &[f64],
@@ -116,10 +114,7 @@ pub fn solve_lyapunov(
     let w = &mut work[..n * n];
     w.copy_from_slice(p);
     if !cholesky_in_place(w, n)? {
-        return Err(CoreError::NotHurwitz {
-            eigenvalues: [crate::Complex::new(f64::NAN, f64::NAN); MAX_STATES],
-            n,
-        });
+        return Err(CoreError::NotHurwitz);
     }
     Ok(())
 }
@@ -235,7 +230,7 @@ mod tests {
         let mut w = [0.0; workspace_len(4)];
         assert!(matches!(
             solve_lyapunov(&a, &q, 4, &mut p, &mut w),
-            Err(CoreError::NotHurwitz { .. })
+            Err(CoreError::NotHurwitz)
         ));
         let a2 = [0.0, 1.0, -2.0, -3.0];
         let mut p2 = [0.0; 4];

@@ -28,6 +28,42 @@ pub struct Design {
     pub residual: f64,
 }
 
+/// Why a reference design failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DesignError {
+    /// `A_s` is not Hurwitz; its eigenvalues, ascending real part.
+    NotHurwitz {
+        /// The eigenvalues of `A_s`.
+        eigenvalues: Vec<Complex>,
+    },
+    /// Anything else (`Q` not symmetric positive definite, sizes).
+    Core(CoreError),
+}
+
+impl From<CoreError> for DesignError {
+    fn from(e: CoreError) -> Self {
+        DesignError::Core(e)
+    }
+}
+
+impl std::fmt::Display for DesignError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DesignError::NotHurwitz { eigenvalues } => {
+                let list: Vec<String> = eigenvalues.iter().map(|e| format!("{e}")).collect();
+                write!(
+                    f,
+                    "A_s is not Hurwitz: its eigenvalues are {} (every real part must be negative)",
+                    list.join(", ")
+                )
+            }
+            DesignError::Core(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for DesignError {}
+
 /// The eigenvalues of the companion matrix of `a_d`.
 pub fn companion_eigenvalues(a_d: &[f64]) -> Result<Vec<Complex>, CoreError> {
     let mut e = vec![Complex::default(); a_d.len()];
@@ -38,24 +74,20 @@ pub fn companion_eigenvalues(a_d: &[f64]) -> Result<Vec<Complex>, CoreError> {
 impl Design {
     /// Designs from `a_d` and `Q` (row-major `n x n`). Errors: `A_s` not
     /// Hurwitz (with its eigenvalues), `Q` not symmetric positive definite.
-    pub fn new(a_d: &[f64], q: &[f64]) -> Result<Design, CoreError> {
+    pub fn new(a_d: &[f64], q: &[f64]) -> Result<Design, DesignError> {
         let n = a_d.len();
         if n == 0 || n > MAX_STATES {
             return Err(CoreError::Dimension {
                 what: "state dimension",
                 got: n,
-            });
+            }
+            .into());
         }
         let eig = companion_eigenvalues(a_d)?;
         let mut a_s = vec![0.0; n * n];
         companion_matrix(a_d, &mut a_s)?;
-        let not_hurwitz = || {
-            let mut arr = [Complex::new(f64::NAN, f64::NAN); MAX_STATES];
-            arr[..n].copy_from_slice(&eig);
-            CoreError::NotHurwitz {
-                eigenvalues: arr,
-                n,
-            }
+        let not_hurwitz = || DesignError::NotHurwitz {
+            eigenvalues: eig.clone(),
         };
         if !is_hurwitz(a_d) {
             return Err(not_hurwitz());
@@ -64,10 +96,10 @@ impl Design {
         let mut work = vec![0.0; workspace_len(n)];
         match solve_lyapunov(&a_s, q, n, &mut p, &mut work) {
             Ok(()) => {}
-            Err(CoreError::NotHurwitz { .. }) | Err(CoreError::Singular) => {
+            Err(CoreError::NotHurwitz) | Err(CoreError::Singular) => {
                 return Err(not_hurwitz())
             }
-            Err(e) => return Err(e),
+            Err(e) => return Err(e.into()),
         }
         let mut scratch = p.clone();
         let mut p_eig = vec![0.0; n];
@@ -115,6 +147,11 @@ mod tests {
             assert!((*e - Complex::real(-5.0)).abs() < 1e-2, "{e}");
         }
         let err = Design::new(&[-15.5; 4], &q).unwrap_err();
-        assert!(err.eigenvalues().is_some_and(|e| e[3].re > 0.0));
+        let DesignError::NotHurwitz { eigenvalues } = err else {
+            panic!("expected NotHurwitz, got {err}");
+        };
+        assert!(eigenvalues[3].re > 0.0 && eigenvalues[2].re > 0.0);
+        let msg = DesignError::NotHurwitz { eigenvalues }.to_string();
+        assert!(msg.contains("-14.4996493") && msg.contains("0.0177391"), "{msg}");
     }
 }

@@ -38,7 +38,7 @@ impl Metrics {
                 self.total_variation_u += (u - u0).abs();
             }
         }
-        if !(u.abs() <= self.max_abs_u) {
+        if u.is_nan() || u.abs() > self.max_abs_u {
             self.max_abs_u = u.abs();
         }
         // settled: |z1| <= 2% of |z1(0)| from this row to the end

@@ -3,7 +3,7 @@
 //! in, local models built and the reference design solved. A `Setup` is
 //! immutable and can run any number of times.
 
-use crate::design::Design;
+use crate::design::{Design, DesignError};
 use crate::error::{nearest, Issue, ScenarioError};
 use crate::plant::{FlexibleJoint, FlexibleJointPlant, LocalModels, Plant};
 use crate::scenario::{
@@ -488,14 +488,14 @@ impl Setup {
             };
             match Design::new(a_d, q) {
                 Ok(d) => design = Some(d),
-                Err(e @ CoreError::NotHurwitz { .. }) => c.bad(
+                Err(e @ DesignError::NotHurwitz { .. }) => c.bad(
                     key,
-                    format!(
-                        "{e}; A_s must be Hurwitz (every eigenvalue with negative real part) for a positive definite P to exist"
-                    ),
+                    format!("{e}; no positive definite P solves A_s^T P + P A_s = -Q otherwise"),
                 ),
-                Err(CoreError::QNotSymmetric) => c.bad("controller.Q", "must be symmetric"),
-                Err(CoreError::QNotPositiveDefinite) => c.bad("controller.Q", "must be positive definite"),
+                Err(DesignError::Core(CoreError::QNotSymmetric)) => c.bad("controller.Q", "must be symmetric"),
+                Err(DesignError::Core(CoreError::QNotPositiveDefinite)) => {
+                    c.bad("controller.Q", "must be positive definite")
+                }
                 Err(e) => c.bad(key, e.to_string()),
             }
         }

@@ -206,7 +206,7 @@ pub fn run(setup: &Setup, sink: &mut dyn RowSink) -> Result<Summary, RunError> {
             );
         };
         rk.step(&mut rhs, t, h_step, &mut y);
-        diverged = y.iter().position(|v| !(v.abs() <= limit));
+        diverged = y.iter().position(|v| v.is_nan() || v.abs() > limit);
     }
     sink.finish().map_err(io)?;
 
