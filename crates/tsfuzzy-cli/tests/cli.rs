@@ -16,7 +16,11 @@ fn temp_dir(name: &str) -> PathBuf {
 }
 
 fn run_in(dir: &Path, args: &[&str]) -> Output {
-    bin().args(args).current_dir(dir).output().expect("tsfuzzy runs")
+    bin()
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("tsfuzzy runs")
 }
 
 fn expected_header() -> String {
@@ -37,15 +41,25 @@ fn expected_header() -> String {
 fn run_without_arguments_writes_the_paper_run() {
     let dir = temp_dir("default");
     let out = run_in(&dir, &["run"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("final |z|") && stdout.contains("max |u|") && stdout.contains("settling"), "{stdout}");
+    assert!(
+        stdout.contains("final |z|") && stdout.contains("max |u|") && stdout.contains("settling"),
+        "{stdout}"
+    );
     let run = dir.join("runs/chen-yu");
     for f in ["trajectory.csv", "summary.json", "scenario.toml"] {
         assert!(run.join(f).is_file(), "{f} missing");
     }
     // no temporary files left behind
-    let names: Vec<_> = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names.len(), 3, "{names:?}");
     let csv = std::fs::read_to_string(run.join("trajectory.csv")).unwrap();
     let mut lines = csv.lines();
@@ -75,43 +89,91 @@ fn run_without_arguments_writes_the_paper_run() {
     assert!(summary["diverged_at"].is_null());
     // the written scenario reproduces the run exactly
     let again = dir.join("again");
-    let out2 = run_in(&dir, &["run", "runs/chen-yu/scenario.toml", "--out", again.to_str().unwrap(), "--quiet"]);
-    assert!(out2.status.success(), "{}", String::from_utf8_lossy(&out2.stderr));
+    let out2 = run_in(
+        &dir,
+        &[
+            "run",
+            "runs/chen-yu/scenario.toml",
+            "--out",
+            again.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(
+        out2.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out2.stderr)
+    );
     assert!(out2.stdout.is_empty());
-    assert_eq!(std::fs::read_to_string(again.join("trajectory.csv")).unwrap(), csv);
+    assert_eq!(
+        std::fs::read_to_string(again.join("trajectory.csv")).unwrap(),
+        csv
+    );
 }
 
 #[test]
 fn invalid_scenarios_exit_2_naming_the_key() {
     let dir = temp_dir("invalid");
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/chen-yu.toml"))
-        .unwrap()
-        .replace("poles = [-5.0, -5.0, -5.0, -5.0]", "a_d = [-15.5, -15.5, -15.5, -15.5]");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/chen-yu.toml"
+    ))
+    .unwrap()
+    .replace(
+        "poles = [-5.0, -5.0, -5.0, -5.0]",
+        "a_d = [-15.5, -15.5, -15.5, -15.5]",
+    );
     std::fs::write(dir.join("bad.toml"), text).unwrap();
     let out = run_in(&dir, &["run", "bad.toml"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("controller.a_d") && err.contains("not Hurwitz"), "{err}");
-    assert!(!dir.join("runs").exists(), "an invalid scenario must write nothing");
+    assert!(
+        err.contains("controller.a_d") && err.contains("not Hurwitz"),
+        "{err}"
+    );
+    assert!(
+        !dir.join("runs").exists(),
+        "an invalid scenario must write nothing"
+    );
     // a missing file is exit 1 (not the scenario's fault), a bad flag exit 2
-    assert_eq!(run_in(&dir, &["run", "missing.toml"]).status.code(), Some(1));
+    assert_eq!(
+        run_in(&dir, &["run", "missing.toml"]).status.code(),
+        Some(1)
+    );
     assert_eq!(run_in(&dir, &["run", "--bogus"]).status.code(), Some(2));
 }
 
 #[test]
 fn a_diverged_run_exits_3_and_keeps_its_rows() {
     let dir = temp_dir("diverged");
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/chen-yu.toml"))
-        .unwrap()
-        .replace("divergence_limit = 1e6", "divergence_limit = 5.0");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/chen-yu.toml"
+    ))
+    .unwrap()
+    .replace("divergence_limit = 1e6", "divergence_limit = 5.0");
     std::fs::write(dir.join("div.toml"), text).unwrap();
     let out = run_in(&dir, &["run", "div.toml", "--out", "d"]);
-    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("d/summary.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("d/summary.json")).unwrap())
+            .unwrap();
     assert_eq!(summary["diverged"], true);
     let at = summary["diverged_at"].as_f64().unwrap();
     let csv = std::fs::read_to_string(dir.join("d/trajectory.csv")).unwrap();
-    let last_t: f64 = csv.lines().last().unwrap().split(',').next().unwrap().parse().unwrap();
+    let last_t: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     assert_eq!(last_t, at);
 }

@@ -96,9 +96,7 @@ impl Design {
         let mut work = vec![0.0; workspace_len(n)];
         match solve_lyapunov(&a_s, q, n, &mut p, &mut work) {
             Ok(()) => {}
-            Err(CoreError::NotHurwitz) | Err(CoreError::Singular) => {
-                return Err(not_hurwitz())
-            }
+            Err(CoreError::NotHurwitz) | Err(CoreError::Singular) => return Err(not_hurwitz()),
             Err(e) => return Err(e.into()),
         }
         let mut scratch = p.clone();
@@ -152,6 +150,9 @@ mod tests {
         };
         assert!(eigenvalues[3].re > 0.0 && eigenvalues[2].re > 0.0);
         let msg = DesignError::NotHurwitz { eigenvalues }.to_string();
-        assert!(msg.contains("-14.4996493") && msg.contains("0.0177391"), "{msg}");
+        assert!(
+            msg.contains("-14.4996493") && msg.contains("0.0177391"),
+            "{msg}"
+        );
     }
 }

@@ -492,7 +492,9 @@ impl Setup {
                     key,
                     format!("{e}; no positive definite P solves A_s^T P + P A_s = -Q otherwise"),
                 ),
-                Err(DesignError::Core(CoreError::QNotSymmetric)) => c.bad("controller.Q", "must be symmetric"),
+                Err(DesignError::Core(CoreError::QNotSymmetric)) => {
+                    c.bad("controller.Q", "must be symmetric")
+                }
                 Err(DesignError::Core(CoreError::QNotPositiveDefinite)) => {
                     c.bad("controller.Q", "must be positive definite")
                 }

@@ -6,7 +6,11 @@ use tsfuzzy::scenario::{Gains, Pole};
 use tsfuzzy::{Scenario, ScenarioError, Setup};
 
 fn paper_text() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/chen-yu.toml")).unwrap()
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/chen-yu.toml"
+    ))
+    .unwrap()
 }
 
 /// The issues of a scenario text that must fail, as "key: message" lines.
@@ -24,7 +28,8 @@ fn errors_of(text: &str) -> Vec<String> {
 fn assert_error(text: &str, key: &str, words: &str) {
     let errs = errors_of(text);
     assert!(
-        errs.iter().any(|e| e.starts_with(&format!("{key}:")) && e.contains(words)),
+        errs.iter()
+            .any(|e| e.starts_with(&format!("{key}:")) && e.contains(words)),
         "expected an error for `{key}` mentioning `{words}`, got {errs:#?}"
     );
 }
@@ -50,9 +55,20 @@ fn written_scenario_reads_back_identically_with_defaults_filled() {
     let text = paper_text()
         .lines()
         .filter(|l| {
-            !["record_every", "control", "divergence_limit", "coordinates", "law", "inverse", "deadzone =", "adapt", "a_hat0", "description"]
-                .iter()
-                .any(|k| l.trim_start().starts_with(k))
+            ![
+                "record_every",
+                "control",
+                "divergence_limit",
+                "coordinates",
+                "law",
+                "inverse",
+                "deadzone =",
+                "adapt",
+                "a_hat0",
+                "description",
+            ]
+            .iter()
+            .any(|k| l.trim_start().starts_with(k))
         })
         .collect::<Vec<_>>()
         .join("\n");
@@ -82,7 +98,10 @@ fn complex_pole_pairs_and_q_matrices() {
     let setup = Setup::new(&s).unwrap();
     // (s^2 + 4 s + 5)(s^2 + 10 s + 25) = s^4 + 14 s^3 + 70 s^2 + 150 s + 125
     assert_eq!(setup.design.a_d, vec![-125.0, -150.0, -70.0, -14.0]);
-    let text = paper_text().replace("poles = [-5.0, -5.0, -5.0, -5.0]", "poles = [[-2, 1], [-2, -1], -5, -5]");
+    let text = paper_text().replace(
+        "poles = [-5.0, -5.0, -5.0, -5.0]",
+        "poles = [[-2, 1], [-2, -1], -5, -5]",
+    );
     let s2 = Scenario::from_toml(&text).unwrap();
     assert_eq!(Setup::new(&s2).unwrap().design.a_d, setup.design.a_d);
     let text = paper_text().replace(
@@ -90,14 +109,23 @@ fn complex_pole_pairs_and_q_matrices() {
         "Q = [[0.01, 0, 0, 0], [0, 0.01, 0, 0], [0, 0, 0.01, 0], [0, 0, 0, 0.01]]",
     );
     let s3 = Scenario::from_toml(&text).unwrap();
-    assert_eq!(Setup::new(&s3).unwrap().design.p, Setup::new(&Scenario::paper()).unwrap().design.p);
+    assert_eq!(
+        Setup::new(&s3).unwrap().design.p,
+        Setup::new(&Scenario::paper()).unwrap().design.p
+    );
 }
 
 #[test]
 fn the_printed_a_d_is_refused_with_its_eigenvalues() {
-    let text = paper_text().replace("poles = [-5.0, -5.0, -5.0, -5.0]", "a_d = [-15.5, -15.5, -15.5, -15.5]");
+    let text = paper_text().replace(
+        "poles = [-5.0, -5.0, -5.0, -5.0]",
+        "a_d = [-15.5, -15.5, -15.5, -15.5]",
+    );
     let errs = errors_of(&text);
-    let e = errs.iter().find(|e| e.starts_with("controller.a_d:")).expect("an a_d error");
+    let e = errs
+        .iter()
+        .find(|e| e.starts_with("controller.a_d:"))
+        .expect("an a_d error");
     assert!(e.contains("not Hurwitz"), "{e}");
     for ev in ["-14.4996493", "-1.0358288", "0.0177391", "1.0157267"] {
         assert!(e.contains(ev), "{e} lacks {ev}");
@@ -115,54 +143,235 @@ fn syntax_unknown_keys_and_types_name_the_key() {
     );
     let errs = errors_of(&paper_text().replace("record_every = 10", "recordevery = 10"));
     assert!(errs[0].contains("line 11"), "{errs:?}");
-    assert_error(&paper_text().replace("duration = 10.0", "duration = \"ten\""), "simulation.duration", "invalid type");
-    assert_error(&paper_text().replace("Q = 0.01", "Q = \"big\""), "controller.Q", "a number (times the identity)");
+    assert_error(
+        &paper_text().replace("duration = 10.0", "duration = \"ten\""),
+        "simulation.duration",
+        "invalid type",
+    );
+    assert_error(
+        &paper_text().replace("Q = 0.01", "Q = \"big\""),
+        "controller.Q",
+        "a number (times the identity)",
+    );
     assert_error(
         &paper_text().replace("a_hat0 = \"linearized\"", "a_hat0 = \"linearised\""),
         "estimator.a_hat0",
         "\"linearized\"",
     );
-    assert_error(&paper_text().replace("control = \"continuous\"", "control = \"continous\""), "simulation.control", "did you mean `continuous`?");
-    assert_error(&paper_text().replace("step = 0.001\n", ""), "simulation", "missing field `step`");
+    assert_error(
+        &paper_text().replace("control = \"continuous\"", "control = \"continous\""),
+        "simulation.control",
+        "did you mean `continuous`?",
+    );
+    assert_error(
+        &paper_text().replace("step = 0.001\n", ""),
+        "simulation",
+        "missing field `step`",
+    );
 }
 
 #[test]
 fn values_are_checked_against_the_scheme() {
     let t = paper_text();
-    assert_error(&t.replace("poles = [-5.0, -5.0, -5.0, -5.0]", "poles = [-5.0, -5.0, -5.0, -5.0]\na_d = [-1.0, -1.0, -1.0, -1.0]"), "controller", "not both");
-    assert_error(&t.replace("poles = [-5.0, -5.0, -5.0, -5.0]", ""), "controller", "give poles");
-    assert_error(&t.replace("poles = [-5.0, -5.0, -5.0, -5.0]", "poles = [-5.0, -5.0, 1.0, -5.0]"), "controller.poles[2]", "left half plane");
-    assert_error(&t.replace("poles = [-5.0, -5.0, -5.0, -5.0]", "poles = [[-1, 2], [-1, 2], -5.0, -5.0]"), "controller.poles", "conjugate pairs");
-    assert_error(&t.replace("poles = [-5.0, -5.0, -5.0, -5.0]", "poles = [-5.0, -5.0, -5.0]"), "controller.poles", "must have 4 poles");
-    assert_error(&t.replace("Q = 0.01", "Q = [[1, 2, 0, 0], [2, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]"), "controller.Q", "positive definite");
-    assert_error(&t.replace("Q = 0.01", "Q = [[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]"), "controller.Q", "symmetric");
-    assert_error(&t.replace("Q = 0.01", "Q = [[1, 0], [0, 1]]"), "controller.Q", "must have 4 rows");
-    assert_error(&t.replace("Q = 0.01", "Q = -1.0"), "controller.Q", "must be > 0");
-    assert_error(&t.replace("gamma_b = [1000.5, 1000.5,", "gamma_b = [1000.5,"), "estimator.gamma_b", "list of 9 numbers");
-    assert_error(&t.replace("gamma_a = [75.5,", "gamma_a = [-75.5,"), "estimator.gamma_a[0]", "must be >= 0");
-    assert_error(&t.replace("b_hat0 = [1.9,", "b_hat0 = [0.001,"), "estimator.b_hat0[0]", "below b_min");
-    assert_error(&t.replace("b_min = [0.0051,", "b_min = [0.0,"), "estimator.b_min[0]", "must be > 0");
-    assert_error(&t.replace("premises = [1, 2]", "premises = [1, 1]"), "fuzzy.premises[1]", "already a premise");
-    assert_error(&t.replace("premises = [1, 2]", "premises = [1, 5]"), "fuzzy.premises[1]", "between 1 and 4");
-    assert_error(&t.replace("peaks = [[-3.141592653589793, 0.0,", "peaks = [[-3.141592653589793, -4.0,"), "fuzzy.peaks[0][1]", "strictly increasing");
-    assert_error(&t.replace("peaks = [[-3.141592653589793, 0.0, 3.141592653589793],", "peaks = [[0.0],"), "fuzzy.peaks[0]", "at least 2 peaks");
-    assert_error(&t.replace("m = 1.0\nbr", "m = 0.0\nbr"), "deadzone.m", "must be > 0");
-    assert_error(&t.replace("bl = -0.75", "bl = 0.5"), "deadzone.bl", "must be <= 0");
-    assert_error(&t.replace("br = 0.75\n", "br = -0.1\n"), "deadzone.br", "must be >= 0");
-    assert_error(&t.replace("deadzone = { m = 1.0, br = 0.75, bl = -0.75 }", "deadzone = { m = -1.0, br = 0.75, bl = -0.75 }"), "controller.deadzone.m", "must be > 0");
-    assert_error(&t.replace("duration = 10.0", "duration = -1.0"), "simulation.duration", "must be > 0");
-    assert_error(&t.replace("duration = 10.0", "duration = nan"), "simulation.duration", "finite");
-    assert_error(&t.replace("step = 0.001", "step = 20.0"), "simulation.step", "<= simulation.duration");
-    assert_error(&t.replace("record_every = 10", "record_every = 0"), "simulation.record_every", ">= 1");
-    assert_error(&t.replace("control = \"continuous\"", "control = \"sampled\"\nsample_period = 0.0015"), "simulation.sample_period", "integer multiple");
-    assert_error(&t.replace("control = \"continuous\"", "control = \"sampled\""), "simulation.sample_period", "missing");
-    assert_error(&t.replace("z0 = [0.6283185307179586, 0.6283185307179586,", "z0 = [0.6283185307179586,"), "plant.z0", "must have 4 entries");
-    assert_error(&t.replace("zhat0 = [1.0471975511965976,", "zhat0 = [inf,"), "estimator.zhat0[0]", "finite");
-    assert_error(&t.replace("model = \"flexible-joint\"", "model = \"flexible-jiont\""), "plant.model", "did you mean \"flexible-joint\"?");
+    assert_error(
+        &t.replace(
+            "poles = [-5.0, -5.0, -5.0, -5.0]",
+            "poles = [-5.0, -5.0, -5.0, -5.0]\na_d = [-1.0, -1.0, -1.0, -1.0]",
+        ),
+        "controller",
+        "not both",
+    );
+    assert_error(
+        &t.replace("poles = [-5.0, -5.0, -5.0, -5.0]", ""),
+        "controller",
+        "give poles",
+    );
+    assert_error(
+        &t.replace(
+            "poles = [-5.0, -5.0, -5.0, -5.0]",
+            "poles = [-5.0, -5.0, 1.0, -5.0]",
+        ),
+        "controller.poles[2]",
+        "left half plane",
+    );
+    assert_error(
+        &t.replace(
+            "poles = [-5.0, -5.0, -5.0, -5.0]",
+            "poles = [[-1, 2], [-1, 2], -5.0, -5.0]",
+        ),
+        "controller.poles",
+        "conjugate pairs",
+    );
+    assert_error(
+        &t.replace(
+            "poles = [-5.0, -5.0, -5.0, -5.0]",
+            "poles = [-5.0, -5.0, -5.0]",
+        ),
+        "controller.poles",
+        "must have 4 poles",
+    );
+    assert_error(
+        &t.replace(
+            "Q = 0.01",
+            "Q = [[1, 2, 0, 0], [2, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]",
+        ),
+        "controller.Q",
+        "positive definite",
+    );
+    assert_error(
+        &t.replace(
+            "Q = 0.01",
+            "Q = [[1, 0.5, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]",
+        ),
+        "controller.Q",
+        "symmetric",
+    );
+    assert_error(
+        &t.replace("Q = 0.01", "Q = [[1, 0], [0, 1]]"),
+        "controller.Q",
+        "must have 4 rows",
+    );
+    assert_error(
+        &t.replace("Q = 0.01", "Q = -1.0"),
+        "controller.Q",
+        "must be > 0",
+    );
+    assert_error(
+        &t.replace("gamma_b = [1000.5, 1000.5,", "gamma_b = [1000.5,"),
+        "estimator.gamma_b",
+        "list of 9 numbers",
+    );
+    assert_error(
+        &t.replace("gamma_a = [75.5,", "gamma_a = [-75.5,"),
+        "estimator.gamma_a[0]",
+        "must be >= 0",
+    );
+    assert_error(
+        &t.replace("b_hat0 = [1.9,", "b_hat0 = [0.001,"),
+        "estimator.b_hat0[0]",
+        "below b_min",
+    );
+    assert_error(
+        &t.replace("b_min = [0.0051,", "b_min = [0.0,"),
+        "estimator.b_min[0]",
+        "must be > 0",
+    );
+    assert_error(
+        &t.replace("premises = [1, 2]", "premises = [1, 1]"),
+        "fuzzy.premises[1]",
+        "already a premise",
+    );
+    assert_error(
+        &t.replace("premises = [1, 2]", "premises = [1, 5]"),
+        "fuzzy.premises[1]",
+        "between 1 and 4",
+    );
+    assert_error(
+        &t.replace(
+            "peaks = [[-3.141592653589793, 0.0,",
+            "peaks = [[-3.141592653589793, -4.0,",
+        ),
+        "fuzzy.peaks[0][1]",
+        "strictly increasing",
+    );
+    assert_error(
+        &t.replace(
+            "peaks = [[-3.141592653589793, 0.0, 3.141592653589793],",
+            "peaks = [[0.0],",
+        ),
+        "fuzzy.peaks[0]",
+        "at least 2 peaks",
+    );
+    assert_error(
+        &t.replace("m = 1.0\nbr", "m = 0.0\nbr"),
+        "deadzone.m",
+        "must be > 0",
+    );
+    assert_error(
+        &t.replace("bl = -0.75", "bl = 0.5"),
+        "deadzone.bl",
+        "must be <= 0",
+    );
+    assert_error(
+        &t.replace("br = 0.75\n", "br = -0.1\n"),
+        "deadzone.br",
+        "must be >= 0",
+    );
+    assert_error(
+        &t.replace(
+            "deadzone = { m = 1.0, br = 0.75, bl = -0.75 }",
+            "deadzone = { m = -1.0, br = 0.75, bl = -0.75 }",
+        ),
+        "controller.deadzone.m",
+        "must be > 0",
+    );
+    assert_error(
+        &t.replace("duration = 10.0", "duration = -1.0"),
+        "simulation.duration",
+        "must be > 0",
+    );
+    assert_error(
+        &t.replace("duration = 10.0", "duration = nan"),
+        "simulation.duration",
+        "finite",
+    );
+    assert_error(
+        &t.replace("step = 0.001", "step = 20.0"),
+        "simulation.step",
+        "<= simulation.duration",
+    );
+    assert_error(
+        &t.replace("record_every = 10", "record_every = 0"),
+        "simulation.record_every",
+        ">= 1",
+    );
+    assert_error(
+        &t.replace(
+            "control = \"continuous\"",
+            "control = \"sampled\"\nsample_period = 0.0015",
+        ),
+        "simulation.sample_period",
+        "integer multiple",
+    );
+    assert_error(
+        &t.replace("control = \"continuous\"", "control = \"sampled\""),
+        "simulation.sample_period",
+        "missing",
+    );
+    assert_error(
+        &t.replace(
+            "z0 = [0.6283185307179586, 0.6283185307179586,",
+            "z0 = [0.6283185307179586,",
+        ),
+        "plant.z0",
+        "must have 4 entries",
+    );
+    assert_error(
+        &t.replace("zhat0 = [1.0471975511965976,", "zhat0 = [inf,"),
+        "estimator.zhat0[0]",
+        "finite",
+    );
+    assert_error(
+        &t.replace("model = \"flexible-joint\"", "model = \"flexible-jiont\""),
+        "plant.model",
+        "did you mean \"flexible-joint\"?",
+    );
     assert_error(&t.replace("MgL = 5.0, ", ""), "plant.params.MgL", "missing");
-    assert_error(&t.replace("MgL = 5.0", "MgL = -5.0"), "plant.params.MgL", "must be > 0");
-    assert_error(&t.replace("MgL = 5.0", "Mgl = 5.0"), "plant.params.Mgl", "did you mean `MgL`?");
-    assert_error(&t.replace("a_hat0 = \"linearized\"", "a_hat0 = [[1, 2, 3, 4]]"), "estimator.a_hat0", "9 rows");
+    assert_error(
+        &t.replace("MgL = 5.0", "MgL = -5.0"),
+        "plant.params.MgL",
+        "must be > 0",
+    );
+    assert_error(
+        &t.replace("MgL = 5.0", "Mgl = 5.0"),
+        "plant.params.Mgl",
+        "did you mean `MgL`?",
+    );
+    assert_error(
+        &t.replace("a_hat0 = \"linearized\"", "a_hat0 = [[1, 2, 3, 4]]"),
+        "estimator.a_hat0",
+        "9 rows",
+    );
 }
 
 #[test]
@@ -180,7 +389,9 @@ fn per_rule_lists_may_be_one_number() {
 
 #[test]
 fn every_problem_is_reported_at_once() {
-    let t = paper_text().replace("duration = 10.0", "duration = -1.0").replace("bl = -0.75", "bl = 0.5");
+    let t = paper_text()
+        .replace("duration = 10.0", "duration = -1.0")
+        .replace("bl = -0.75", "bl = 0.5");
     let errs = errors_of(&t);
     assert!(errs.len() >= 2, "{errs:?}");
     assert!(matches!(
