@@ -29,7 +29,29 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long, short)]
         quiet: bool,
+        /// Overwrite a finished run already in the output folder.
+        #[arg(long)]
+        force: bool,
     },
+    /// Validate a scenario without running it and report the design: each
+    /// check, the eigenvalues of A_s, P, p1, the rules and their local
+    /// models, rho, effective gains and warnings. Exit 0 valid, 2 invalid.
+    Check {
+        /// The scenario TOML file; without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+}
+
+/// Report formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Format {
+    /// Human-readable text.
+    Text,
+    /// One JSON object, for scripts.
+    Json,
 }
 
 /// Exit code 2: the scenario or a flag is invalid.
@@ -86,12 +108,24 @@ fn print_summary(s: &Summary, dir: &Path) {
     println!("  wrote {}", dir.display());
 }
 
-fn run_cmd(scenario: Option<&Path>, out: Option<&Path>, quiet: bool) -> Result<ExitCode, RunError> {
+fn run_cmd(
+    scenario: Option<&Path>,
+    out: Option<&Path>,
+    quiet: bool,
+    force: bool,
+) -> Result<ExitCode, RunError> {
     let sc = load(scenario)?;
     let setup = Setup::new(&sc)?;
     let dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| Path::new("runs").join(folder_name(&sc.name)));
+    if !force && tsfuzzy::output::holds_finished_run(&dir) {
+        eprintln!(
+            "error: {} already holds a finished run (summary.json); pass --force to overwrite it or --out to write elsewhere",
+            dir.display()
+        );
+        return Ok(ExitCode::from(EXIT_INVALID));
+    }
     let summary = tsfuzzy::run_to_dir(&setup, &dir)?;
     if !quiet {
         print_summary(&summary, &dir);
@@ -101,6 +135,32 @@ fn run_cmd(scenario: Option<&Path>, out: Option<&Path>, quiet: bool) -> Result<E
     } else {
         ExitCode::SUCCESS
     })
+}
+
+fn check_cmd(scenario: Option<&Path>, format: Format) -> ExitCode {
+    let report = match load(scenario) {
+        Ok(sc) => tsfuzzy::check::Report::new(&sc),
+        Err(e @ ScenarioError::Read { .. }) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+        Err(e) => tsfuzzy::check::Report::unparsed(e),
+    };
+    match format {
+        Format::Text => print!("{report}"),
+        Format::Json => match serde_json::to_string_pretty(&report) {
+            Ok(j) => println!("{j}"),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+        },
+    }
+    if report.valid {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_INVALID)
+    }
 }
 
 fn report(e: &RunError) -> ExitCode {
@@ -131,6 +191,9 @@ fn main() -> ExitCode {
             scenario,
             out,
             quiet,
-        } => run_cmd(scenario.as_deref(), out.as_deref(), quiet).unwrap_or_else(|e| report(&e)),
+            force,
+        } => run_cmd(scenario.as_deref(), out.as_deref(), quiet, force)
+            .unwrap_or_else(|e| report(&e)),
+        Command::Check { scenario, format } => check_cmd(scenario.as_deref(), format),
     }
 }

@@ -164,6 +164,9 @@ fn a_diverged_run_exits_3_and_keeps_its_rows() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("d/summary.json")).unwrap())
             .unwrap();
     assert_eq!(summary["diverged"], true);
+    let component = summary["diverged_component"].as_str().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout)
+        .contains(&format!("{component} left the allowed range")));
     let at = summary["diverged_at"].as_f64().unwrap();
     let csv = std::fs::read_to_string(dir.join("d/trajectory.csv")).unwrap();
     let last_t: f64 = csv

@@ -139,6 +139,11 @@ pub const SUMMARY: &str = "summary.json";
 /// The scenario as run.
 pub const SCENARIO: &str = "scenario.toml";
 
+/// Whether `dir` holds a finished run (its `summary.json` exists).
+pub fn holds_finished_run(dir: &Path) -> bool {
+    dir.join(SUMMARY).is_file()
+}
+
 fn partial(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!(".{name}.partial"))
 }
@@ -180,7 +185,9 @@ impl RunDir {
     }
 
     /// Writes the summary and the scenario, then renames all three files
-    /// into place (trajectory, scenario, summary).
+    /// into place: first the old `summary.json` (if any) goes, so that a
+    /// crash midway never pairs a new trajectory with an old summary; then
+    /// trajectory, scenario, and the new summary last.
     pub fn commit(self, summary: &Summary, scenario_toml: &str) -> Result<(), RunError> {
         let sp = partial(&self.dir, SUMMARY);
         let json = serde_json::to_string_pretty(summary).map_err(|e| RunError::Io {
@@ -190,6 +197,10 @@ impl RunDir {
         fs::write(&sp, json + "\n").map_err(io_err(&sp))?;
         let cp = partial(&self.dir, SCENARIO);
         fs::write(&cp, scenario_toml).map_err(io_err(&cp))?;
+        let old = self.dir.join(SUMMARY);
+        if old.exists() {
+            fs::remove_file(&old).map_err(io_err(&old))?;
+        }
         for name in [TRAJECTORY, SCENARIO, SUMMARY] {
             let from = partial(&self.dir, name);
             let to = self.dir.join(name);

@@ -7,8 +7,8 @@ use crate::design::{Design, DesignError};
 use crate::error::{nearest, Issue, ScenarioError};
 use crate::plant::{FlexibleJoint, FlexibleJointPlant, LocalModels, Plant};
 use crate::scenario::{
-    AHat0, ControlMode, Coordinates, DeadZoneSpec, Gains, GainsOrLinearized, InverseSpec, LawSpec,
-    Pole, QSpec, Scenario,
+    AHat0, ControlMode, Coordinates, DeadZoneBounds, DeadZoneSpec, Gains, GainsOrLinearized,
+    InverseSpec, LawSpec, Pole, QSpec, Scenario,
 };
 use tsfuzzy_core::companion::a_d_from_poles;
 use tsfuzzy_core::{Complex, Controller, CoreError, DeadZone, Inverse, Law, RuleBase, MAX_STATES};
@@ -146,6 +146,39 @@ impl Checker {
             }
         }
     }
+    fn bounds(&mut self, b: &DeadZoneBounds, t: &DeadZone) {
+        let key = "deadzone.bounds";
+        let pairs = [
+            ("m", t.m, b.m_min, b.m_max),
+            ("br", t.br, b.br_min, b.br_max),
+            ("bl", t.bl, b.bl_min, b.bl_max),
+        ];
+        for (name, v, lo, hi) in pairs {
+            for (side, x) in [("min", lo), ("max", hi)] {
+                if let Some(x) = x {
+                    self.finite(&format!("{key}.{name}_{side}"), x);
+                }
+            }
+            if let (Some(lo), Some(hi)) = (lo, hi) {
+                if lo > hi {
+                    self.bad(
+                        format!("{key}.{name}_min"),
+                        format!("must be <= {name}_max ({hi}), got {lo}"),
+                    );
+                }
+            }
+            if lo.is_some_and(|lo| v < lo) || hi.is_some_and(|hi| v > hi) {
+                self.bad(
+                    format!("deadzone.{name}"),
+                    format!(
+                        "{v} lies outside deadzone.bounds [{}, {}]: the bounds must contain the true value",
+                        lo.map_or("-inf".into(), |x| x.to_string()),
+                        hi.map_or("inf".into(), |x| x.to_string())
+                    ),
+                );
+            }
+        }
+    }
     fn deadzone(&mut self, key: &str, d: &DeadZoneSpec) -> Option<DeadZone> {
         let mut ok = self.positive(&format!("{key}.m"), d.m);
         ok &= self.finite(&format!("{key}.br"), d.br);
@@ -172,6 +205,33 @@ impl Checker {
             return None;
         }
         DeadZone::new(d.m, d.br, d.bl).ok()
+    }
+}
+
+/// The plant and its local models, if `[plant]` is valid (problems are
+/// not reported; [`Setup::new`] does that).
+pub fn plant_of(s: &Scenario) -> Option<(Box<dyn Plant>, Box<dyn LocalModels>)> {
+    build_plant(s, &mut Checker::default())
+}
+
+/// The last row `a_d` of `A_s` as the scenario gives it (from `a_d`, or from
+/// `poles` when they form conjugate pairs), without further checks.
+pub fn reference_row(s: &Scenario) -> Option<Vec<f64>> {
+    match (&s.controller.poles, &s.controller.a_d) {
+        (None, Some(a)) if !a.is_empty() && a.len() <= MAX_STATES => Some(a.clone()),
+        (Some(p), None) if !p.is_empty() && p.len() <= MAX_STATES => {
+            let cs: Vec<Complex> = p.iter().map(pole_value).collect();
+            let mut a = vec![0.0; cs.len()];
+            a_d_from_poles(&cs, &mut a).ok().map(|_| a)
+        }
+        _ => None,
+    }
+}
+
+fn pole_value(p: &Pole) -> Complex {
+    match *p {
+        Pole::Real(re) => Complex::real(re),
+        Pole::Complex([re, im]) => Complex::new(re, im),
     }
 }
 
@@ -306,15 +366,22 @@ impl Setup {
         }
 
         // [plant]
-        let built = build_plant(&sc, &mut c);
-        let n = built.as_ref().map_or(sc.plant.z0.len(), |(p, _)| p.dim());
-        let z0_ok = c.length("plant.z0", &sc.plant.z0, n, "one per state");
-
         // [deadzone], [controller.deadzone]
-        let truth = c.deadzone("deadzone", &sc.deadzone);
-        let model_spec = sc.controller.deadzone.unwrap_or(sc.deadzone);
+        let truth = c.deadzone("deadzone", &sc.deadzone.model());
+        if let (Some(b), Some(t)) = (&sc.deadzone.bounds, truth) {
+            c.bounds(b, &t);
+        }
+        let model_spec = sc.controller.deadzone.unwrap_or(sc.deadzone.model());
         let model = c.deadzone("controller.deadzone", &model_spec);
         sc.controller.deadzone = Some(model_spec);
+
+        // [plant]: everything below depends on its dimension
+        let Some(built) = build_plant(&sc, &mut c) else {
+            return Err(ScenarioError::Invalid { issues: c.issues });
+        };
+        let n = built.0.dim();
+        let built = Some(built);
+        let z0_ok = c.length("plant.z0", &sc.plant.z0, n, "one per state");
 
         // [fuzzy]
         let fz = &sc.fuzzy;
@@ -423,13 +490,7 @@ impl Setup {
                     );
                     ok = false;
                 }
-                let cs: Vec<Complex> = poles
-                    .iter()
-                    .map(|p| match *p {
-                        Pole::Real(re) => Complex::real(re),
-                        Pole::Complex([re, im]) => Complex::new(re, im),
-                    })
-                    .collect();
+                let cs: Vec<Complex> = poles.iter().map(pole_value).collect();
                 for (i, p) in cs.iter().enumerate() {
                     let key = format!("controller.poles[{i}]");
                     if !p.is_finite() {
@@ -516,7 +577,10 @@ impl Setup {
             LawSpec::CertaintyEquivalence => Law::CertaintyEquivalence,
         };
 
-        // [estimator]
+        // [estimator]: per-rule lists need a sane rule count
+        if r > MAX_RULES {
+            return Err(ScenarioError::Invalid { issues: c.issues });
+        }
         let est = &sc.estimator;
         let zhat_ok = c.length("estimator.zhat0", &est.zhat0, n, "one per state");
         let gamma_a = c.gains("estimator.gamma_a", &est.gamma_a, r);

@@ -33,7 +33,7 @@ pub struct Scenario {
     /// `[plant]`.
     pub plant: PlantSpec,
     /// `[deadzone]`: the actuator's true dead-zone.
-    pub deadzone: DeadZoneSpec,
+    pub deadzone: ActuatorSpec,
     /// `[fuzzy]`.
     pub fuzzy: FuzzySpec,
     /// `[controller]`.
@@ -122,6 +122,71 @@ pub struct DeadZoneSpec {
     pub br: f64,
     /// Left break point, <= 0, < br.
     pub bl: f64,
+}
+
+/// `[deadzone]`: the actuator's dead-zone, optionally with the known bounds
+/// of its unknown parameters (paper eq. 5: `b_r in [br_min, br_max]`, ...),
+/// from which `rho = m_max max(br_max, -bl_min)` bounds `|phi(u)|`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSpec {
+    /// Slope, > 0.
+    pub m: f64,
+    /// Right break point, >= 0.
+    pub br: f64,
+    /// Left break point, <= 0, < br.
+    pub bl: f64,
+    /// Known bounds (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<DeadZoneBounds>,
+}
+
+impl ActuatorSpec {
+    /// The dead-zone itself.
+    pub fn model(&self) -> DeadZoneSpec {
+        DeadZoneSpec {
+            m: self.m,
+            br: self.br,
+            bl: self.bl,
+        }
+    }
+}
+
+/// `deadzone.bounds`: known bounds of the dead-zone's parameters. Every key
+/// is optional; `rho` needs `m_max`, `br_max` and `bl_min`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeadZoneBounds {
+    /// Lower bound of `m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub m_min: Option<f64>,
+    /// Upper bound of `m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub m_max: Option<f64>,
+    /// Lower bound of `br`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub br_min: Option<f64>,
+    /// Upper bound of `br`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub br_max: Option<f64>,
+    /// Lower bound of `bl`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bl_min: Option<f64>,
+    /// Upper bound of `bl`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bl_max: Option<f64>,
+}
+
+impl DeadZoneBounds {
+    /// `rho = m_max max(br_max, -bl_min)` (paper eq. 5), when all three
+    /// bounds are given.
+    pub fn rho(&self) -> Option<f64> {
+        Some(tsfuzzy_core::DeadZone::rho(
+            self.m_max?,
+            self.br_max?,
+            self.bl_min?,
+        ))
+    }
 }
 
 /// `[fuzzy]` (scheme §3).
