@@ -47,6 +47,9 @@ pub fn z_hat_derivative(
     let mut corr = 0.0;
     let mut bsum = 0.0;
     for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
+        if *hi == 0.0 {
+            continue; // an idle rule adds nothing
+        }
         let mut d = 0.0;
         for ((a, ad), zj) in ai.iter().zip(a_d).zip(z) {
             d += (a - ad) * zj;
@@ -92,6 +95,10 @@ pub fn adaptive_laws(
         return 0;
     }
     for ((dai, ga), hi) in da_hat.chunks_exact_mut(n).zip(gamma_a).zip(h) {
+        if *hi == 0.0 {
+            dai.iter_mut().for_each(|d| *d = 0.0);
+            continue;
+        }
         let g = ga * hi * s;
         for (d, zj) in dai.iter_mut().zip(z) {
             *d = g * zj;

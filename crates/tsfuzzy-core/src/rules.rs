@@ -21,7 +21,13 @@ pub struct RuleBase<'a> {
     peaks: &'a [f64],
     counts: &'a [usize],
     rules: usize,
+    /// `stride[p]` = product of the partition sizes after premise `p`.
+    stride: [usize; MAX_STATES],
 }
+
+/// Up to this many premises, [`RuleBase::weights`] visits only the `2^p`
+/// rules that can fire.
+const SPARSE_PREMISES: usize = 4;
 
 impl<'a> RuleBase<'a> {
     /// Checks and binds the storage. `n` is the state dimension; every
@@ -80,11 +86,16 @@ impl<'a> RuleBase<'a> {
                 what: "too many rules",
             })?;
         }
+        let mut stride = [1usize; MAX_STATES];
+        for p in (0..premises.len().saturating_sub(1)).rev() {
+            stride[p] = stride[p + 1] * counts[p + 1];
+        }
         Ok(RuleBase {
             premises,
             peaks,
             counts,
             rules,
+            stride,
         })
     }
 
@@ -143,7 +154,89 @@ impl<'a> RuleBase<'a> {
 
     /// Product-inference weights `w_i` into `w` (length `R`); returns their
     /// sum. `w_i` is the product, first premise first, of rule `i`'s grades.
+    ///
+    /// In a triangular partition at most two adjacent sets are non-zero at
+    /// any point, so each premise's two grades are computed once; with up
+    /// to four premises only the `2^p` rules that can fire are visited,
+    /// otherwise all rules are walked with an odometer. The values are
+    /// exactly those of [`RuleBase::weights_per_rule`].
     pub fn weights(&self, z: &[f64], w: &mut [f64]) -> f64 {
+        let np = self.premises.len();
+        let mut lo = [0usize; MAX_STATES];
+        let mut g_lo = [0.0f64; MAX_STATES];
+        let mut g_hi = [0.0f64; MAX_STATES];
+        let mut start = 0;
+        for p in 0..np {
+            let k = self.counts[p];
+            let part = &self.peaks[start..start + k];
+            start += k;
+            let v = match z.get(self.premises[p]) {
+                Some(v) if !v.is_nan() => *v,
+                _ => return self.weights_per_rule(z, w),
+            };
+            // the interval [c_j, c_{j+1}) holding v, clamped to the ends
+            let j = part.partition_point(|c| *c <= v).saturating_sub(1).min(k - 2);
+            lo[p] = j;
+            g_lo[p] = triangular_partition(part, j, v);
+            g_hi[p] = triangular_partition(part, j + 1, v);
+        }
+        if np <= SPARSE_PREMISES {
+            // Only the 2^p rules made of each premise's two live sets can
+            // be non-zero; visit them in increasing rule order (first
+            // premise slowest), so that the sum adds the same terms in the
+            // same order as a walk over all rules would.
+            w.iter_mut().take(self.rules).for_each(|x| *x = 0.0);
+            let mut sum = 0.0;
+            for combo in 0..(1usize << np) {
+                let mut index = 0;
+                let mut prod = 1.0;
+                for p in 0..np {
+                    let hi = (combo >> (np - 1 - p)) & 1 == 1;
+                    index += (lo[p] + hi as usize) * self.stride[p];
+                    let g = if hi { g_hi[p] } else { g_lo[p] };
+                    prod = if p == 0 { g } else { prod * g };
+                }
+                if let Some(wi) = w.get_mut(index) {
+                    *wi = prod;
+                }
+                sum += prod;
+            }
+            return sum;
+        }
+        let grade = |p: usize, set: usize| -> f64 {
+            if set == lo[p] {
+                g_lo[p]
+            } else if set == lo[p] + 1 {
+                g_hi[p]
+            } else {
+                0.0
+            }
+        };
+        // odometer over the rules, last premise fastest
+        let mut digit = [0usize; MAX_STATES];
+        let mut sum = 0.0;
+        for wi in w.iter_mut().take(self.rules) {
+            let mut prod = grade(0, digit[0]);
+            for p in 1..np {
+                prod *= grade(p, digit[p]);
+            }
+            *wi = prod;
+            sum += prod;
+            for p in (0..np).rev() {
+                digit[p] += 1;
+                if digit[p] < self.counts[p] {
+                    break;
+                }
+                digit[p] = 0;
+            }
+        }
+        sum
+    }
+
+    /// [`RuleBase::weights`] the direct way: every set of every premise for
+    /// every rule. Used for non-numbers (NaN propagates) and as the
+    /// reference in tests.
+    pub fn weights_per_rule(&self, z: &[f64], w: &mut [f64]) -> f64 {
         let np = self.premises.len();
         let mut grades = [0.0f64; MAX_STATES];
         let mut sum = 0.0;
@@ -235,6 +328,29 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn fast_weights_equal_the_direct_ones(z1 in -12.0f64..12.0, z2 in -12.0f64..12.0, z3 in -4.0f64..4.0, pick in 0usize..8) {
+            let peaks = [-2.0, 0.5, -1.0, 0.0, 1.0, 3.0, -1.0, 1.0];
+            let rb = RuleBase::new(3, &[2, 0, 1], &peaks, &[2, 4, 2]).unwrap();
+            // also exactly at peaks and outside the shoulders
+            let mut z = [z1, z2, z3];
+            z[pick % 3] = peaks[pick];
+            let (mut fast, mut slow) = ([0.0; 16], [0.0; 16]);
+            let sf = rb.weights(&z, &mut fast);
+            let ss = rb.weights_per_rule(&z, &mut slow);
+            prop_assert_eq!(sf, ss);
+            prop_assert_eq!(fast, slow);
+        }
+
+        #[test]
+        fn odometer_path_equals_the_direct_one(z in proptest::collection::vec(-3.0f64..3.0, 5)) {
+            let peaks = [-1.0, 1.0, -2.0, 0.0, 2.0, -1.0, 1.0, -0.5, 0.5, -1.0, 0.0, 1.0];
+            let rb = RuleBase::new(5, &[0, 1, 2, 3, 4], &peaks, &[2, 3, 2, 2, 3]).unwrap();
+            let (mut fast, mut slow) = ([0.0; 72], [0.0; 72]);
+            prop_assert_eq!(rb.weights(&z, &mut fast), rb.weights_per_rule(&z, &mut slow));
+            prop_assert_eq!(fast, slow);
+        }
+
         #[test]
         fn weights_sum_to_one(z1 in -10.0f64..10.0, z2 in -10.0f64..10.0, z3 in -3.0f64..3.0) {
             // three premises, uneven partitions
