@@ -13,7 +13,7 @@ use crate::setup::Setup;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use tsfuzzy_core::rk4::{workspace_len, Rk4};
-use tsfuzzy_core::{Estimates, EstimatesMut};
+use tsfuzzy_core::{Controller, Estimates, EstimatesMut};
 
 /// What `summary.json` holds (format spec, plus a few extras).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -89,114 +89,108 @@ fn component_name(setup: &Setup, c: usize) -> String {
     }
 }
 
-/// Runs `setup` from its initial state, streaming rows to `sink`. A run
-/// that diverges stops at the step where it did, after recording that
-/// step; the summary says so. Only I/O (or an impossible set-up) fails.
-pub fn run(setup: &Setup, sink: &mut dyn RowSink) -> Result<Summary, RunError> {
-    let start = Instant::now();
-    let ctrl = setup.controller().map_err(RunError::Core)?;
-    let plant = setup.plant.as_ref();
-    let (n, r, nx) = (setup.n, setup.r, plant.dim());
-    let physical = plant.has_own_coordinates();
-    let dim = nx + n + r * n + r;
-    let truth = setup.truth;
-    let sampled = setup.control == ControlMode::Sampled;
-    let sample_every = setup.sample_every.unwrap_or(1).max(1);
-    let record_every = setup.record_every.max(1);
-    let h_step = setup.step;
-    let big_n = setup.steps;
-    let limit = setup.divergence_limit;
+/// The closed loop of one [`Setup`]: the simulated state, the held command
+/// of sampled control, and the scratch the right-hand side needs, all
+/// allocated once by [`ClosedLoop::new`]. [`run`] drives it; benchmarks and
+/// other executors may step it themselves.
+pub struct ClosedLoop<'s> {
+    setup: &'s Setup,
+    ctrl: Controller<'s>,
+    nx: usize,
+    y: Vec<f64>,
+    work: Vec<f64>,
+    z: Vec<f64>,
+    h: Vec<f64>,
+    held_h: Vec<f64>,
+    held_u: f64,
+    held_v: f64,
+    k: u64,
+    sample_every: u64,
+}
 
-    // all storage, allocated once
-    let mut y = Vec::with_capacity(dim);
-    y.extend_from_slice(&setup.x0);
-    y.extend_from_slice(&setup.zhat0);
-    y.extend_from_slice(&setup.a_hat0);
-    y.extend_from_slice(&setup.b_hat0);
-    let mut work = vec![0.0; workspace_len(dim)];
-    let mut rk = Rk4::new(&mut work, dim).map_err(RunError::Core)?;
-    let mut z = vec![0.0; n];
-    let mut h = vec![0.0; r];
-    let mut held_h = vec![0.0; r];
-    let (mut held_u, mut held_v) = (0.0, 0.0);
-    let cols = columns(n, r, physical);
-    let mut row = vec![0.0; cols.len()];
-    let mut final_z = vec![0.0; n];
-    let mut final_e = vec![0.0; n];
-    let mut metrics = Metrics::new();
-    let io = |source: std::io::Error| RunError::Io {
-        path: "trajectory".into(),
-        source,
-    };
-    sink.begin(&cols).map_err(io)?;
+impl<'s> ClosedLoop<'s> {
+    /// The loop at step 0, with the initial state of `setup`.
+    pub fn new(setup: &'s Setup) -> Result<ClosedLoop<'s>, RunError> {
+        let ctrl = setup.controller().map_err(RunError::Core)?;
+        let (n, r, nx) = (setup.n, setup.r, setup.plant.dim());
+        let dim = nx + n + r * n + r;
+        let mut y = Vec::with_capacity(dim);
+        y.extend_from_slice(&setup.x0);
+        y.extend_from_slice(&setup.zhat0);
+        y.extend_from_slice(&setup.a_hat0);
+        y.extend_from_slice(&setup.b_hat0);
+        let mut cl = ClosedLoop {
+            setup,
+            ctrl,
+            nx,
+            y,
+            work: vec![0.0; workspace_len(dim)],
+            z: vec![0.0; n],
+            h: vec![0.0; r],
+            held_h: vec![0.0; r],
+            held_u: 0.0,
+            held_v: 0.0,
+            k: 0,
+            sample_every: setup.sample_every.unwrap_or(1).max(1),
+        };
+        cl.sample_if_due();
+        Ok(cl)
+    }
 
-    let mut diverged: Option<usize> = None;
-    let mut t = 0.0;
-    for k in 0..=big_n {
-        t = k as f64 * h_step;
-        if sampled && k % sample_every == 0 {
-            let (x, _, a_hat, b_hat) = split_state(&y, nx, n, r);
-            plant.measure(x, &mut z);
-            ctrl.weights(&z, &mut held_h);
-            (held_u, held_v) = ctrl.command(&z, &held_h, a_hat, b_hat);
+    /// The step index `k`; the loop is at `t_k = k h`.
+    pub fn step_index(&self) -> u64 {
+        self.k
+    }
+
+    /// `t_k = k h` (a product, not a running sum).
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.setup.step
+    }
+
+    /// The simulated state `[plant | z_hat | a_hat | b_hat]`.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn sampled(&self) -> bool {
+        self.setup.control == ControlMode::Sampled
+    }
+
+    /// At a sampling instant of sampled control, computes and holds the
+    /// command from the current state.
+    fn sample_if_due(&mut self) {
+        if self.sampled() && self.k % self.sample_every == 0 {
+            let (n, r) = (self.setup.n, self.setup.r);
+            let (x, _, a_hat, b_hat) = split_state(&self.y, self.nx, n, r);
+            self.setup.plant.measure(x, &mut self.z);
+            self.ctrl.weights(&self.z, &mut self.held_h);
+            (self.held_u, self.held_v) = self.ctrl.command(&self.z, &self.held_h, a_hat, b_hat);
         }
-        if k % record_every == 0 || k == big_n || diverged.is_some() {
-            let (x, zhat, a_hat, b_hat) = split_state(&y, nx, n, r);
-            plant.measure(x, &mut z);
-            let (u, v) = if sampled {
-                h.copy_from_slice(&held_h);
-                (held_u, held_v)
-            } else {
-                ctrl.weights(&z, &mut h);
-                ctrl.command(&z, &h, a_hat, b_hat)
-            };
-            let mut i = 0;
-            let mut put = |vals: &[f64]| {
-                row[i..i + vals.len()].copy_from_slice(vals);
-                i += vals.len();
-            };
-            put(&[t]);
-            put(&z);
-            put(zhat);
-            for (fe, (zj, zh)) in final_e.iter_mut().zip(z.iter().zip(zhat)) {
-                *fe = zj - zh;
-            }
-            put(&final_e);
-            put(&[u, truth.output(u), v]);
-            put(a_hat);
-            put(b_hat);
-            put(&h);
-            if physical {
-                put(x);
-            }
-            final_z.copy_from_slice(&z);
-            sink.row(&row).map_err(io)?;
-            metrics.observe(t, z[0], u);
-        }
-        if diverged.is_some() || k == big_n {
-            break;
-        }
+    }
+
+    /// One RK4 step from `t_k` to `t_{k+1}` (scheme §7).
+    pub fn advance(&mut self) {
+        let setup = self.setup;
+        let plant = setup.plant.as_ref();
+        let (n, r, nx) = (setup.n, setup.r, self.nx);
+        let truth = setup.truth;
+        let ctrl = &self.ctrl;
+        let sampled = self.sampled();
+        let held_u = self.held_u;
+        let (z, h) = (&mut self.z, &mut self.h);
         let mut rhs = |_t: f64, ys: &[f64], dy: &mut [f64]| {
             let (x, zhat, a_hat, b_hat) = split_state(ys, nx, n, r);
             let (dx, drest) = dy.split_at_mut(nx);
             let (dzhat, drest) = drest.split_at_mut(n);
             let (da, db) = drest.split_at_mut(r * n);
-            plant.measure(x, &mut z);
-            ctrl.weights(&z, &mut h);
-            let u = if sampled {
-                held_u
-            } else {
-                ctrl.command(&z, &h, a_hat, b_hat).0
-            };
+            plant.measure(x, z);
+            ctrl.weights(z, h);
+            let u = if sampled { held_u } else { ctrl.command(z, h, a_hat, b_hat).0 };
             plant.derivative(x, truth.output(u), dx);
             ctrl.estimator_derivative(
-                &z,
-                Estimates {
-                    z_hat: zhat,
-                    a_hat,
-                    b_hat,
-                },
-                &h,
+                z,
+                Estimates { z_hat: zhat, a_hat, b_hat },
+                h,
                 u,
                 EstimatesMut {
                     z_hat: dzhat,
@@ -205,11 +199,98 @@ pub fn run(setup: &Setup, sink: &mut dyn RowSink) -> Result<Summary, RunError> {
                 },
             );
         };
-        rk.step(&mut rhs, t, h_step, &mut y);
-        diverged = y.iter().position(|v| v.is_nan() || v.abs() > limit);
+        let t = self.k as f64 * setup.step;
+        let dim = self.y.len();
+        if let Ok(mut rk) = Rk4::new(&mut self.work, dim) {
+            rk.step(&mut rhs, t, setup.step, &mut self.y);
+        }
+        self.k += 1;
+        self.sample_if_due();
+    }
+
+    /// The first state component that is not finite or beyond the
+    /// divergence limit (scheme §7).
+    pub fn first_bad_component(&self) -> Option<usize> {
+        let limit = self.setup.divergence_limit;
+        self.y.iter().position(|v| v.is_nan() || v.abs() > limit)
+    }
+
+    /// Fills `row` (the trajectory columns) at the current step and
+    /// returns `(u, v)`. Continuous control evaluates `u`, `v`, `h` at the
+    /// current state; sampled control reports the held values.
+    pub fn fill_row(&mut self, row: &mut [f64]) -> (f64, f64) {
+        let setup = self.setup;
+        let (n, r, nx) = (setup.n, setup.r, self.nx);
+        let (x, zhat, a_hat, b_hat) = split_state(&self.y, nx, n, r);
+        setup.plant.measure(x, &mut self.z);
+        let (u, v) = if self.sampled() {
+            self.h.copy_from_slice(&self.held_h);
+            (self.held_u, self.held_v)
+        } else {
+            self.ctrl.weights(&self.z, &mut self.h);
+            self.ctrl.command(&self.z, &self.h, a_hat, b_hat)
+        };
+        let mut i = 0;
+        let mut put = |vals: &[f64]| {
+            if let Some(dst) = row.get_mut(i..i + vals.len()) {
+                dst.copy_from_slice(vals);
+            }
+            i += vals.len();
+        };
+        put(&[self.time()]);
+        put(&self.z);
+        put(zhat);
+        for (zj, zh) in self.z.iter().zip(zhat) {
+            put(&[zj - zh]);
+        }
+        put(&[u, setup.truth.output(u), v]);
+        put(a_hat);
+        put(b_hat);
+        put(&self.h);
+        if setup.plant.has_own_coordinates() {
+            put(x);
+        }
+        (u, v)
+    }
+}
+
+/// Runs `setup` from its initial state, streaming rows to `sink`. A run
+/// that diverges stops at the step where it did, after recording that
+/// step; the summary says so. Only I/O (or an impossible set-up) fails.
+pub fn run(setup: &Setup, sink: &mut dyn RowSink) -> Result<Summary, RunError> {
+    let start = Instant::now();
+    let mut cl = ClosedLoop::new(setup)?;
+    let n = setup.n;
+    let cols = columns(n, setup.r, setup.plant.has_own_coordinates());
+    let mut row = vec![0.0; cols.len()];
+    let mut metrics = Metrics::new();
+    let io = |source: std::io::Error| RunError::Io {
+        path: "trajectory".into(),
+        source,
+    };
+    sink.begin(&cols).map_err(io)?;
+    let record_every = setup.record_every.max(1);
+    let big_n = setup.steps;
+    let mut diverged: Option<usize> = None;
+    loop {
+        let k = cl.step_index();
+        if k % record_every == 0 || k == big_n || diverged.is_some() {
+            let (u, _) = cl.fill_row(&mut row);
+            sink.row(&row).map_err(io)?;
+            metrics.observe(row[0], row[1], u);
+        }
+        if diverged.is_some() || k == big_n {
+            break;
+        }
+        cl.advance();
+        diverged = cl.first_bad_component();
     }
     sink.finish().map_err(io)?;
 
+    // the last recorded row holds t, z and e
+    let t = cl.time();
+    let final_z = row[1..1 + n].to_vec();
+    let final_e = row[1 + 2 * n..1 + 3 * n].to_vec();
     let d = &setup.design;
     let norm = final_z.iter().map(|v| v * v).sum::<f64>().sqrt();
     Ok(Summary {
@@ -229,7 +310,7 @@ pub fn run(setup: &Setup, sink: &mut dyn RowSink) -> Result<Summary, RunError> {
         a_d: d.a_d.clone(),
         p: d.p_rows(),
         a_s_eigenvalues: d.eigenvalues.iter().map(|e| [e.re, e.im]).collect(),
-        steps: (t / h_step).round() as u64,
+        steps: cl.step_index(),
         rows: metrics.rows,
         t_end: t,
         wall_time_s: start.elapsed().as_secs_f64(),
