@@ -161,6 +161,16 @@ impl<'a> RuleBase<'a> {
     /// otherwise all rules are walked with an odometer. The values are
     /// exactly those of [`RuleBase::weights_per_rule`].
     pub fn weights(&self, z: &[f64], w: &mut [f64]) -> f64 {
+        self.weights_sparse(z, w).0
+    }
+
+    /// [`RuleBase::weights`], also returning, on the sparse path, the `2^p`
+    /// rule indices that may be non-zero (`None` otherwise).
+    fn weights_sparse(
+        &self,
+        z: &[f64],
+        w: &mut [f64],
+    ) -> (f64, Option<[usize; 1 << SPARSE_PREMISES]>) {
         let np = self.premises.len();
         let mut lo = [0usize; MAX_STATES];
         let mut g_lo = [0.0f64; MAX_STATES];
@@ -172,10 +182,13 @@ impl<'a> RuleBase<'a> {
             start += k;
             let v = match z.get(self.premises[p]) {
                 Some(v) if !v.is_nan() => *v,
-                _ => return self.weights_per_rule(z, w),
+                _ => return (self.weights_per_rule(z, w), None),
             };
             // the interval [c_j, c_{j+1}) holding v, clamped to the ends
-            let j = part.partition_point(|c| *c <= v).saturating_sub(1).min(k - 2);
+            let j = part
+                .partition_point(|c| *c <= v)
+                .saturating_sub(1)
+                .min(k - 2);
             lo[p] = j;
             g_lo[p] = triangular_partition(part, j, v);
             g_hi[p] = triangular_partition(part, j + 1, v);
@@ -187,6 +200,7 @@ impl<'a> RuleBase<'a> {
             // same order as a walk over all rules would.
             w.iter_mut().take(self.rules).for_each(|x| *x = 0.0);
             let mut sum = 0.0;
+            let mut live = [usize::MAX; 1 << SPARSE_PREMISES];
             for combo in 0..(1usize << np) {
                 let mut index = 0;
                 let mut prod = 1.0;
@@ -199,9 +213,10 @@ impl<'a> RuleBase<'a> {
                 if let Some(wi) = w.get_mut(index) {
                     *wi = prod;
                 }
+                live[combo] = index;
                 sum += prod;
             }
-            return sum;
+            return (sum, Some(live));
         }
         let grade = |p: usize, set: usize| -> f64 {
             if set == lo[p] {
@@ -230,7 +245,7 @@ impl<'a> RuleBase<'a> {
                 digit[p] = 0;
             }
         }
-        sum
+        (sum, None)
     }
 
     /// [`RuleBase::weights`] the direct way: every set of every premise for
@@ -266,9 +281,17 @@ impl<'a> RuleBase<'a> {
     /// returns the sum of the raw weights (for triangular partitions it is 1
     /// up to rounding, and never 0 for a finite `z`).
     pub fn normalized_weights(&self, z: &[f64], h: &mut [f64]) -> f64 {
-        let sum = self.weights(z, h);
-        for hi in h.iter_mut().take(self.rules) {
-            *hi /= sum;
+        let (sum, live) = self.weights_sparse(z, h);
+        match live {
+            // every other h_i is 0, and 0 / sum = 0 for a finite non-zero sum
+            Some(live) if sum.is_finite() && sum != 0.0 => {
+                for &i in live.iter().take(1 << self.premises.len()) {
+                    if let Some(hi) = h.get_mut(i) {
+                        *hi /= sum;
+                    }
+                }
+            }
+            _ => h.iter_mut().take(self.rules).for_each(|hi| *hi /= sum),
         }
         sum
     }

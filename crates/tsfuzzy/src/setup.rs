@@ -276,10 +276,7 @@ fn build_plant(s: &Scenario, c: &mut Checker) -> Option<(Box<dyn Plant>, Box<dyn
                 j: vals[2],
                 k: vals[3],
             };
-            let plant = FlexibleJointPlant {
-                params,
-                physical: spec.coordinates == Coordinates::Physical,
-            };
+            let plant = FlexibleJointPlant::new(params, spec.coordinates == Coordinates::Physical);
             Some((Box::new(plant), Box::new(params)))
         }
         other => {

@@ -185,11 +185,19 @@ impl<'s> ClosedLoop<'s> {
             let (da, db) = drest.split_at_mut(r * n);
             plant.measure(x, z);
             ctrl.weights(z, h);
-            let u = if sampled { held_u } else { ctrl.command(z, h, a_hat, b_hat).0 };
+            let u = if sampled {
+                held_u
+            } else {
+                ctrl.command(z, h, a_hat, b_hat).0
+            };
             plant.derivative(x, truth.output(u), dx);
             ctrl.estimator_derivative(
                 z,
-                Estimates { z_hat: zhat, a_hat, b_hat },
+                Estimates {
+                    z_hat: zhat,
+                    a_hat,
+                    b_hat,
+                },
                 h,
                 u,
                 EstimatesMut {
@@ -212,7 +220,13 @@ impl<'s> ClosedLoop<'s> {
     /// divergence limit (scheme §7).
     pub fn first_bad_component(&self) -> Option<usize> {
         let limit = self.setup.divergence_limit;
-        self.y.iter().position(|v| v.is_nan() || v.abs() > limit)
+        let bad = |v: &f64| v.is_nan() || v.abs() > limit;
+        // a branch-free scan first (it vectorizes); the position only when needed
+        if self.y.iter().fold(false, |acc, v| acc | bad(v)) {
+            self.y.iter().position(bad)
+        } else {
+            None
+        }
     }
 
     /// Fills `row` (the trajectory columns) at the current step and

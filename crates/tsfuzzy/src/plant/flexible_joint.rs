@@ -25,64 +25,105 @@ impl FlexibleJoint {
         k: 40.0,
     };
 
+    /// The ratios every equation uses, divided out once.
+    fn coefficients(&self) -> Coefficients {
+        Coefficients {
+            g: self.mgl / self.i,
+            ki: self.k / self.i,
+            kj: self.k / self.j,
+            j: self.j,
+            b: self.k / (self.i * self.j),
+            ik: self.i / self.k,
+        }
+    }
+
     /// Eq. 15 with the `k/J` fix of scheme §9: `x = [q1, q1', q2, q2']`.
     pub fn physical_derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
-        let (x1, x2, x3, x4) = (x[0], x[1], x[2], x[3]);
-        dx[0] = x2;
-        dx[1] = -(self.mgl / self.i) * x1.sin() - (self.k / self.i) * (x1 - x3);
-        dx[2] = x4;
-        dx[3] = (self.k / self.j) * (x1 - x3) + phi / self.j;
+        self.coefficients().physical_derivative(x, phi, dx)
     }
 
     /// `a(z)` of eq. 16 as derived again in scheme §1.
     pub fn a(&self, z: &[f64]) -> f64 {
-        let g = self.mgl / self.i;
-        g * z[0].sin() * (z[1] * z[1] - self.k / self.j)
-            - z[2] * (self.k / self.i + self.k / self.j + g * z[0].cos())
+        self.coefficients().a(z)
     }
 
     /// `b = k / (I J)`.
     pub fn b(&self) -> f64 {
-        self.k / (self.i * self.j)
+        self.coefficients().b
     }
 
     /// The normal form (eq. 16): a chain of integrators ending in
     /// `z4' = a(z) + b Phi`.
     pub fn normal_form_derivative(&self, z: &[f64], phi: f64, dz: &mut [f64]) {
-        dz[0] = z[1];
-        dz[1] = z[2];
-        dz[2] = z[3];
-        dz[3] = self.a(z) + self.b() * phi;
+        self.coefficients().normal_form_derivative(z, phi, dz)
     }
 
     /// The analytic gradient of `a(z)` (scheme §1).
     pub fn grad_a(&self, z: &[f64], out: &mut [f64]) {
-        let g = self.mgl / self.i;
-        let (s, c) = (z[0].sin(), z[0].cos());
-        out[0] = g * (c * (z[1] * z[1] - self.k / self.j) + s * z[2]);
-        out[1] = 2.0 * g * z[1] * s;
-        out[2] = -(self.k / self.i + self.k / self.j + g * c);
+        let c = self.coefficients();
+        let (s, co) = (z[0].sin(), z[0].cos());
+        out[0] = c.g * (co * (z[1] * z[1] - c.kj) + s * z[2]);
+        out[1] = 2.0 * c.g * z[1] * s;
+        out[2] = -(c.ki + c.kj + c.g * co);
         out[3] = 0.0;
     }
 
     /// `z = T(x)` (scheme §1).
     pub fn to_normal_form(&self, x: &[f64], z: &mut [f64]) {
-        let g = self.mgl / self.i;
-        let ki = self.k / self.i;
-        z[0] = x[0];
-        z[1] = x[1];
-        z[2] = -g * x[0].sin() - ki * (x[0] - x[2]);
-        z[3] = -g * x[0].cos() * x[1] - ki * (x[1] - x[3]);
+        self.coefficients().to_normal_form(x, z)
     }
 
     /// `x = T^{-1}(z)` (scheme §1).
     pub fn from_normal_form(&self, z: &[f64], x: &mut [f64]) {
-        let g = self.mgl / self.i;
-        let ik = self.i / self.k;
+        self.coefficients().from_normal_form(z, x)
+    }
+}
+
+/// `MgL/I`, `k/I`, `k/J`, `J`, `b = k/(IJ)` and `I/k`, so that the per-stage
+/// equations divide only where the printed ones must (`Phi / J`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Coefficients {
+    g: f64,
+    ki: f64,
+    kj: f64,
+    j: f64,
+    b: f64,
+    ik: f64,
+}
+
+impl Coefficients {
+    fn physical_derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
+        let (x1, x2, x3, x4) = (x[0], x[1], x[2], x[3]);
+        dx[0] = x2;
+        dx[1] = -self.g * x1.sin() - self.ki * (x1 - x3);
+        dx[2] = x4;
+        dx[3] = self.kj * (x1 - x3) + phi / self.j;
+    }
+
+    fn a(&self, z: &[f64]) -> f64 {
+        self.g * z[0].sin() * (z[1] * z[1] - self.kj)
+            - z[2] * (self.ki + self.kj + self.g * z[0].cos())
+    }
+
+    fn normal_form_derivative(&self, z: &[f64], phi: f64, dz: &mut [f64]) {
+        dz[0] = z[1];
+        dz[1] = z[2];
+        dz[2] = z[3];
+        dz[3] = self.a(z) + self.b * phi;
+    }
+
+    fn to_normal_form(&self, x: &[f64], z: &mut [f64]) {
+        z[0] = x[0];
+        z[1] = x[1];
+        z[2] = -self.g * x[0].sin() - self.ki * (x[0] - x[2]);
+        z[3] = -self.g * x[0].cos() * x[1] - self.ki * (x[1] - x[3]);
+    }
+
+    fn from_normal_form(&self, z: &[f64], x: &mut [f64]) {
         x[0] = z[0];
         x[1] = z[1];
-        x[2] = z[0] + ik * (z[2] + g * z[0].sin());
-        x[3] = z[1] + ik * (z[3] + g * z[0].cos() * z[1]);
+        x[2] = z[0] + self.ik * (z[2] + self.g * z[0].sin());
+        x[3] = z[1] + self.ik * (z[3] + self.g * z[0].cos() * z[1]);
     }
 }
 
@@ -97,10 +138,26 @@ impl LocalModels for FlexibleJoint {
 /// in its physical coordinates (eq. 15) and measured through `T`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlexibleJointPlant {
+    params: FlexibleJoint,
+    physical: bool,
+    c: Coefficients,
+}
+
+impl FlexibleJointPlant {
+    /// The plant with `params`, integrated in physical coordinates (eq. 15)
+    /// when `physical`, else in normal form (eq. 16).
+    pub fn new(params: FlexibleJoint, physical: bool) -> FlexibleJointPlant {
+        FlexibleJointPlant {
+            params,
+            physical,
+            c: params.coefficients(),
+        }
+    }
+
     /// The parameters.
-    pub params: FlexibleJoint,
-    /// `true`: integrate eq. 15 in `x`; `false`: integrate eq. 16 in `z`.
-    pub physical: bool,
+    pub fn params(&self) -> FlexibleJoint {
+        self.params
+    }
 }
 
 impl Plant for FlexibleJointPlant {
@@ -112,21 +169,21 @@ impl Plant for FlexibleJointPlant {
     }
     fn derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
         if self.physical {
-            self.params.physical_derivative(x, phi, dx)
+            self.c.physical_derivative(x, phi, dx)
         } else {
-            self.params.normal_form_derivative(x, phi, dx)
+            self.c.normal_form_derivative(x, phi, dx)
         }
     }
     fn measure(&self, x: &[f64], z: &mut [f64]) {
         if self.physical {
-            self.params.to_normal_form(x, z)
+            self.c.to_normal_form(x, z)
         } else {
             z.copy_from_slice(x)
         }
     }
     fn state_from_normal_form(&self, z: &[f64], x: &mut [f64]) {
         if self.physical {
-            self.params.from_normal_form(z, x)
+            self.c.from_normal_form(z, x)
         } else {
             x.copy_from_slice(z)
         }
