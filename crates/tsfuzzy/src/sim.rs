@@ -159,7 +159,7 @@ impl<'s> ClosedLoop<'s> {
     /// At a sampling instant of sampled control, computes and holds the
     /// command from the current state.
     fn sample_if_due(&mut self) {
-        if self.sampled() && self.k % self.sample_every == 0 {
+        if self.sampled() && self.k.is_multiple_of(self.sample_every) {
             let (n, r) = (self.setup.n, self.setup.r);
             let (x, _, a_hat, b_hat) = split_state(&self.y, self.nx, n, r);
             self.setup.plant.measure(x, &mut self.z);

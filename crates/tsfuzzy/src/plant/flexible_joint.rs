@@ -70,12 +70,12 @@ impl FlexibleJoint {
 
     /// `z = T(x)` (scheme §1).
     pub fn to_normal_form(&self, x: &[f64], z: &mut [f64]) {
-        self.coefficients().to_normal_form(x, z)
+        self.coefficients().t(x, z)
     }
 
     /// `x = T^{-1}(z)` (scheme §1).
     pub fn from_normal_form(&self, z: &[f64], x: &mut [f64]) {
-        self.coefficients().from_normal_form(z, x)
+        self.coefficients().t_inv(z, x)
     }
 }
 
@@ -112,14 +112,14 @@ impl Coefficients {
         dz[3] = self.a(z) + self.b * phi;
     }
 
-    fn to_normal_form(&self, x: &[f64], z: &mut [f64]) {
+    fn t(&self, x: &[f64], z: &mut [f64]) {
         z[0] = x[0];
         z[1] = x[1];
         z[2] = -self.g * x[0].sin() - self.ki * (x[0] - x[2]);
         z[3] = -self.g * x[0].cos() * x[1] - self.ki * (x[1] - x[3]);
     }
 
-    fn from_normal_form(&self, z: &[f64], x: &mut [f64]) {
+    fn t_inv(&self, z: &[f64], x: &mut [f64]) {
         x[0] = z[0];
         x[1] = z[1];
         x[2] = z[0] + self.ik * (z[2] + self.g * z[0].sin());
@@ -176,14 +176,14 @@ impl Plant for FlexibleJointPlant {
     }
     fn measure(&self, x: &[f64], z: &mut [f64]) {
         if self.physical {
-            self.c.to_normal_form(x, z)
+            self.c.t(x, z)
         } else {
             z.copy_from_slice(x)
         }
     }
     fn state_from_normal_form(&self, z: &[f64], x: &mut [f64]) {
         if self.physical {
-            self.c.from_normal_form(z, x)
+            self.c.t_inv(z, x)
         } else {
             x.copy_from_slice(z)
         }
