@@ -94,11 +94,9 @@ pub fn adaptive_laws(
     if n == 0 {
         return 0;
     }
+    // idle rules (h_i = 0) get g = 0: four multiplications are cheaper
+    // than a branch and a memset
     for ((dai, ga), hi) in da_hat.chunks_exact_mut(n).zip(gamma_a).zip(h) {
-        if *hi == 0.0 {
-            dai.iter_mut().for_each(|d| *d = 0.0);
-            continue;
-        }
         let g = ga * hi * s;
         for (d, zj) in dai.iter_mut().zip(z) {
             *d = g * zj;

@@ -1,0 +1,93 @@
+//! The NumPy baseline (`benchmarks/numpy_baseline.py`), an independent
+//! implementation of the same spec, must produce our trajectory to about
+//! 1e-9, so that `benchmarks/compare.py` compares the same work. Needs
+//! python3 with numpy: skipped (with a note) where numpy is missing, unless
+//! `TSFUZZY_REQUIRE_NUMPY=1` (CI sets it and installs numpy).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use tsfuzzy::output::MemorySink;
+use tsfuzzy::{run, Scenario, Setup};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn numpy_available() -> bool {
+    let ok = Command::new("python3")
+        .args(["-c", "import numpy"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var("TSFUZZY_REQUIRE_NUMPY").as_deref() != Ok("1"),
+            "TSFUZZY_REQUIRE_NUMPY=1 but python3 cannot import numpy"
+        );
+        eprintln!("note: python3 with numpy not found; the NumPy baseline check is skipped");
+    }
+    ok
+}
+
+fn compare(name: &str, text: &str) {
+    let dir = std::env::temp_dir().join(format!("tsfuzzy-np-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scen = dir.join("s.toml");
+    std::fs::write(&scen, text).unwrap();
+    let csv = dir.join("np.csv");
+    let out = Command::new("python3")
+        .arg(root().join("benchmarks/numpy_baseline.py"))
+        .arg(&scen)
+        .arg("--out")
+        .arg(&csv)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let setup = Setup::new(&Scenario::from_toml(text).unwrap()).unwrap();
+    let mut ours = MemorySink::default();
+    run(&setup, &mut ours).unwrap();
+    let theirs = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = theirs.lines();
+    assert_eq!(lines.next().unwrap(), ours.columns.join(","), "{name}: header");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), ours.rows.len(), "{name}: row count");
+    let mut worst = (0.0f64, String::new());
+    for (r, (a, b)) in rows.iter().zip(&ours.rows).enumerate() {
+        for (j, (x, y)) in a.iter().zip(b).enumerate() {
+            let d = (x - y).abs() / (1.0 + y.abs());
+            if d > worst.0 {
+                worst = (d, format!("row {r}, {}: numpy {x} vs ours {y}", ours.columns[j]));
+            }
+        }
+    }
+    assert!(worst.0 < 1e-9, "{name}: largest difference {} at {}", worst.0, worst.1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn numpy_baseline_reproduces_our_trajectories() {
+    if !numpy_available() {
+        return;
+    }
+    let paper = std::fs::read_to_string(root().join("scenarios/chen-yu.toml")).unwrap();
+    compare("paper", &paper);
+    let short = paper.replace("duration = 10.0", "duration = 2.0");
+    compare(
+        "physical-sampled-ce-smooth",
+        &short
+            .replace("coordinates = \"normal-form\"", "coordinates = \"physical\"")
+            .replace("control = \"continuous\"", "control = \"sampled\"\nsample_period = 0.005")
+            .replace("law = \"paper\"", "law = \"certainty-equivalence\"")
+            .replace("inverse = \"exact\"", "inverse = \"smooth\"\nsmooth_width = 0.05"),
+    );
+    compare(
+        "frozen-complex-poles",
+        &short
+            .replace("adapt = true", "adapt = false")
+            .replace("poles = [-5.0, -5.0, -5.0, -5.0]", "poles = [[-3.0, 2.0], [-3.0, -2.0], -6.0, -4.0]")
+            .replace("Q = 0.01", "Q = [[0.02, 0.0, 0.0, 0.0], [0.0, 0.01, 0.0, 0.0], [0.0, 0.0, 0.01, 0.0], [0.0, 0.0, 0.0, 0.03]]")
+            .replace("deadzone = { m = 1.0, br = 0.75, bl = -0.75 }", "deadzone = { m = 1.2, br = 0.5, bl = -0.6 }"),
+    );
+}
