@@ -6,10 +6,10 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::f64::consts::PI;
+use tsfuzzy::core::Estimates;
 use tsfuzzy::output::{CsvSink, NullSink};
 use tsfuzzy::sim::ClosedLoop;
 use tsfuzzy::{run, Scenario, Setup};
-use tsfuzzy::core::Estimates;
 
 struct Counting;
 
@@ -106,9 +106,18 @@ fn whole_runs_allocate_the_same_whatever_their_length() {
     // 1e4 and 1e6 steps, CSV rows streamed every 1000 steps
     let (short_allocs, short_peak) = run_with_steps(10.0);
     let (long_allocs, long_peak) = run_with_steps(1000.0);
-    assert!(short_allocs > 0 && short_peak > 0, "the counter sees nothing");
-    assert_eq!(short_allocs, long_allocs, "allocations grew with the step count");
-    assert_eq!(short_peak, long_peak, "peak memory grew with the step count");
+    assert!(
+        short_allocs > 0 && short_peak > 0,
+        "the counter sees nothing"
+    );
+    assert_eq!(
+        short_allocs, long_allocs,
+        "allocations grew with the step count"
+    );
+    assert_eq!(
+        short_peak, long_peak,
+        "peak memory grew with the step count"
+    );
     assert!(short_peak < 64 * 1024, "set-up took {short_peak} bytes");
 }
 

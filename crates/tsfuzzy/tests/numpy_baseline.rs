@@ -42,13 +42,21 @@ fn compare(name: &str, text: &str) {
         .arg("--quiet")
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let setup = Setup::new(&Scenario::from_toml(text).unwrap()).unwrap();
     let mut ours = MemorySink::default();
     run(&setup, &mut ours).unwrap();
     let theirs = std::fs::read_to_string(&csv).unwrap();
     let mut lines = theirs.lines();
-    assert_eq!(lines.next().unwrap(), ours.columns.join(","), "{name}: header");
+    assert_eq!(
+        lines.next().unwrap(),
+        ours.columns.join(","),
+        "{name}: header"
+    );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
@@ -58,11 +66,19 @@ fn compare(name: &str, text: &str) {
         for (j, (x, y)) in a.iter().zip(b).enumerate() {
             let d = (x - y).abs() / (1.0 + y.abs());
             if d > worst.0 {
-                worst = (d, format!("row {r}, {}: numpy {x} vs ours {y}", ours.columns[j]));
+                worst = (
+                    d,
+                    format!("row {r}, {}: numpy {x} vs ours {y}", ours.columns[j]),
+                );
             }
         }
     }
-    assert!(worst.0 < 1e-9, "{name}: largest difference {} at {}", worst.0, worst.1);
+    assert!(
+        worst.0 < 1e-9,
+        "{name}: largest difference {} at {}",
+        worst.0,
+        worst.1
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -77,10 +93,19 @@ fn numpy_baseline_reproduces_our_trajectories() {
     compare(
         "physical-sampled-ce-smooth",
         &short
-            .replace("coordinates = \"normal-form\"", "coordinates = \"physical\"")
-            .replace("control = \"continuous\"", "control = \"sampled\"\nsample_period = 0.005")
+            .replace(
+                "coordinates = \"normal-form\"",
+                "coordinates = \"physical\"",
+            )
+            .replace(
+                "control = \"continuous\"",
+                "control = \"sampled\"\nsample_period = 0.005",
+            )
             .replace("law = \"paper\"", "law = \"certainty-equivalence\"")
-            .replace("inverse = \"exact\"", "inverse = \"smooth\"\nsmooth_width = 0.05"),
+            .replace(
+                "inverse = \"exact\"",
+                "inverse = \"smooth\"\nsmooth_width = 0.05",
+            ),
     );
     compare(
         "frozen-complex-poles",
