@@ -32,6 +32,24 @@ enum Command {
         /// Overwrite a finished run already in the output folder.
         #[arg(long)]
         force: bool,
+        /// Also draw the figures into <out>/figures (SVG and PNG).
+        #[arg(long)]
+        plot: bool,
+    },
+    /// Draw the paper's figures (Figs. 4-14), the rule activation and the
+    /// dead-zone characteristic of a run folder, as SVG and PNG.
+    Plot {
+        /// A run folder written by `tsfuzzy run`.
+        run_dir: PathBuf,
+        /// Where to write the figures [default: RUN_DIR/figures].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+    },
+    /// Write RUN_DIR/report.html: scenario, design check, metrics and every
+    /// figure in one self-contained file.
+    Report {
+        /// A run folder written by `tsfuzzy run`.
+        run_dir: PathBuf,
     },
     /// Validate a scenario without running it and report the design: each
     /// check, the eigenvalues of A_s, P, p1, the rules and their local
@@ -108,11 +126,41 @@ fn print_summary(s: &Summary, dir: &Path) {
     println!("  wrote {}", dir.display());
 }
 
+/// A progress bar on stderr, shown only when stderr is a terminal, not
+/// `--quiet`, and the run has taken longer than a second.
+fn progress_bar(quiet: bool) -> impl FnMut(u64, u64) {
+    use std::io::IsTerminal;
+    let enabled = !quiet && std::io::stderr().is_terminal();
+    let start = std::time::Instant::now();
+    let mut bar: Option<indicatif::ProgressBar> = None;
+    move |k, n| {
+        if !enabled {
+            return;
+        }
+        if bar.is_none() && start.elapsed().as_secs_f64() > 1.0 && k < n {
+            let b = indicatif::ProgressBar::new(n).with_elapsed(start.elapsed());
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} steps  {elapsed_precise} elapsed, ETA {eta_precise}",
+            ) {
+                b.set_style(style);
+            }
+            bar = Some(b);
+        }
+        if let Some(b) = &bar {
+            b.set_position(k);
+            if k >= n {
+                b.finish_and_clear();
+            }
+        }
+    }
+}
+
 fn run_cmd(
     scenario: Option<&Path>,
     out: Option<&Path>,
     quiet: bool,
     force: bool,
+    plot: bool,
 ) -> Result<ExitCode, RunError> {
     let sc = load(scenario)?;
     let setup = Setup::new(&sc)?;
@@ -126,9 +174,22 @@ fn run_cmd(
         );
         return Ok(ExitCode::from(EXIT_INVALID));
     }
-    let summary = tsfuzzy::run_to_dir(&setup, &dir)?;
+    let summary = tsfuzzy::run_to_dir_with_progress(&setup, &dir, &mut progress_bar(quiet))?;
     if !quiet {
         print_summary(&summary, &dir);
+    }
+    if plot {
+        let figs = dir.join("figures");
+        match tsfuzzy::plot_run(&dir, &figs) {
+            Ok(files) if !quiet => {
+                println!("  drew {} figures into {}", files.len() / 2, figs.display())
+            }
+            Ok(_) => {}
+            Err(e) => {
+                eprintln!("error: plotting failed: {e}");
+                return Ok(ExitCode::FAILURE);
+            }
+        }
     }
     Ok(if summary.diverged {
         ExitCode::from(EXIT_DIVERGED)
@@ -192,8 +253,32 @@ fn main() -> ExitCode {
             out,
             quiet,
             force,
-        } => run_cmd(scenario.as_deref(), out.as_deref(), quiet, force)
+            plot,
+        } => run_cmd(scenario.as_deref(), out.as_deref(), quiet, force, plot)
             .unwrap_or_else(|e| report(&e)),
         Command::Check { scenario, format } => check_cmd(scenario.as_deref(), format),
+        Command::Plot { run_dir, out } => {
+            let out = out.unwrap_or_else(|| run_dir.join("figures"));
+            match tsfuzzy::plot_run(&run_dir, &out) {
+                Ok(files) => {
+                    println!("drew {} figures into {}", files.len() / 2, out.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Report { run_dir } => match tsfuzzy::report_run(&run_dir) {
+            Ok(path) => {
+                println!("wrote {}", path.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        },
     }
 }

@@ -180,3 +180,48 @@ fn a_diverged_run_exits_3_and_keeps_its_rows() {
         .unwrap();
     assert_eq!(last_t, at);
 }
+
+#[test]
+fn plot_and_report_from_the_command_line() {
+    let dir = temp_dir("plot");
+    let out = run_in(&dir, &["run", "--out", "r", "--plot", "--quiet"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.join("r/figures/fig10-control-input.svg").is_file());
+    assert!(dir.join("r/figures/fig14-z4.png").is_file());
+    let out = run_in(&dir, &["plot", "r", "--out", "figs"]);
+    assert!(out.status.success());
+    assert_eq!(std::fs::read_dir(dir.join("figs")).unwrap().count(), 26);
+    let out = run_in(&dir, &["report", "r"]);
+    assert!(out.status.success());
+    assert!(std::fs::read_to_string(dir.join("r/report.html"))
+        .unwrap()
+        .contains("<svg"));
+    // a folder that holds no run is an error, not a panic
+    let out = run_in(&dir, &["plot", "nowhere"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("trajectory.csv"));
+}
+
+#[test]
+fn no_progress_bar_when_stderr_is_not_a_terminal() {
+    let dir = temp_dir("progress");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/chen-yu.toml"
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 3000.0")
+    .replace("record_every = 10", "record_every = 100000");
+    std::fs::write(dir.join("long.toml"), text).unwrap();
+    let out = run_in(&dir, &["run", "long.toml", "--out", "l"]);
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -21,6 +21,9 @@ pub mod error;
 pub mod metrics;
 pub mod output;
 pub mod plant;
+pub mod plot;
+pub mod report;
+pub mod rundata;
 pub mod scenario;
 pub mod setup;
 pub mod sim;
@@ -33,11 +36,46 @@ pub use tsfuzzy_core as core;
 
 use std::path::Path;
 
+/// Draws every figure of the run in `run_dir` into `out` (SVG and PNG);
+/// returns the files written.
+pub fn plot_run(
+    run_dir: &Path,
+    out: &Path,
+) -> Result<Vec<std::path::PathBuf>, Box<dyn std::error::Error>> {
+    let data = rundata::RunData::load(run_dir)?;
+    let mut files = Vec::new();
+    for fig in plot::figures(&data) {
+        files.extend(plot::save(&fig, out, plot::SIZE)?);
+    }
+    Ok(files)
+}
+
+/// Writes `run_dir/report.html` (through a temporary name); returns its path.
+pub fn report_run(run_dir: &Path) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
+    let data = rundata::RunData::load(run_dir)?;
+    let html = report::report_html(&data)?;
+    let path = run_dir.join("report.html");
+    let tmp = run_dir.join(".report.html.partial");
+    std::fs::write(&tmp, html)?;
+    std::fs::rename(&tmp, &path)?;
+    Ok(path)
+}
+
 /// Runs `setup` and writes `trajectory.csv`, `summary.json` and
 /// `scenario.toml` into `dir` through temporary names, renamed into place
 /// at the end (a diverged run included). On an error the temporary files
 /// are removed and whatever was in `dir` before is left as it was.
 pub fn run_to_dir(setup: &Setup, dir: &Path) -> Result<Summary, RunError> {
+    run_to_dir_with_progress(setup, dir, &mut |_, _| {})
+}
+
+/// [`run_to_dir`] with a progress callback `progress(k, N)` (see
+/// [`sim::run_with_progress`]).
+pub fn run_to_dir_with_progress(
+    setup: &Setup,
+    dir: &Path,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, RunError> {
     let out = output::RunDir::create(dir)?;
     let mut sink = match out.trajectory_sink() {
         Ok(s) => s,
@@ -46,7 +84,7 @@ pub fn run_to_dir(setup: &Setup, dir: &Path) -> Result<Summary, RunError> {
             return Err(e);
         }
     };
-    let summary = match run(setup, &mut sink) {
+    let summary = match sim::run_with_progress(setup, &mut sink, progress) {
         Ok(s) => s,
         Err(e) => {
             drop(sink);

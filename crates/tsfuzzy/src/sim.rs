@@ -272,6 +272,19 @@ impl<'s> ClosedLoop<'s> {
 /// that diverges stops at the step where it did, after recording that
 /// step; the summary says so. Only I/O (or an impossible set-up) fails.
 pub fn run(setup: &Setup, sink: &mut dyn RowSink) -> Result<Summary, RunError> {
+    run_with_progress(setup, sink, &mut |_, _| {})
+}
+
+/// Steps between two calls of a progress callback.
+pub const PROGRESS_EVERY: u64 = 4096;
+
+/// [`run`], calling `progress(k, N)` every [`PROGRESS_EVERY`] steps and at
+/// the end.
+pub fn run_with_progress(
+    setup: &Setup,
+    sink: &mut dyn RowSink,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, RunError> {
     let start = Instant::now();
     let mut cl = ClosedLoop::new(setup)?;
     let n = setup.n;
@@ -298,7 +311,11 @@ pub fn run(setup: &Setup, sink: &mut dyn RowSink) -> Result<Summary, RunError> {
         }
         cl.advance();
         diverged = cl.first_bad_component();
+        if cl.step_index().is_multiple_of(PROGRESS_EVERY) {
+            progress(cl.step_index(), big_n);
+        }
     }
+    progress(cl.step_index(), big_n);
     sink.finish().map_err(io)?;
 
     // the last recorded row holds t, z and e
