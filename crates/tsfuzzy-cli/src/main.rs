@@ -45,6 +45,24 @@ enum Command {
         #[arg(long, short)]
         out: Option<PathBuf>,
     },
+    /// Run the scenario's variants side by side: adaptive, fixed-model,
+    /// no-compensation, smooth-inverse, the other law, linear-feedback,
+    /// feedback-linearization, dead-zone-mismatch. Writes DIR/<variant>/,
+    /// DIR/compare.csv and overlay figures, and prints a markdown table.
+    Compare {
+        /// The scenario TOML file; without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output folder [default: runs/NAME-compare/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Also write DIR/report.html (table and overlays) and each
+        /// variant's own report.
+        #[arg(long)]
+        report: bool,
+        /// Overwrite finished runs already in the output folder.
+        #[arg(long)]
+        force: bool,
+    },
     /// Write RUN_DIR/report.html: scenario, design check, metrics and every
     /// figure in one self-contained file.
     Report {
@@ -198,6 +216,66 @@ fn run_cmd(
     })
 }
 
+fn compare_cmd(
+    scenario: Option<&Path>,
+    out: Option<&Path>,
+    report: bool,
+    force: bool,
+) -> Result<ExitCode, RunError> {
+    let sc = load(scenario)?;
+    Setup::new(&sc)?;
+    let dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("runs").join(format!("{}-compare", folder_name(&sc.name))));
+    let taken: Vec<String> = tsfuzzy::compare::VARIANTS
+        .iter()
+        .filter(|v| tsfuzzy::output::holds_finished_run(&dir.join(v)))
+        .map(|v| v.to_string())
+        .collect();
+    if !force && !taken.is_empty() {
+        eprintln!(
+            "error: {} already holds finished runs ({}); pass --force to overwrite them or --out to write elsewhere",
+            dir.display(),
+            taken.join(", ")
+        );
+        return Ok(ExitCode::from(EXIT_INVALID));
+    }
+    let rows = tsfuzzy::compare::run_compare(&sc, &dir)?;
+    print!("{}", tsfuzzy::compare::markdown_table(&rows));
+    let overlays = tsfuzzy::compare::overlay_figures(&dir, &rows);
+    let fail = |e: &dyn std::fmt::Display| {
+        eprintln!("error: {e}");
+        ExitCode::FAILURE
+    };
+    for fig in &overlays {
+        if let Err(e) = tsfuzzy::plot::save(fig, &dir, tsfuzzy::plot::SIZE) {
+            return Ok(fail(&e));
+        }
+    }
+    if report {
+        for r in &rows {
+            if let Err(e) = tsfuzzy::report_run(&dir.join(&r.variant)) {
+                return Ok(fail(&e));
+            }
+        }
+        match tsfuzzy::report::compare_html(&sc.name, &rows, &overlays) {
+            Ok(html) => {
+                let path = dir.join("report.html");
+                if let Err(e) = std::fs::write(&path, html) {
+                    return Ok(fail(&e));
+                }
+                println!("wrote {}", path.display());
+            }
+            Err(e) => return Ok(fail(&e)),
+        }
+    }
+    println!(
+        "wrote {} (compare.csv, compare-z1 and compare-u figures, one folder per variant)",
+        dir.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 fn check_cmd(scenario: Option<&Path>, format: Format) -> ExitCode {
     let report = match load(scenario) {
         Ok(sc) => tsfuzzy::check::Report::new(&sc),
@@ -270,6 +348,13 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Compare {
+            scenario,
+            out,
+            report: with_report,
+            force,
+        } => compare_cmd(scenario.as_deref(), out.as_deref(), with_report, force)
+            .unwrap_or_else(|e| report(&e)),
         Command::Report { run_dir } => match tsfuzzy::report_run(&run_dir) {
             Ok(path) => {
                 println!("wrote {}", path.display());

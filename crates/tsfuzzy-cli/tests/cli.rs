@@ -225,3 +225,50 @@ fn no_progress_bar_when_stderr_is_not_a_terminal() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn compare_from_the_command_line() {
+    let dir = temp_dir("compare");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/chen-yu.toml"
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 2.0");
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    let out = run_in(&dir, &["compare", "s.toml", "--out", "c", "--report"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        stdout
+            .lines()
+            .filter(|l| l.starts_with("| ") && !l.starts_with("| variant"))
+            .count(),
+        8
+    );
+    for f in [
+        "compare.csv",
+        "compare-z1.svg",
+        "compare-u.png",
+        "report.html",
+        "adaptive/report.html",
+    ] {
+        assert!(dir.join("c").join(f).is_file(), "{f} missing");
+    }
+    // a second time needs --force
+    assert_eq!(
+        run_in(&dir, &["compare", "s.toml", "--out", "c"])
+            .status
+            .code(),
+        Some(2)
+    );
+    assert!(
+        run_in(&dir, &["compare", "s.toml", "--out", "c", "--force"])
+            .status
+            .success()
+    );
+}

@@ -66,6 +66,26 @@ pub fn certainty_equivalence_law(
     num / (m_hat * bsum)
 }
 
+/// A conventional comparison design (not in the paper): linear state
+/// feedback that places the poles of `A_s` on the plant linearized at one
+/// point, `z_n' = a0 . z + b0 Phi`: `v = (a_d - a0) . z / (m_hat b0)`.
+#[inline]
+pub fn linear_feedback_law(a_d: &[f64], a0: &[f64], b0: f64, m_hat: f64, z: &[f64]) -> f64 {
+    let mut num = 0.0;
+    for ((ad, a), zj) in a_d.iter().zip(a0).zip(z) {
+        num += (ad - a) * zj;
+    }
+    num / (m_hat * b0)
+}
+
+/// The ideal comparison design (not in the paper): exact feedback
+/// linearization with the true `a(z)` and `b(z)`, `v = (a_d . z - a(z)) /
+/// (m_hat b(z))`, so that with an exact dead-zone model `z_n' = a_d . z`.
+#[inline]
+pub fn feedback_linearization_law(a_d: &[f64], a: f64, b: f64, m_hat: f64, z: &[f64]) -> f64 {
+    (dot(a_d, z) - a) / (m_hat * b)
+}
+
 impl Law {
     /// `v` by this law.
     #[inline]
@@ -88,6 +108,19 @@ impl Law {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn conventional_laws_by_hand() {
+        let a_d = [-6.0, -11.0, -6.0];
+        let z = [0.3, -0.2, 0.7];
+        // a single rule fixed at (a0, b0) is the linear design
+        let a0 = [1.0, -2.0, 0.5];
+        let lin = linear_feedback_law(&a_d, &a0, 4.0, 0.5, &z);
+        assert!((lin - paper_law(&[1.0], &a_d, &a0, &[4.0], 0.5, &z)).abs() < 1e-15);
+        // with the true a, b: b m v + a = a_d . z
+        let v = feedback_linearization_law(&a_d, 2.5, 4.0, 0.5, &z);
+        assert!((4.0 * 0.5 * v + 2.5 - dot(&a_d, &z)).abs() < 1e-14);
+    }
 
     #[test]
     fn laws_agree_when_all_b_hat_are_equal_and_differ_otherwise() {

@@ -107,3 +107,57 @@ pub fn report_html(run: &RunData) -> Result<String, PlotError> {
     );
     Ok(h)
 }
+
+/// The comparison report: the table of every variant and the overlays of
+/// `z1` and `u`, self-contained like [`report_html`].
+pub fn compare_html(
+    name: &str,
+    rows: &[crate::compare::Row],
+    overlays: &[crate::plot::Figure],
+) -> Result<String, PlotError> {
+    let name = escape(name);
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n\
+         <title>tsfuzzy compare: {name}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>tsfuzzy compare: {name}</h1>\n\
+         <h2 id=\"table\">Variants</h2>\n<table>\n<tr><th>variant</th><th>diverged</th><th>final |z|</th><th>max |u|</th>\
+         <th>IAE z1</th><th>ISE z1</th><th>TV u</th><th>settling z1 [s]</th></tr>\n"
+    );
+    for r in rows {
+        let s = &r.summary;
+        let div = if s.diverged {
+            format!(
+                "<span class=\"bad\">yes</span>, t = {}",
+                fmt_opt(s.diverged_at)
+            )
+        } else {
+            "no".into()
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td><a href=\"{v}/report.html\">{v}</a></td><td>{div}</td><td>{:.3e}</td><td>{:.4}</td><td>{:.4}</td>\
+             <td>{:.4}</td><td>{:.2}</td><td>{}</td></tr>",
+            s.final_z_norm,
+            s.max_abs_u,
+            s.iae_z1,
+            s.ise_z1,
+            s.total_variation_u,
+            fmt_opt(s.settling_time_z1),
+            v = escape(&r.variant),
+        );
+    }
+    let _ = writeln!(h, "</table>\n<h2 id=\"figures\">Overlays</h2>");
+    for fig in overlays {
+        let svg = render_svg(fig, SIZE)?;
+        let svg = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+        let _ = writeln!(
+            h,
+            "<figure id=\"{}\">\n{svg}\n<figcaption>{}</figcaption>\n</figure>",
+            escape(&fig.file),
+            escape(&fig.title)
+        );
+    }
+    h.push_str("</body>\n</html>\n");
+    Ok(h)
+}

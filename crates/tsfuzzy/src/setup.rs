@@ -7,8 +7,8 @@ use crate::design::{Design, DesignError};
 use crate::error::{nearest, Issue, ScenarioError};
 use crate::plant::{FlexibleJoint, FlexibleJointPlant, LocalModels, Plant};
 use crate::scenario::{
-    AHat0, ControlMode, Coordinates, DeadZoneBounds, DeadZoneSpec, Gains, GainsOrLinearized,
-    InverseSpec, LawSpec, Pole, QSpec, Scenario,
+    AHat0, ControlMode, ControllerKind, Coordinates, DeadZoneBounds, DeadZoneSpec, Gains,
+    GainsOrLinearized, InverseSpec, LawSpec, Pole, QSpec, Scenario,
 };
 use tsfuzzy_core::companion::a_d_from_poles;
 use tsfuzzy_core::{Complex, Controller, CoreError, DeadZone, Inverse, Law, RuleBase, MAX_STATES};
@@ -44,6 +44,11 @@ pub struct Setup {
     pub counts: Vec<usize>,
     /// `A_s`, `P`, `p1`.
     pub design: Design,
+    /// Which controller drives the plant.
+    pub kind: ControllerKind,
+    /// The plant linearized at the origin, `(a0, b0)` (for
+    /// `kind = "linear-feedback"`).
+    pub origin_model: (Vec<f64>, f64),
     /// The control law.
     pub law: Law,
     /// The dead-zone inverse.
@@ -669,6 +674,34 @@ impl Setup {
         if !c.issues.is_empty() {
             return Err(ScenarioError::Invalid { issues: c.issues });
         }
+        // the comparison designs need what the plant can tell
+        let mut origin_model = (vec![0.0; n], f64::NAN);
+        if let Some((plant, local)) = &built {
+            let origin = vec![0.0; n];
+            origin_model.1 = local.linearize(&origin, &mut origin_model.0);
+            if sc.controller.kind == ControllerKind::FeedbackLinearization
+                && plant.normal_form_affine(&origin).is_none()
+            {
+                c.bad(
+                    "controller.kind",
+                    format!(
+                        "\"feedback-linearization\" needs the true a(z) and b(z), which the {} plant does not provide",
+                        plant.name()
+                    ),
+                );
+            }
+            if sc.controller.kind == ControllerKind::LinearFeedback
+                && (origin_model.1.is_nan() || origin_model.1 == 0.0)
+            {
+                c.bad(
+                    "controller.kind",
+                    "\"linear-feedback\" needs a non-zero input gain b at the origin",
+                );
+            }
+        }
+        if !c.issues.is_empty() {
+            return Err(ScenarioError::Invalid { issues: c.issues });
+        }
         // Everything needed is present when no issue was raised.
         let (
             Some((plant, _)),
@@ -697,6 +730,8 @@ impl Setup {
             peaks,
             counts,
             design,
+            kind: sc.controller.kind,
+            origin_model,
             law,
             inverse,
             adapt: sc.estimator.adapt,

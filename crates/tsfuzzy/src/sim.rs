@@ -8,10 +8,11 @@
 use crate::error::RunError;
 use crate::metrics::Metrics;
 use crate::output::{columns, RowSink};
-use crate::scenario::ControlMode;
+use crate::scenario::{ControlMode, ControllerKind};
 use crate::setup::Setup;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+use tsfuzzy_core::control::{feedback_linearization_law, linear_feedback_law};
 use tsfuzzy_core::rk4::{workspace_len, Rk4};
 use tsfuzzy_core::{Controller, Estimates, EstimatesMut};
 
@@ -58,6 +59,36 @@ pub struct Summary {
     pub t_end: f64,
     /// Wall-clock seconds of the run (set-up excluded).
     pub wall_time_s: f64,
+}
+
+/// The command `(u, v)` at `z` with weights `h`, by the set-up's controller
+/// kind: the fuzzy adaptive law (scheme §6), or one of the comparison
+/// designs (linear feedback at the origin, feedback linearization).
+#[inline]
+fn command(
+    setup: &Setup,
+    ctrl: &Controller<'_>,
+    z: &[f64],
+    h: &[f64],
+    a_hat: &[f64],
+    b_hat: &[f64],
+) -> (f64, f64) {
+    let m = &setup.model;
+    let v = match setup.kind {
+        ControllerKind::AdaptiveFuzzy => return ctrl.command(z, h, a_hat, b_hat),
+        ControllerKind::LinearFeedback => {
+            let (a0, b0) = (&setup.origin_model.0, setup.origin_model.1);
+            linear_feedback_law(&setup.design.a_d, a0, b0, m.m, z)
+        }
+        ControllerKind::FeedbackLinearization => {
+            let (a, b) = setup
+                .plant
+                .normal_form_affine(z)
+                .unwrap_or((f64::NAN, f64::NAN));
+            feedback_linearization_law(&setup.design.a_d, a, b, m.m, z)
+        }
+    };
+    (m.inverse(setup.inverse, v), v)
 }
 
 /// `(x, z_hat, a_hat, b_hat)` of the simulated state.
@@ -164,7 +195,8 @@ impl<'s> ClosedLoop<'s> {
             let (x, _, a_hat, b_hat) = split_state(&self.y, self.nx, n, r);
             self.setup.plant.measure(x, &mut self.z);
             self.ctrl.weights(&self.z, &mut self.held_h);
-            (self.held_u, self.held_v) = self.ctrl.command(&self.z, &self.held_h, a_hat, b_hat);
+            (self.held_u, self.held_v) =
+                command(self.setup, &self.ctrl, &self.z, &self.held_h, a_hat, b_hat);
         }
     }
 
@@ -188,7 +220,7 @@ impl<'s> ClosedLoop<'s> {
             let u = if sampled {
                 held_u
             } else {
-                ctrl.command(z, h, a_hat, b_hat).0
+                command(setup, ctrl, z, h, a_hat, b_hat).0
             };
             plant.derivative(x, truth.output(u), dx);
             ctrl.estimator_derivative(
@@ -242,7 +274,7 @@ impl<'s> ClosedLoop<'s> {
             (self.held_u, self.held_v)
         } else {
             self.ctrl.weights(&self.z, &mut self.h);
-            self.ctrl.command(&self.z, &self.h, a_hat, b_hat)
+            command(setup, &self.ctrl, &self.z, &self.h, a_hat, b_hat)
         };
         let mut i = 0;
         let mut put = |vals: &[f64]| {

@@ -191,6 +191,9 @@ impl Plant for FlexibleJointPlant {
     fn has_own_coordinates(&self) -> bool {
         self.physical
     }
+    fn normal_form_affine(&self, z: &[f64]) -> Option<(f64, f64)> {
+        Some((self.c.a(z), self.c.b))
+    }
 }
 
 #[cfg(test)]

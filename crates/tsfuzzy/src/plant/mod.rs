@@ -36,6 +36,13 @@ pub trait Plant: Send + Sync {
     fn has_own_coordinates(&self) -> bool {
         false
     }
+
+    /// The true normal form's last row, `z_n' = a(z) + b(z) Phi`, as
+    /// `(a(z), b(z))`, for plants that know it. An optional capability:
+    /// the "feedback-linearization" controller needs it.
+    fn normal_form_affine(&self, _z: &[f64]) -> Option<(f64, f64)> {
+        None
+    }
 }
 
 /// Local linear models in normal form (scheme §3): at a point `z*`, the

@@ -73,6 +73,9 @@ fn default_divergence_limit() -> f64 {
 fn default_true() -> bool {
     true
 }
+fn is_default_kind(k: &ControllerKind) -> bool {
+    *k == ControllerKind::AdaptiveFuzzy
+}
 
 /// `simulation.control` (scheme §7).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -210,6 +213,23 @@ pub enum LawSpec {
     CertaintyEquivalence,
 }
 
+/// `controller.kind`: which controller drives the plant. Only the default
+/// is the paper's scheme; the others are comparison designs for `tsfuzzy
+/// compare` (the estimator still runs alongside them, unused).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// The T-S fuzzy indirect adaptive controller (scheme §6).
+    #[default]
+    AdaptiveFuzzy,
+    /// State feedback placing the poles on the plant linearized at the
+    /// origin, with the same dead-zone inverse.
+    LinearFeedback,
+    /// Exact feedback linearization with the true `a(z)`, `b(z)` and the
+    /// controller's dead-zone model (the ideal when that model is true).
+    FeedbackLinearization,
+}
+
 /// `controller.inverse`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -225,6 +245,9 @@ pub enum InverseSpec {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
+    /// Default `"adaptive-fuzzy"`.
+    #[serde(default, skip_serializing_if = "is_default_kind")]
+    pub kind: ControllerKind,
     /// Default `"paper"`.
     #[serde(default)]
     pub law: LawSpec,
