@@ -63,6 +63,34 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Run a parameter grid or Monte Carlo sweep over a base scenario in
+    /// parallel: one sweep.csv row per run. `tsfuzzy sweep merge DIR...`
+    /// merges shards.
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        merge: Option<SweepCommand>,
+        /// The sweep TOML file.
+        file: Option<PathBuf>,
+        /// Output folder [default: runs/STEM-sweep/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Run only the runs with index mod N = K (e.g. 0/4 ... 3/4).
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Continue a sweep already in the output folder.
+        #[arg(long)]
+        resume: bool,
+        /// Replace a sweep already in the output folder.
+        #[arg(long)]
+        force: bool,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar or summary.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Write RUN_DIR/report.html: scenario, design check, metrics and every
     /// figure in one self-contained file.
     Report {
@@ -78,6 +106,20 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum SweepCommand {
+    /// Merge the sweep.csv of shard folders into one, in run order; fails
+    /// on missing or duplicated runs.
+    Merge {
+        /// The shard folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder for the merged sweep.csv.
+        #[arg(long, short, default_value = "sweep-merged")]
+        out: PathBuf,
     },
 }
 
@@ -276,6 +318,99 @@ fn compare_cmd(
     Ok(ExitCode::SUCCESS)
 }
 
+fn parse_shard(s: &str) -> Option<(u64, u64)> {
+    let (k, n) = s.split_once('/')?;
+    let (k, n) = (k.trim().parse().ok()?, n.trim().parse().ok()?);
+    (n >= 1 && k < n).then_some((k, n))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sweep_cmd(
+    file: &Path,
+    out: Option<&Path>,
+    shard: Option<&str>,
+    resume: bool,
+    force: bool,
+    threads: Option<usize>,
+    quiet: bool,
+) -> Result<ExitCode, RunError> {
+    let shard = match shard {
+        None => (0, 1),
+        Some(s) => match parse_shard(s) {
+            Some(p) => p,
+            None => {
+                eprintln!("error: --shard: expected K/N with 0 <= K < N, got `{s}`");
+                return Ok(ExitCode::from(EXIT_INVALID));
+            }
+        },
+    };
+    if threads == Some(0) {
+        eprintln!("error: --threads: must be at least 1");
+        return Ok(ExitCode::from(EXIT_INVALID));
+    }
+    let sweep = tsfuzzy::sweep::Sweep::load(file)?;
+    let stem = file
+        .file_stem()
+        .map_or("sweep".into(), |s| s.to_string_lossy().to_string());
+    let dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("runs").join(format!("{}-sweep", folder_name(&stem))));
+    if !resume && !force && dir.join("sweep.csv").exists() {
+        eprintln!(
+            "error: {} already holds a sweep; pass --resume to continue it, --force to replace it, or --out to write elsewhere",
+            dir.display()
+        );
+        return Ok(ExitCode::from(EXIT_INVALID));
+    }
+    use std::io::IsTerminal;
+    let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(0);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} runs  {elapsed_precise} elapsed, ETA {eta_precise}",
+        ) {
+            b.set_style(style);
+        }
+        b
+    });
+    let start = std::time::Instant::now();
+    let opts = tsfuzzy::sweep::SweepOptions {
+        shard,
+        resume,
+        force,
+        threads,
+        ..Default::default()
+    };
+    let outcome = tsfuzzy::sweep::run_sweep(&sweep, &dir, opts, &|done, total| {
+        if let Some(b) = &bar {
+            b.set_length(total);
+            b.set_position(done);
+        }
+    })?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let mut drew = 0;
+    if shard.1 == 1 {
+        match tsfuzzy::sweep::draw_plots(&dir) {
+            Ok(files) => drew = files.len() / 2,
+            Err(e) => eprintln!("warning: could not draw the sweep's pictures: {e}"),
+        }
+    }
+    if !quiet {
+        println!(
+            "{} runs in this shard ({} run now, {} invalid, {} diverged) in {:.2} s; wrote {}/sweep.csv{}",
+            outcome.shard_runs,
+            outcome.ran,
+            outcome.invalid,
+            outcome.diverged,
+            start.elapsed().as_secs_f64(),
+            dir.display(),
+            if drew > 0 { format!(" and {drew} pictures") } else { String::new() }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn check_cmd(scenario: Option<&Path>, format: Format) -> ExitCode {
     let report = match load(scenario) {
         Ok(sc) => tsfuzzy::check::Report::new(&sc),
@@ -355,6 +490,48 @@ fn main() -> ExitCode {
             force,
         } => compare_cmd(scenario.as_deref(), out.as_deref(), with_report, force)
             .unwrap_or_else(|e| report(&e)),
+        Command::Sweep {
+            merge: Some(SweepCommand::Merge { dirs, out }),
+            ..
+        } => match tsfuzzy::sweep::merge(&dirs, &out) {
+            Ok(rows) => {
+                let drew = tsfuzzy::sweep::draw_plots(&out).map_or(0, |f| f.len() / 2);
+                println!(
+                    "merged {rows} runs into {}/sweep.csv ({drew} pictures)",
+                    out.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        },
+        Command::Sweep {
+            merge: None,
+            file,
+            out,
+            shard,
+            resume,
+            force,
+            threads,
+            quiet,
+        } => match file {
+            None => {
+                eprintln!("error: give a sweep file (tsfuzzy sweep SWEEP.toml) or `tsfuzzy sweep merge DIR...`");
+                ExitCode::from(EXIT_INVALID)
+            }
+            Some(f) => sweep_cmd(
+                &f,
+                out.as_deref(),
+                shard.as_deref(),
+                resume,
+                force,
+                threads,
+                quiet,
+            )
+            .unwrap_or_else(|e| report(&e)),
+        },
         Command::Report { run_dir } => match tsfuzzy::report_run(&run_dir) {
             Ok(path) => {
                 println!("wrote {}", path.display());

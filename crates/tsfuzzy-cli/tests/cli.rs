@@ -272,3 +272,117 @@ fn compare_from_the_command_line() {
             .success()
     );
 }
+
+#[test]
+fn sweep_shards_merge_and_resume_from_the_command_line() {
+    let dir = temp_dir("sweep");
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/chen-yu.toml"
+    ))
+    .unwrap()
+    .replace("duration = 10.0", "duration = 0.5");
+    std::fs::write(dir.join("base.toml"), base).unwrap();
+    std::fs::write(
+        dir.join("s.toml"),
+        "base = \"base.toml\"\nseed = 5\nsamples = 3\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, 1.0]\n[[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n",
+    )
+    .unwrap();
+    let ok = |args: &[&str]| {
+        let out = run_in(&dir, args);
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        out
+    };
+    ok(&["sweep", "s.toml", "--out", "all", "--threads", "1"]);
+    ok(&["sweep", "s.toml", "--out", "a", "--shard", "0/2", "--quiet"]);
+    ok(&["sweep", "s.toml", "--out", "b", "--shard", "1/2", "--quiet"]);
+    let merged = ok(&["sweep", "merge", "a", "b", "--out", "m"]);
+    assert!(String::from_utf8_lossy(&merged.stdout).contains("merged 6 runs"));
+    let all = std::fs::read_to_string(dir.join("all/sweep.csv")).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.join("m/sweep.csv")).unwrap(),
+        all
+    );
+    // a second sweep into the same folder needs --resume or --force
+    assert_eq!(
+        run_in(&dir, &["sweep", "s.toml", "--out", "all"])
+            .status
+            .code(),
+        Some(2)
+    );
+    ok(&["sweep", "s.toml", "--out", "all", "--resume"]);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("all/sweep.csv")).unwrap(),
+        all
+    );
+    // bad flags
+    assert_eq!(
+        run_in(&dir, &["sweep", "s.toml", "--shard", "2/2"])
+            .status
+            .code(),
+        Some(2)
+    );
+    assert_eq!(
+        run_in(&dir, &["sweep", "merge", "a", "--out", "m2"])
+            .status
+            .code(),
+        Some(1)
+    );
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_rows() {
+    let dir = temp_dir("sweepkill");
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/chen-yu.toml"
+    ))
+    .unwrap();
+    std::fs::write(dir.join("base.toml"), base).unwrap();
+    // 600 paper runs: long enough (about a second per chunk) to be killed midway
+    std::fs::write(
+        dir.join("s.toml"),
+        "base = \"base.toml\"\nseed = 9\nsamples = 300\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, 1.0]\n[[axis]]\nkey = \"plant.params.k\"\nuniform = [35.0, 45.0]\n",
+    )
+    .unwrap();
+    let mut child = bin()
+        .args(["sweep", "s.toml", "--out", "k", "--quiet"])
+        .current_dir(&dir)
+        .spawn()
+        .unwrap();
+    // wait for the first chunk's rows, then kill
+    let csv = dir.join("k/sweep.csv");
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count()) < 2 {
+        assert!(start.elapsed().as_secs() < 60, "no rows appeared");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    let partial = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
+    assert!(
+        !status.success() && partial < 600,
+        "killed too late ({partial} rows)"
+    );
+    let out = run_in(
+        &dir,
+        &["sweep", "s.toml", "--out", "k", "--resume", "--quiet"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let resumed = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(resumed.lines().count(), 601);
+    let out = run_in(&dir, &["sweep", "s.toml", "--out", "whole", "--quiet"]);
+    assert!(out.status.success());
+    assert_eq!(
+        std::fs::read_to_string(dir.join("whole/sweep.csv")).unwrap(),
+        resumed
+    );
+}

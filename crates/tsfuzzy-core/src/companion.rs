@@ -171,6 +171,10 @@ pub fn eigenvalues(a_d: &[f64], out: &mut [Complex]) -> Result<(), CoreError> {
         let ang = 2.0 * core::f64::consts::PI * k as f64 / n as f64 + 0.4;
         *zk = Complex::new(radius * libm::cos(ang), radius * libm::sin(ang));
     }
+    // Simple roots converge cubically; at a multiple root the corrections
+    // stall at rounding level, so stop once they no longer shrink.
+    let mut best = f64::INFINITY;
+    let mut stalled = 0;
     for _iter in 0..2000 {
         let mut biggest = 0.0f64;
         for k in 0..n {
@@ -198,6 +202,15 @@ pub fn eigenvalues(a_d: &[f64], out: &mut [Complex]) -> Result<(), CoreError> {
         if biggest < 1e-16 {
             break;
         }
+        if biggest < best {
+            best = biggest;
+            stalled = 0;
+        } else {
+            stalled += 1;
+            if stalled >= 50 {
+                break;
+            }
+        }
     }
     if z.iter().any(|x| !x.is_finite()) {
         return Err(CoreError::NoConvergence);
@@ -209,28 +222,34 @@ pub fn eigenvalues(a_d: &[f64], out: &mut [Complex]) -> Result<(), CoreError> {
             zk.im = 0.0;
         }
     }
-    let mut paired = [false; MAX_STATES];
-    for i in 0..n {
-        if z[i].im == 0.0 || paired[i] {
+    // The roots of a real polynomial are closed under conjugation; make the
+    // computed set so: repeatedly take the unsettled root farthest from the
+    // real axis and pair it with the unsettled root nearest its conjugate
+    // (averaging the two), unless it is nearer the real axis than to any
+    // partner, in which case it is real. (Inside a cluster around a
+    // multiple root the raw iterates need not be symmetric.)
+    let mut settled = [false; MAX_STATES];
+    while let Some(i) = (0..n)
+        .filter(|&i| !settled[i])
+        .max_by(|&a, &b| abs(z[a].im).total_cmp(&abs(z[b].im)))
+    {
+        settled[i] = true;
+        if z[i].im == 0.0 {
             continue;
         }
         let target = z[i].conj();
-        let mut best: Option<usize> = None;
-        for j in 0..n {
-            if j == i || paired[j] || z[j].im == 0.0 || (z[j].im > 0.0) == (z[i].im > 0.0) {
-                continue;
+        let partner = (0..n)
+            .filter(|&j| !settled[j])
+            .min_by(|&a, &b| (z[a] - target).abs().total_cmp(&(z[b] - target).abs()));
+        match partner {
+            Some(j) if (z[j] - target).abs() < 2.0 * abs(z[i].im) => {
+                settled[j] = true;
+                let re = 0.5 * (z[i].re + z[j].re);
+                let im = 0.5 * (abs(z[i].im) + abs(z[j].im));
+                z[i] = Complex::new(re, im);
+                z[j] = Complex::new(re, -im);
             }
-            if best.is_none_or(|b| (z[j] - target).abs() < (z[b] - target).abs()) {
-                best = Some(j);
-            }
-        }
-        if let Some(j) = best {
-            let re = 0.5 * (z[i].re + z[j].re);
-            let im = 0.5 * (abs(z[i].im) + abs(z[j].im));
-            z[i] = Complex::new(re, im);
-            z[j] = Complex::new(re, -im);
-            paired[i] = true;
-            paired[j] = true;
+            _ => z[i].im = 0.0,
         }
     }
     let key = |a: &Complex, b: &Complex| -> bool {
@@ -308,6 +327,22 @@ mod tests {
         eigenvalues(&[-6.0, -11.0, -6.0], &mut e).unwrap();
         for (got, want) in e.iter().zip([-3.0, -2.0, -1.0]) {
             assert!((got.re - want).abs() < 1e-12 && got.im == 0.0);
+        }
+    }
+
+    #[test]
+    fn multiple_roots_come_out_conjugate_symmetric_and_close() {
+        for (a_d, root, tol) in [
+            ([-625.0, -500.0, -150.0, -20.0], -5.0, 2e-3),
+            ([-1.0, -4.0, -6.0, -4.0], -1.0, 1e-3),
+        ] {
+            let mut e = [Complex::default(); 4];
+            eigenvalues(&a_d, &mut e).unwrap();
+            for x in &e {
+                assert!((*x - Complex::real(root)).abs() < tol, "{x}");
+                let mirrored = e.iter().filter(|y| **y == x.conj()).count();
+                assert!(mirrored >= 1, "{x} has no conjugate in {e:?}");
+            }
         }
     }
 

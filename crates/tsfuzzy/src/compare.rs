@@ -261,6 +261,7 @@ pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
         series,
         band: None,
         stacked: false,
+        scatter: false,
     };
     vec![
         fig("compare-z1", "z1 of every variant", "z1", z1),

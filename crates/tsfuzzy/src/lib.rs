@@ -28,6 +28,7 @@ pub mod rundata;
 pub mod scenario;
 pub mod setup;
 pub mod sim;
+pub mod sweep;
 
 pub use error::{Issue, RunError, ScenarioError};
 pub use scenario::Scenario;

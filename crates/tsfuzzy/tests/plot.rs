@@ -106,6 +106,7 @@ fn a_figure_of_a_known_trajectory_has_its_labels_and_line() {
         }],
         band: None,
         stacked: false,
+        scatter: false,
     };
     let svg = render_svg(&fig, SIZE).unwrap();
     let texts = svg_texts(&svg);

@@ -9,7 +9,9 @@
 
 mod draw;
 
-pub use draw::{render_png, render_svg, save, PlotError};
+pub use draw::{
+    render_heat_png, render_heat_svg, render_png, render_svg, save, save_heat, PlotError,
+};
 
 use crate::rundata::RunData;
 use crate::scenario::Scenario;
@@ -44,6 +46,29 @@ pub struct Figure {
     pub band: Option<(f64, f64, String)>,
     /// Draw the series as stacked areas (they sum to 1).
     pub stacked: bool,
+    /// Draw points instead of lines (scattered samples).
+    pub scatter: bool,
+}
+
+/// A heat map: `values[iy * xs.len() + ix]` at `(xs[ix], ys[iy])`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeatMap {
+    /// File name without extension.
+    pub file: String,
+    /// Title.
+    pub title: String,
+    /// Horizontal axis label.
+    pub x_label: String,
+    /// Vertical axis label.
+    pub y_label: String,
+    /// What the colour shows.
+    pub z_label: String,
+    /// Column positions (ascending).
+    pub xs: Vec<f64>,
+    /// Row positions (ascending).
+    pub ys: Vec<f64>,
+    /// The values, row-major; NaN is drawn grey.
+    pub values: Vec<f64>,
 }
 
 /// Default figure size in pixels.
@@ -98,6 +123,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
                 .collect(),
             band: None,
             stacked: false,
+            scatter: false,
         });
         num += 1;
     }
@@ -111,6 +137,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
             .collect(),
         band: None,
         stacked: false,
+        scatter: false,
     });
     num += 1;
     out.push(Figure {
@@ -130,6 +157,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
             .collect(),
         band: None,
         stacked: false,
+        scatter: false,
     });
     num += 1;
     let dz = run.scenario.deadzone;
@@ -144,6 +172,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
         ],
         band: Some((dz.bl, dz.br, format!("dead band [{}, {}]", dz.bl, dz.br))),
         stacked: false,
+        scatter: false,
     });
     num += 1;
     for j in 1..=n {
@@ -158,6 +187,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
             ],
             band: None,
             stacked: false,
+            scatter: false,
         });
         num += 1;
     }
@@ -171,6 +201,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
             .collect(),
         band: None,
         stacked: true,
+        scatter: false,
     });
     // the characteristic over a range that shows both break points
     let model = run.scenario.controller.deadzone.unwrap_or(dz.model());
@@ -207,6 +238,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
         ],
         band: None,
         stacked: false,
+        scatter: false,
     });
     out
 }
