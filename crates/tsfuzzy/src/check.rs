@@ -263,7 +263,7 @@ impl Report {
 
         // reference design, as far as it goes
         let plant = plant_of(s);
-        let n = plant.as_ref().map(|(p, _)| p.dim());
+        let n = plant.as_ref().map(|p| p.dim());
         if let Some(a_d) = reference_row(s) {
             if let Ok(e) = companion_eigenvalues(&a_d) {
                 r.a_s_eigenvalues = Some(e.iter().map(|c| [c.re, c.im]).collect());
@@ -300,7 +300,8 @@ impl Report {
                             }
                             let b = plant
                                 .as_ref()
-                                .map(|(_, lm)| lm.linearize(&centre, &mut row));
+                                .and_then(|p| p.local_models())
+                                .map(|lm| lm.linearize(&centre, &mut row));
                             r.rules.push(RuleInfo {
                                 rule: i + 1,
                                 centre: centre.clone(),

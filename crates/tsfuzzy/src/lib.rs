@@ -19,6 +19,7 @@ pub mod check;
 pub mod compare;
 pub mod design;
 pub mod error;
+pub mod expr;
 pub mod metrics;
 pub mod output;
 pub mod plant;

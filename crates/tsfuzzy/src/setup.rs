@@ -5,7 +5,7 @@
 
 use crate::design::{Design, DesignError};
 use crate::error::{nearest, Issue, ScenarioError};
-use crate::plant::{FlexibleJoint, FlexibleJointPlant, LocalModels, Plant};
+use crate::plant::{FlexibleJoint, FlexibleJointPlant, InvertedPendulum, Plant};
 use crate::scenario::{
     AHat0, ControlMode, ControllerKind, Coordinates, DeadZoneBounds, DeadZoneSpec, Gains,
     GainsOrLinearized, InverseSpec, LawSpec, Pole, QSpec, Scenario,
@@ -14,7 +14,7 @@ use tsfuzzy_core::companion::a_d_from_poles;
 use tsfuzzy_core::{Complex, Controller, CoreError, DeadZone, Inverse, Law, RuleBase, MAX_STATES};
 
 /// Built-in plant models.
-pub const PLANT_MODELS: &[&str] = &["flexible-joint"];
+pub const PLANT_MODELS: &[&str] = &["flexible-joint", "inverted-pendulum"];
 
 /// Largest rule count a scenario may ask for.
 pub const MAX_RULES: usize = 100_000;
@@ -215,7 +215,7 @@ impl Checker {
 
 /// The plant and its local models, if `[plant]` is valid (problems are
 /// not reported; [`Setup::new`] does that).
-pub fn plant_of(s: &Scenario) -> Option<(Box<dyn Plant>, Box<dyn LocalModels>)> {
+pub fn plant_of(s: &Scenario) -> Option<Box<dyn Plant>> {
     build_plant(s, &mut Checker::default())
 }
 
@@ -240,49 +240,78 @@ fn pole_value(p: &Pole) -> Complex {
     }
 }
 
-fn build_plant(s: &Scenario, c: &mut Checker) -> Option<(Box<dyn Plant>, Box<dyn LocalModels>)> {
+/// The named parameters of a built-in plant, each required and > 0; an
+/// unknown name is an error with the nearest valid one.
+fn plant_params(s: &Scenario, model: &str, names: &[&str], c: &mut Checker) -> Option<Vec<f64>> {
+    let spec = &s.plant;
+    let mut ok = true;
+    for key in spec.params.keys() {
+        if !names.contains(&key.as_str()) {
+            let hint = nearest(key, names.iter().copied())
+                .map(|n| format!("; did you mean `{n}`?"))
+                .unwrap_or_default();
+            c.bad(
+                format!("plant.params.{key}"),
+                format!(
+                    "unknown parameter of the {model} plant (it has {}){hint}",
+                    names.join(", ")
+                ),
+            );
+            ok = false;
+        }
+    }
+    let mut vals = Vec::with_capacity(names.len());
+    for name in names {
+        match spec.params.get(*name) {
+            Some(x) => ok &= c.positive(&format!("plant.params.{name}"), *x),
+            None => {
+                c.bad(
+                    format!("plant.params.{name}"),
+                    format!(
+                        "missing: the {model} plant needs {} (all > 0)",
+                        names.join(", ")
+                    ),
+                );
+                ok = false;
+            }
+        }
+        vals.push(spec.params.get(*name).copied().unwrap_or(f64::NAN));
+    }
+    ok.then_some(vals)
+}
+
+fn build_plant(s: &Scenario, c: &mut Checker) -> Option<Box<dyn Plant>> {
     let spec = &s.plant;
     match spec.model.as_str() {
         "flexible-joint" => {
-            const NAMES: [&str; 4] = ["MgL", "I", "J", "k"];
-            let mut ok = true;
-            for key in spec.params.keys() {
-                if !NAMES.contains(&key.as_str()) {
-                    let hint = nearest(key, NAMES)
-                        .map(|n| format!("; did you mean `{n}`?"))
-                        .unwrap_or_default();
-                    c.bad(
-                        format!("plant.params.{key}"),
-                        format!("unknown parameter of the flexible-joint plant (it has MgL, I, J, k){hint}"),
-                    );
-                    ok = false;
-                }
-            }
-            let mut vals = [0.0; 4];
-            for (v, name) in vals.iter_mut().zip(NAMES) {
-                match spec.params.get(name) {
-                    Some(x) => ok &= c.positive(&format!("plant.params.{name}"), *x),
-                    None => {
-                        c.bad(
-                            format!("plant.params.{name}"),
-                            "missing: the flexible-joint plant needs MgL, I, J and k (all > 0)",
-                        );
-                        ok = false;
-                    }
-                }
-                *v = spec.params.get(name).copied().unwrap_or(f64::NAN);
-            }
-            if !ok {
+            let v = plant_params(s, "flexible-joint", &["MgL", "I", "J", "k"], c)?;
+            let params = FlexibleJoint {
+                mgl: v[0],
+                i: v[1],
+                j: v[2],
+                k: v[3],
+            };
+            Some(Box::new(FlexibleJointPlant::new(
+                params,
+                spec.coordinates == Coordinates::Physical,
+            )))
+        }
+        "inverted-pendulum" => {
+            let v = plant_params(s, "inverted-pendulum", &["g", "mc", "m", "l"], c);
+            if spec.coordinates == Coordinates::Physical {
+                c.bad(
+                    "plant.coordinates",
+                    "the inverted-pendulum's state [angle, rate] is already its normal form: use \"normal-form\"",
+                );
                 return None;
             }
-            let params = FlexibleJoint {
-                mgl: vals[0],
-                i: vals[1],
-                j: vals[2],
-                k: vals[3],
-            };
-            let plant = FlexibleJointPlant::new(params, spec.coordinates == Coordinates::Physical);
-            Some((Box::new(plant), Box::new(params)))
+            let v = v?;
+            Some(Box::new(InvertedPendulum {
+                g: v[0],
+                mc: v[1],
+                m: v[2],
+                l: v[3],
+            }))
         }
         other => {
             let hint = nearest(other, PLANT_MODELS.iter().copied())
@@ -291,7 +320,7 @@ fn build_plant(s: &Scenario, c: &mut Checker) -> Option<(Box<dyn Plant>, Box<dyn
             c.bad(
                 "plant.model",
                 format!(
-                    "unknown plant model \"{other}\" (built-in: {}){hint}",
+                    "unknown plant model \"{other}\" (built-in: {}; Rust users pass their own to Setup::with_plant){hint}",
                     PLANT_MODELS.join(", ")
                 ),
             );
@@ -304,6 +333,22 @@ impl Setup {
     /// Checks `scenario` and builds everything a run needs. Every problem
     /// found is reported, each with its key path.
     pub fn new(scenario: &Scenario) -> Result<Setup, ScenarioError> {
+        Setup::build(scenario, None)
+    }
+
+    /// Like [`Setup::new`], with a plant of the caller's own instead of a
+    /// built-in one: `plant.model` is then free text and `plant.params` and
+    /// `plant.coordinates` are not used (the plant carries its own);
+    /// everything else is checked as usual, `plant.z0` against the plant's
+    /// dimension. `"linearized"` estimates need [`Plant::local_models`].
+    pub fn with_plant(scenario: &Scenario, plant: Box<dyn Plant>) -> Result<Setup, ScenarioError> {
+        Setup::build(scenario, Some(plant))
+    }
+
+    fn build(
+        scenario: &Scenario,
+        own_plant: Option<Box<dyn Plant>>,
+    ) -> Result<Setup, ScenarioError> {
         let mut c = Checker::default();
         let mut sc = scenario.clone();
 
@@ -378,10 +423,21 @@ impl Setup {
         sc.controller.deadzone = Some(model_spec);
 
         // [plant]: everything below depends on its dimension
-        let Some(built) = build_plant(&sc, &mut c) else {
-            return Err(ScenarioError::Invalid { issues: c.issues });
+        let built = match own_plant {
+            Some(p) => p,
+            None => match build_plant(&sc, &mut c) {
+                Some(p) => p,
+                None => return Err(ScenarioError::Invalid { issues: c.issues }),
+            },
         };
-        let n = built.0.dim();
+        let n = built.dim();
+        if n == 0 || n > MAX_STATES {
+            c.bad(
+                "plant",
+                format!("the plant has {n} states; 1 to {MAX_STATES} are supported"),
+            );
+            return Err(ScenarioError::Invalid { issues: c.issues });
+        }
         let built = Some(built);
         let z0_ok = c.length("plant.z0", &sc.plant.z0, n, "one per state");
 
@@ -620,7 +676,19 @@ impl Setup {
             || matches!(est.b_hat0, GainsOrLinearized::Linearized(_));
         let mut lin_a = Vec::new();
         let mut lin_b = Vec::new();
-        if let (true, Some(rb), Some((_, local))) = (wants_linear, &rule_base, &built) {
+        let local = built.as_ref().and_then(|p| p.local_models());
+        if wants_linear && local.is_none() {
+            let key = if matches!(est.a_hat0, AHat0::Linearized(_)) {
+                "estimator.a_hat0"
+            } else {
+                "estimator.b_hat0"
+            };
+            c.bad(
+                key,
+                "\"linearized\" needs a plant that provides local models; give the numbers instead",
+            );
+        }
+        if let (true, Some(rb), Some(local)) = (wants_linear, &rule_base, local) {
             let mut centre = vec![0.0; n];
             let mut row = vec![0.0; n];
             for i in 0..r {
@@ -676,9 +744,11 @@ impl Setup {
         }
         // the comparison designs need what the plant can tell
         let mut origin_model = (vec![0.0; n], f64::NAN);
-        if let Some((plant, local)) = &built {
+        if let Some(plant) = &built {
             let origin = vec![0.0; n];
-            origin_model.1 = local.linearize(&origin, &mut origin_model.0);
+            if let Some(local) = plant.local_models() {
+                origin_model.1 = local.linearize(&origin, &mut origin_model.0);
+            }
             if sc.controller.kind == ControllerKind::FeedbackLinearization
                 && plant.normal_form_affine(&origin).is_none()
             {
@@ -704,7 +774,7 @@ impl Setup {
         }
         // Everything needed is present when no issue was raised.
         let (
-            Some((plant, _)),
+            Some(plant),
             Some(truth),
             Some(model),
             Some(design),

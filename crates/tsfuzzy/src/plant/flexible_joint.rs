@@ -194,6 +194,9 @@ impl Plant for FlexibleJointPlant {
     fn normal_form_affine(&self, z: &[f64]) -> Option<(f64, f64)> {
         Some((self.c.a(z), self.c.b))
     }
+    fn local_models(&self) -> Option<&dyn LocalModels> {
+        Some(&self.params)
+    }
 }
 
 #[cfg(test)]

@@ -1,13 +1,21 @@
 //! Plants: the systems the controller drives (scheme §1).
 //!
+//! Built in: the flexible-joint manipulator (the paper's example) and the
+//! inverted pendulum on a cart. Rust users add their own by implementing
+//! [`Plant`] (and, for `"linearized"` initial estimates, [`LocalModels`])
+//! and passing it to [`crate::Setup::with_plant`]; see
+//! `crates/tsfuzzy/examples/user_plant.rs`.
+//!
 //! A [`Plant`] integrates in its own coordinates `x` and is measured in the
 //! normal-form coordinates `z = T(x)` that the controller works in. A plant
 //! whose dynamics in `z` end in `z_n' = a(z) + b(z) Phi` can also offer
 //! [`LocalModels`]: the "linearized" rule consequents of scheme §3.
 
 mod flexible_joint;
+mod inverted_pendulum;
 
 pub use flexible_joint::{FlexibleJoint, FlexibleJointPlant};
+pub use inverted_pendulum::InvertedPendulum;
 
 /// A continuous-time plant driven by the actuator's output `Phi`.
 pub trait Plant: Send + Sync {
@@ -41,6 +49,13 @@ pub trait Plant: Send + Sync {
     /// `(a(z), b(z))`, for plants that know it. An optional capability:
     /// the "feedback-linearization" controller needs it.
     fn normal_form_affine(&self, _z: &[f64]) -> Option<(f64, f64)> {
+        None
+    }
+
+    /// The plant's local linear models (scheme §3), for plants that offer
+    /// them: `"linearized"` initial estimates and the linear-feedback
+    /// design need them. An optional capability; default none.
+    fn local_models(&self) -> Option<&dyn LocalModels> {
         None
     }
 }
