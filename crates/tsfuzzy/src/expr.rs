@@ -6,6 +6,9 @@
 //! derivatives, no finite differences), which gives the linearized local
 //! models and the reference's derivatives.
 
+// Guards like `Num(z) if z == 0.0` say plainly that -0.0 counts as zero.
+#![allow(clippy::redundant_guards)]
+
 use std::fmt;
 
 /// A function of one argument.
