@@ -247,7 +247,12 @@ fn run_cmd(
             Ok(_) => {}
             Err(e) => {
                 eprintln!("error: plotting failed: {e}");
-                return Ok(ExitCode::FAILURE);
+                // the run itself is written; a diverged one still says so
+                return Ok(if summary.diverged {
+                    ExitCode::from(EXIT_DIVERGED)
+                } else {
+                    ExitCode::FAILURE
+                });
             }
         }
     }
@@ -266,13 +271,19 @@ fn compare_cmd(
 ) -> Result<ExitCode, RunError> {
     let sc = load(scenario)?;
     Setup::new(&sc)?;
+    if sc.controller.kind != tsfuzzy::scenario::ControllerKind::AdaptiveFuzzy {
+        eprintln!(
+            "error: controller.kind: compare sets the adaptive-fuzzy scheme against the other designs; the scenario must use kind = \"adaptive-fuzzy\" (the default)"
+        );
+        return Ok(ExitCode::from(EXIT_INVALID));
+    }
     let dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| Path::new("runs").join(format!("{}-compare", folder_name(&sc.name))));
-    let taken: Vec<String> = tsfuzzy::compare::VARIANTS
-        .iter()
+    let taken: Vec<String> = tsfuzzy::compare::variants(&sc)
+        .into_iter()
+        .map(|(v, _)| v)
         .filter(|v| tsfuzzy::output::holds_finished_run(&dir.join(v)))
-        .map(|v| v.to_string())
         .collect();
     if !force && !taken.is_empty() {
         eprintln!(

@@ -42,7 +42,9 @@ pub const VARIANTS: [&str; 8] = [
 ///    it knows plant and dead-zone exactly;
 /// 8. `dead-zone-mismatch`: the actuator's `br` and `-bl` 50% wider than the
 ///    controller's model (the model written out explicitly; known bounds,
-///    if any, widened alike so that they still hold the truth).
+///    if any, widened alike so that they still hold the truth). When the
+///    model has no dead band (`br = bl = 0`), the actuator's own band is
+///    widened instead, so that the variant still differs.
 pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
     let model = base.controller.deadzone.unwrap_or(base.deadzone.model());
     let named = |suffix: &str, s: &mut Scenario| {
@@ -100,13 +102,18 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
 
     let mut v = base.clone();
     v.controller.deadzone = Some(model);
+    let (br, bl) = if model.br == 0.0 && model.bl == 0.0 {
+        (base.deadzone.br, base.deadzone.bl)
+    } else {
+        (model.br, model.bl)
+    };
     v.deadzone = ActuatorSpec {
         m: base.deadzone.m,
-        br: 1.5 * model.br,
-        bl: 1.5 * model.bl,
+        br: 1.5 * br,
+        bl: 1.5 * bl,
         bounds: base.deadzone.bounds.map(|mut b| {
-            b.br_max = b.br_max.map(|x| x.max(1.5 * model.br));
-            b.bl_min = b.bl_min.map(|x| x.min(1.5 * model.bl));
+            b.br_max = b.br_max.map(|x| x.max(1.5 * br));
+            b.bl_min = b.bl_min.map(|x| x.min(1.5 * bl));
             b
         }),
     };

@@ -97,8 +97,5 @@ pub fn run_to_dir_with_progress(
     };
     drop(sink);
     let toml = setup.scenario.to_toml();
-    match out.commit(&summary, &toml) {
-        Ok(()) => Ok(summary),
-        Err(e) => Err(e),
-    }
+    out.commit(&summary, &toml).map(|()| summary)
 }

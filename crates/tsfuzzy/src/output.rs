@@ -189,6 +189,16 @@ impl RunDir {
     /// crash midway never pairs a new trajectory with an old summary; then
     /// trajectory, scenario, and the new summary last.
     pub fn commit(self, summary: &Summary, scenario_toml: &str) -> Result<(), RunError> {
+        let dir = self.dir.clone();
+        let result = self.commit_files(summary, scenario_toml);
+        if result.is_err() {
+            // leave no temporary files behind
+            RunDir { dir }.abandon();
+        }
+        result
+    }
+
+    fn commit_files(&self, summary: &Summary, scenario_toml: &str) -> Result<(), RunError> {
         let sp = partial(&self.dir, SUMMARY);
         let json = serde_json::to_string_pretty(summary).map_err(|e| RunError::Io {
             path: sp.display().to_string(),

@@ -598,15 +598,47 @@ impl Setup {
                 ok.then(|| rows.iter().flatten().copied().collect())
             }
         };
+        // Q on its own, so that its problems show even when A_s fails too
+        let q_checked = match &q {
+            Some(q) => {
+                let mut work = vec![0.0; n * n];
+                match tsfuzzy_core::lyapunov::check_q(q, n, &mut work) {
+                    Ok(()) => true,
+                    Err(CoreError::QNotSymmetric) => {
+                        c.bad("controller.Q", "must be symmetric");
+                        false
+                    }
+                    Err(CoreError::QNotPositiveDefinite) => {
+                        c.bad("controller.Q", "must be positive definite");
+                        false
+                    }
+                    Err(e) => {
+                        c.bad("controller.Q", e.to_string());
+                        false
+                    }
+                }
+            }
+            None => false,
+        };
         let mut design = None;
-        if let (Some(a_d), Some(q)) = (&a_d, &q) {
+        // with a bad Q, A_s is still checked (against Q = I) so that both
+        // problems are reported
+        let identity: Vec<f64> = (0..n * n)
+            .map(|k| if k % (n + 1) == 0 { 1.0 } else { 0.0 })
+            .collect();
+        let q_used = if q_checked {
+            q.as_ref()
+        } else {
+            Some(&identity)
+        };
+        if let (Some(a_d), Some(q)) = (&a_d, q_used) {
             let key = if ctl.poles.is_some() {
                 "controller.poles"
             } else {
                 "controller.a_d"
             };
             match Design::new(a_d, q) {
-                Ok(d) => design = Some(d),
+                Ok(d) => design = q_checked.then_some(d),
                 Err(e @ DesignError::NotHurwitz { .. }) => c.bad(
                     key,
                     format!("{e}; no positive definite P solves A_s^T P + P A_s = -Q otherwise"),

@@ -16,7 +16,25 @@ use tsfuzzy_core::control::{feedback_linearization_law, linear_feedback_law};
 use tsfuzzy_core::rk4::{workspace_len, Rk4};
 use tsfuzzy_core::{Controller, Estimates, EstimatesMut};
 
-/// What `summary.json` holds (format spec, plus a few extras).
+/// JSON has no NaN or infinity: serde_json writes them as `null`. These
+/// read `null` back as NaN, so that a diverged run's summary loads again.
+mod nan_null {
+    use serde::{Deserialize, Deserializer};
+
+    pub fn f64<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+
+    pub fn vec<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        Ok(Vec::<Option<f64>>::deserialize(d)?
+            .into_iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect())
+    }
+}
+
+/// What `summary.json` holds (format spec, plus a few extras). Numbers that
+/// are not finite (a diverged run's last state) are written as `null`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// The scenario's name.
@@ -28,18 +46,25 @@ pub struct Summary {
     /// The state component that left the allowed range first.
     pub diverged_component: Option<String>,
     /// `z` at the last recorded row.
+    #[serde(deserialize_with = "nan_null::vec")]
     pub final_z: Vec<f64>,
     /// `e = z - z_hat` at the last recorded row.
+    #[serde(deserialize_with = "nan_null::vec")]
     pub final_e: Vec<f64>,
     /// Euclidean norm of `final_z`.
+    #[serde(deserialize_with = "nan_null::f64")]
     pub final_z_norm: f64,
     /// Largest `|u|` over recorded rows.
+    #[serde(deserialize_with = "nan_null::f64")]
     pub max_abs_u: f64,
     /// Integral of `|z1|` (trapezoid over recorded rows).
+    #[serde(deserialize_with = "nan_null::f64")]
     pub iae_z1: f64,
     /// Integral of `z1^2`.
+    #[serde(deserialize_with = "nan_null::f64")]
     pub ise_z1: f64,
     /// Total variation of `u` over recorded rows.
+    #[serde(deserialize_with = "nan_null::f64")]
     pub total_variation_u: f64,
     /// 2% settling time of `z1`, if it settled.
     pub settling_time_z1: Option<f64>,
@@ -330,7 +355,8 @@ pub fn run_with_progress(
     sink.begin(&cols).map_err(io)?;
     let record_every = setup.record_every.max(1);
     let big_n = setup.steps;
-    let mut diverged: Option<usize> = None;
+    // a start beyond the limit stops at step 0
+    let mut diverged: Option<usize> = cl.first_bad_component();
     loop {
         let k = cl.step_index();
         if k % record_every == 0 || k == big_n || diverged.is_some() {
@@ -368,7 +394,8 @@ pub fn run_with_progress(
         iae_z1: metrics.iae_z1,
         ise_z1: metrics.ise_z1,
         total_variation_u: metrics.total_variation_u,
-        settling_time_z1: metrics.settling_time_z1(),
+        // a diverged run did not settle, whatever its last rows show
+        settling_time_z1: metrics.settling_time_z1().filter(|_| diverged.is_none()),
         p1: d.p1.clone(),
         a_d: d.a_d.clone(),
         p: d.p_rows(),

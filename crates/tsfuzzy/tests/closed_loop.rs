@@ -172,20 +172,69 @@ fn sampled_control_holds_u_between_samples() {
     assert!(u.windows(2).any(|w| w[0] != w[1]));
 }
 
+/// The paper scenario with a b_hat adaptation ten times too fast (1e4):
+/// some b_hat_i are driven through zero and the loop blows up.
+fn unstable() -> Scenario {
+    let mut sc = Scenario::paper();
+    sc.estimator.gamma_b = Gains::All(1e4);
+    sc.simulation.duration = 4.0;
+    sc
+}
+
 #[test]
 fn a_blowing_up_run_stops_and_reports_divergence() {
-    // An unstable plant start with a tiny divergence limit.
-    let mut sc = Scenario::paper();
-    sc.simulation.divergence_limit = 5.0;
-    sc.simulation.record_every = 100;
-    let (s, rows) = simulate(&sc);
+    let (s, rows) = simulate(&unstable());
     assert!(s.diverged);
     let at = s.diverged_at.unwrap();
-    assert!(at > 0.0 && at < 10.0);
-    // the last recorded row is the diverged step
+    assert!(at > 0.1 && at < 4.0, "diverged at {at}");
+    assert!(rows.rows.len() > 10);
+    // the last recorded row is the diverged step, every earlier row is in range
     assert_eq!(rows.last("t").unwrap(), at);
     assert_eq!(s.t_end, at);
-    assert!(s.diverged_component.is_some());
-    let last = rows.rows.last().unwrap();
-    assert!(last.iter().any(|v| v.abs() > 5.0 || !v.is_finite()));
+    let (last, earlier) = rows.rows.split_last().unwrap();
+    assert!(last.iter().any(|v| !(v.abs() <= 1e6)));
+    for r in earlier {
+        assert!(r[1..]
+            .iter()
+            .all(|v| v.abs() <= 1e6 || (*v).abs() < f64::INFINITY));
+    }
+    let c = s.diverged_component.unwrap();
+    assert!(
+        c.starts_with('z')
+            || c.starts_with("zhat")
+            || c.starts_with("b_hat")
+            || c.starts_with("a_hat"),
+        "{c}"
+    );
+    assert_eq!(s.settling_time_z1, None);
+}
+
+#[test]
+fn a_start_beyond_the_limit_diverges_at_step_0() {
+    let mut sc = Scenario::paper();
+    sc.simulation.divergence_limit = 5.0; // the linearized a_hat(0) reach 200
+    let (s, rows) = simulate(&sc);
+    assert!(s.diverged);
+    assert_eq!(s.diverged_at, Some(0.0));
+    assert_eq!(rows.rows.len(), 1);
+    assert_eq!(s.diverged_component.as_deref(), Some("a_hat_1_1"));
+}
+
+#[test]
+fn a_run_that_reaches_infinity_keeps_a_readable_summary() {
+    let mut sc = unstable();
+    sc.simulation.divergence_limit = f64::MAX;
+    let dir = std::env::temp_dir().join(format!("tsfuzzy-inf-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = tsfuzzy::run_to_dir(&Setup::new(&sc).unwrap(), &dir).unwrap();
+    assert!(s.diverged);
+    let data = tsfuzzy::rundata::RunData::load(&dir).expect("summary.json reads back");
+    assert!(data.summary.diverged);
+    assert!(data
+        .summary
+        .final_z
+        .iter()
+        .chain(&data.summary.final_e)
+        .any(|v| !v.is_finite()));
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -64,7 +64,13 @@ fn compare(name: &str, text: &str) {
     let mut worst = (0.0f64, String::new());
     for (r, (a, b)) in rows.iter().zip(&ours.rows).enumerate() {
         for (j, (x, y)) in a.iter().zip(b).enumerate() {
-            let d = (x - y).abs() / (1.0 + y.abs());
+            let d = if x.is_nan() && y.is_nan() {
+                0.0
+            } else {
+                (x - y).abs() / (1.0 + y.abs())
+            };
+            // a NaN on one side only counts as the largest difference
+            let d = if d.is_nan() { f64::INFINITY } else { d };
             if d > worst.0 {
                 worst = (
                     d,

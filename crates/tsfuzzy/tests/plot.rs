@@ -168,10 +168,12 @@ fn the_report_holds_every_figure_and_parses() {
 #[test]
 fn a_diverged_runs_partial_trajectory_draws() {
     let mut sc = Scenario::paper();
-    sc.simulation.divergence_limit = 5.0;
+    sc.estimator.gamma_b = tsfuzzy::scenario::Gains::All(1e4); // blows up after about 2 s
+    sc.simulation.divergence_limit = f64::MAX; // until the numbers overflow
     let dir = run_folder("diverged", &sc);
     let data = RunData::load(&dir).unwrap();
     assert!(data.summary.diverged);
+    assert!(data.data[0].len() > 10, "a partial trajectory, not one row");
     let figs = figures(&data);
     assert_eq!(figs.len(), PAPER_SET.len());
     let files = plot_run(&dir, &dir.join("figures")).unwrap();

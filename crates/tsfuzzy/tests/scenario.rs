@@ -388,6 +388,29 @@ fn per_rule_lists_may_be_one_number() {
 }
 
 #[test]
+fn q_problems_show_even_when_a_s_fails_too() {
+    let t = paper_text()
+        .replace(
+            "poles = [-5.0, -5.0, -5.0, -5.0]",
+            "a_d = [-15.5, -15.5, -15.5, -15.5]",
+        )
+        .replace(
+            "Q = 0.01",
+            "Q = [[1, 2, 0, 0], [2, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]",
+        );
+    let errs = errors_of(&t);
+    assert!(
+        errs.iter().any(|e| e.starts_with("controller.a_d:")),
+        "{errs:?}"
+    );
+    assert!(
+        errs.iter()
+            .any(|e| e.starts_with("controller.Q:") && e.contains("positive definite")),
+        "{errs:?}"
+    );
+}
+
+#[test]
 fn every_problem_is_reported_at_once() {
     let t = paper_text()
         .replace("duration = 10.0", "duration = -1.0")

@@ -237,3 +237,39 @@ fn invalid_runs_are_counted_not_fatal_and_bad_axes_are_refused() {
         .to_string()
         .contains("exactly one"));
 }
+
+#[test]
+fn huge_sweeps_and_unknown_metrics_are_refused_when_loaded() {
+    let dir = temp("limits");
+    let _ = sweep_in(&dir, GRID);
+    for (body, key, words) in [
+        (
+            "samples = 1000000000\n[[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n",
+            "samples",
+            "at most",
+        ),
+        (
+            "metrics = [\"iae_z\"]\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5]\n",
+            "metrics[0]",
+            "did you mean `iae_z1`",
+        ),
+        (
+            "samples = 3\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5]\n",
+            "samples",
+            "identical runs",
+        ),
+    ] {
+        std::fs::write(
+            dir.join("bad.toml"),
+            format!("base = \"base.toml\"\n{body}"),
+        )
+        .unwrap();
+        let e = Sweep::load(&dir.join("bad.toml")).unwrap_err();
+        assert!(
+            e.issues()
+                .iter()
+                .any(|i| i.key == key && i.message.contains(words)),
+            "expected {key}: {words} in {e}"
+        );
+    }
+}

@@ -86,6 +86,13 @@ const METRICS: [&str; 9] = [
     "t_end",
 ];
 
+/// The metric columns a sweep's pictures can show.
+pub fn metric_names() -> Vec<&'static str> {
+    let mut v: Vec<&str> = METRICS.to_vec();
+    v.push("diverged");
+    v
+}
+
 /// The `sweep.csv` header: `run`, the axis keys, every summary metric
 /// under its own name (wall time left out, so rows do not depend on the
 /// machine), `diverged`, `error`.
@@ -269,9 +276,14 @@ pub fn run_sweep(
         }),
         complete: false,
     };
-    let shard_runs: Vec<u64> = (0..sweep.total).filter(|i| i % n_shards == k).collect();
+    // the shard's runs k, k + n, k + 2n, ... (walked lazily, never collected)
+    let shard_count = if k < sweep.total {
+        (sweep.total - k).div_ceil(n_shards)
+    } else {
+        0
+    };
     let mut outcome = SweepOutcome {
-        shard_runs: shard_runs.len() as u64,
+        shard_runs: shard_count,
         ..SweepOutcome::default()
     };
     let mut start_after: Option<u64> = None;
@@ -321,12 +333,17 @@ pub fn run_sweep(
             .map_err(io(&manifest_path))
     };
     write_manifest(&manifest)?;
-    let todo: Vec<u64> = shard_runs
-        .iter()
-        .copied()
-        .filter(|i| start_after.is_none_or(|l| *i > l))
-        .collect();
-    let mut done = outcome.shard_runs - todo.len() as u64;
+    let first = match start_after {
+        None => k,
+        Some(l) => l + n_shards,
+    };
+    let todo = (first..sweep.total).step_by(n_shards.max(1) as usize);
+    let remaining = if first < sweep.total {
+        (sweep.total - first).div_ceil(n_shards)
+    } else {
+        0
+    };
+    let mut done = outcome.shard_runs - remaining;
     progress(done, outcome.shard_runs);
     let mut file = OpenOptions::new()
         .append(true)
@@ -339,7 +356,10 @@ pub fn run_sweep(
             path: "thread pool".into(),
             source: std::io::Error::other(e),
         })?;
-    for chunk in todo.chunks(opts.chunk.max(1)) {
+    let mut todo = todo.peekable();
+    let chunk_len = opts.chunk.max(1);
+    while todo.peek().is_some() {
+        let chunk: Vec<u64> = todo.by_ref().take(chunk_len).collect();
         let results: Vec<(u64, Result<Summary, String>)> = pool.install(|| {
             chunk
                 .par_iter()

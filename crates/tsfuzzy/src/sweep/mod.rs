@@ -26,6 +26,9 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use toml::Value;
 
+/// Largest number of runs one sweep may have.
+pub const MAX_RUNS: u64 = 100_000_000;
+
 /// What a sweep keeps besides its `sweep.csv` rows.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -360,6 +363,34 @@ impl Sweep {
             return Err(ScenarioError::Invalid { issues });
         }
         let total = grid_points.saturating_mul(samples);
+        if total > MAX_RUNS {
+            issues.push(Issue::new(
+                "samples",
+                &format!("the axes and samples give {total} runs; at most {MAX_RUNS} are allowed in one sweep"),
+            ));
+        }
+        let metrics = spec
+            .metrics
+            .clone()
+            .unwrap_or_else(|| DEFAULT_METRICS.iter().map(|m| m.to_string()).collect());
+        let known = exec::metric_names();
+        for (i, m) in metrics.iter().enumerate() {
+            if !known.contains(&m.as_str()) {
+                let hint = crate::error::nearest(m, known.iter().copied())
+                    .map(|n| format!("; did you mean `{n}`?"))
+                    .unwrap_or_default();
+                issues.push(Issue::new(
+                    &format!("metrics[{i}]"),
+                    &format!(
+                        "`{m}` is not a sweep.csv metric (known: {}){hint}",
+                        known.join(", ")
+                    ),
+                ));
+            }
+        }
+        if !issues.is_empty() {
+            return Err(ScenarioError::Invalid { issues });
+        }
         let fingerprint = format!(
             "{:016x}",
             fnv1a(&format!(

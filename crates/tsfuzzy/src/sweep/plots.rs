@@ -80,11 +80,11 @@ pub fn sweep_figures(
                     }],
                     band: None,
                     stacked: false,
-                    scatter: !grid[0],
+                    scatter: !grid.first().copied().unwrap_or(true),
                 });
             }
         }
-        [a, b] if grid.iter().all(|g| *g) => {
+        [a, b] if grid.len() == 2 && grid.iter().all(|g| *g) => {
             let mut xs: Vec<f64> = rows.iter().filter_map(|r| numeric(r, *a)).collect();
             let mut ys: Vec<f64> = rows.iter().filter_map(|r| numeric(r, *b)).collect();
             for v in [&mut xs, &mut ys] {
