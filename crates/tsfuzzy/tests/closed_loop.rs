@@ -192,11 +192,17 @@ fn a_blowing_up_run_stops_and_reports_divergence() {
     assert_eq!(rows.last("t").unwrap(), at);
     assert_eq!(s.t_end, at);
     let (last, earlier) = rows.rows.split_last().unwrap();
-    assert!(last.iter().any(|v| !(v.abs() <= 1e6)));
+    assert!(last.iter().any(|v| v.is_nan() || v.abs() > 1e6));
+    // before it, every state component shown (z, zhat, a_hat, b_hat) is in range
     for r in earlier {
-        assert!(r[1..]
-            .iter()
-            .all(|v| v.abs() <= 1e6 || (*v).abs() < f64::INFINITY));
+        for j in (1..9).chain(16..16 + 45) {
+            assert!(
+                r[j].abs() <= 1e6,
+                "{} = {} before the divergence",
+                rows.columns[j],
+                r[j]
+            );
+        }
     }
     let c = s.diverged_component.unwrap();
     assert!(
