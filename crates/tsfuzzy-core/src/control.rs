@@ -86,7 +86,92 @@ pub fn feedback_linearization_law(a_d: &[f64], a: f64, b: f64, m_hat: f64, z: &[
     (dot(a_d, z) - a) / (m_hat * b)
 }
 
+/// The tracking term `y_d^(n) + a_d . (z - z_d)` with `yd = [y_d, y_d',
+/// ..., y_d^(n)]` (`n + 1` numbers) and `z_d` its first `n`.
+#[inline]
+pub fn tracking_term(a_d: &[f64], z: &[f64], yd: &[f64]) -> f64 {
+    let n = a_d.len();
+    let mut r = yd.get(n).copied().unwrap_or(f64::NAN);
+    for ((ad, zj), ydj) in a_d.iter().zip(z).zip(yd) {
+        r += ad * (zj - ydj);
+    }
+    r
+}
+
+/// Eq. 12 for tracking `y = z1` to `y_d` (an extension): `v = sum_i h_i
+/// [y_d^(n) + a_d . (z - z_d) - a_hat_i . z] / (m_hat b_hat_i)`. With
+/// `y_d = 0` it equals [`paper_law`] in exact arithmetic; the simulator
+/// calls [`paper_law`] itself when there is no reference.
+#[inline]
+pub fn paper_law_tracking(
+    h: &[f64],
+    a_d: &[f64],
+    a_hat: &[f64],
+    b_hat: &[f64],
+    m_hat: f64,
+    z: &[f64],
+    yd: &[f64],
+) -> f64 {
+    let n = a_d.len();
+    let r = tracking_term(a_d, z, yd);
+    let mut v = 0.0;
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
+        if *hi == 0.0 {
+            continue;
+        }
+        v += hi * (r - dot(ai, z)) / (m_hat * bi);
+    }
+    v
+}
+
+/// The certainty-equivalence law for tracking: `v = [y_d^(n) + a_d . (z -
+/// z_d) - (sum_i h_i a_hat_i) . z] / (m_hat sum_i h_i b_hat_i)`.
+#[inline]
+pub fn certainty_equivalence_law_tracking(
+    h: &[f64],
+    a_d: &[f64],
+    a_hat: &[f64],
+    b_hat: &[f64],
+    m_hat: f64,
+    z: &[f64],
+    yd: &[f64],
+) -> f64 {
+    let n = a_d.len();
+    let mut num = tracking_term(a_d, z, yd);
+    let mut bsum = 0.0;
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
+        if *hi == 0.0 {
+            continue;
+        }
+        num -= hi * dot(ai, z);
+        bsum += hi * bi;
+    }
+    num / (m_hat * bsum)
+}
+
 impl Law {
+    /// `v` by this law, tracking `yd` (`n + 1` numbers: `y_d` and its
+    /// derivatives up to order `n`).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn evaluate_tracking(
+        self,
+        h: &[f64],
+        a_d: &[f64],
+        a_hat: &[f64],
+        b_hat: &[f64],
+        m_hat: f64,
+        z: &[f64],
+        yd: &[f64],
+    ) -> f64 {
+        match self {
+            Law::Paper => paper_law_tracking(h, a_d, a_hat, b_hat, m_hat, z, yd),
+            Law::CertaintyEquivalence => {
+                certainty_equivalence_law_tracking(h, a_d, a_hat, b_hat, m_hat, z, yd)
+            }
+        }
+    }
+
     /// `v` by this law.
     #[inline]
     pub fn evaluate(
@@ -108,6 +193,29 @@ impl Law {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tracking_laws_reduce_to_regulation_at_zero_and_cancel_by_hand() {
+        let h = [0.2, 0.5, 0.3];
+        let a_d = [-6.0, -11.0, -6.0];
+        let a_hat = [1.0, 2.0, 3.0, -1.0, 0.5, 0.0, 4.0, -2.0, 1.0];
+        let z = [0.3, -0.2, 0.7];
+        let b = [1.0, 2.0, 4.0];
+        let zero = [0.0; 4];
+        let p = paper_law_tracking(&h, &a_d, &a_hat, &b, 1.5, &z, &zero);
+        assert!((p - paper_law(&h, &a_d, &a_hat, &b, 1.5, &z)).abs() < 1e-14);
+        let c = certainty_equivalence_law_tracking(&h, &a_d, &a_hat, &b, 1.5, &z, &zero);
+        assert!((c - certainty_equivalence_law(&h, &a_d, &a_hat, &b, 1.5, &z)).abs() < 1e-14);
+        // the model's last row then equals y_d^(n) + a_d . (z - z_d)
+        let yd = [0.1, -0.4, 0.25, 2.0];
+        let c = certainty_equivalence_law_tracking(&h, &a_d, &a_hat, &b, 1.5, &z, &yd);
+        let model: f64 = (0..3)
+            .map(|i| h[i] * (0..3).map(|j| a_hat[i * 3 + j] * z[j]).sum::<f64>())
+            .sum::<f64>()
+            + (0..3).map(|i| h[i] * b[i]).sum::<f64>() * 1.5 * c;
+        let want = 2.0 + (0..3).map(|j| a_d[j] * (z[j] - yd[j])).sum::<f64>();
+        assert!((model - want).abs() < 1e-13);
+    }
 
     #[test]
     fn conventional_laws_by_hand() {

@@ -193,6 +193,24 @@ impl<'a> Controller<'a> {
         (self.p.model.inverse(self.p.inverse, v), v)
     }
 
+    /// `v` and `u` for tracking `yd = [y_d, y_d', ..., y_d^(n)]` (an
+    /// extension of scheme §6: `y = z1` follows `y_d`).
+    #[inline]
+    pub fn command_tracking(
+        &self,
+        z: &[f64],
+        h: &[f64],
+        a_hat: &[f64],
+        b_hat: &[f64],
+        yd: &[f64],
+    ) -> (f64, f64) {
+        let v = self
+            .p
+            .law
+            .evaluate_tracking(h, self.p.a_d, a_hat, b_hat, self.p.model.m, z, yd);
+        (self.p.model.inverse(self.p.inverse, v), v)
+    }
+
     /// The step entry point: from the measured `z` and the estimates,
     /// computes `h_i(z)` into `h` and returns `u` with its breakdown.
     #[inline]

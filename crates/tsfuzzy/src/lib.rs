@@ -24,6 +24,7 @@ pub mod metrics;
 pub mod output;
 pub mod plant;
 pub mod plot;
+pub mod reference;
 pub mod report;
 pub mod rundata;
 pub mod scenario;

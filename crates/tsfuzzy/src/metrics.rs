@@ -59,6 +59,49 @@ impl Metrics {
     }
 }
 
+/// Tracking metrics of `ey = y - y_d` over recorded rows: IAE and ISE by
+/// the trapezoid rule, and the RMS over the rows at or after `half`.
+#[derive(Clone, Debug, Default)]
+pub struct Tracking {
+    half: f64,
+    prev: Option<(f64, f64)>,
+    /// Integral of `|ey|`.
+    pub iae: f64,
+    /// Integral of `ey^2`.
+    pub ise: f64,
+    sq: f64,
+    count: u64,
+}
+
+impl Tracking {
+    /// The second half starts at `half`.
+    pub fn new(half: f64) -> Tracking {
+        Tracking {
+            half,
+            ..Tracking::default()
+        }
+    }
+
+    /// Takes one recorded row.
+    pub fn observe(&mut self, t: f64, ey: f64) {
+        if let Some((t0, e0)) = self.prev {
+            let dt = t - t0;
+            self.iae += 0.5 * (e0.abs() + ey.abs()) * dt;
+            self.ise += 0.5 * (e0 * e0 + ey * ey) * dt;
+        }
+        if t >= self.half {
+            self.sq += ey * ey;
+            self.count += 1;
+        }
+        self.prev = Some((t, ey));
+    }
+
+    /// RMS of `ey` over the second half (NaN when no row fell in it).
+    pub fn rms_last_half(&self) -> f64 {
+        (self.sq / self.count as f64).sqrt()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

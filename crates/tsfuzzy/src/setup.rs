@@ -5,7 +5,7 @@
 
 use crate::design::{Design, DesignError};
 use crate::error::{nearest, Issue, ScenarioError};
-use crate::plant::{FlexibleJoint, FlexibleJointPlant, InvertedPendulum, Plant};
+use crate::plant::{ExpressionPlant, FlexibleJoint, FlexibleJointPlant, InvertedPendulum, Plant};
 use crate::scenario::{
     AHat0, ControlMode, ControllerKind, Coordinates, DeadZoneBounds, DeadZoneSpec, Gains,
     GainsOrLinearized, InverseSpec, LawSpec, Pole, QSpec, Scenario,
@@ -14,7 +14,7 @@ use tsfuzzy_core::companion::a_d_from_poles;
 use tsfuzzy_core::{Complex, Controller, CoreError, DeadZone, Inverse, Law, RuleBase, MAX_STATES};
 
 /// Built-in plant models.
-pub const PLANT_MODELS: &[&str] = &["flexible-joint", "inverted-pendulum"];
+pub const PLANT_MODELS: &[&str] = &["flexible-joint", "inverted-pendulum", "expression"];
 
 /// Largest rule count a scenario may ask for.
 pub const MAX_RULES: usize = 100_000;
@@ -83,6 +83,8 @@ pub struct Setup {
     pub sample_every: Option<u64>,
     /// Divergence limit.
     pub divergence_limit: f64,
+    /// The reference `y_d` to track, if any.
+    pub reference: Option<crate::reference::Reference>,
 }
 
 #[derive(Default)]
@@ -282,7 +284,63 @@ fn plant_params(s: &Scenario, model: &str, names: &[&str], c: &mut Checker) -> O
 
 fn build_plant(s: &Scenario, c: &mut Checker) -> Option<Box<dyn Plant>> {
     let spec = &s.plant;
+    if spec.model != "expression" {
+        for (key, given) in [
+            ("states", spec.states.is_some()),
+            ("derivatives", spec.derivatives.is_some()),
+            ("measurement", spec.measurement.is_some()),
+            ("inverse", spec.inverse.is_some()),
+        ] {
+            if given {
+                c.bad(
+                    format!("plant.{key}"),
+                    format!(
+                        "is only used with model = \"expression\" (this plant is \"{}\")",
+                        spec.model
+                    ),
+                );
+            }
+        }
+    }
     match spec.model.as_str() {
+        "expression" => {
+            let mut ok = true;
+            let mut consts = Vec::new();
+            for (name, v) in &spec.params {
+                ok &= c.finite(&format!("plant.params.{name}"), *v);
+                consts.push((name.clone(), *v));
+            }
+            let (Some(states), Some(derivs)) = (&spec.states, &spec.derivatives) else {
+                c.bad(
+                    "plant",
+                    "model = \"expression\" needs states = [names] and derivatives = [one expression per state]",
+                );
+                return None;
+            };
+            if spec.coordinates == Coordinates::Physical && spec.measurement.is_none() {
+                c.bad(
+                    "plant.coordinates",
+                    "\"physical\" needs a measurement map (plant.measurement and plant.inverse); without one the states are the normal form",
+                );
+                ok = false;
+            }
+            match ExpressionPlant::new(
+                states,
+                &consts,
+                derivs,
+                spec.measurement.as_deref(),
+                spec.inverse.as_deref(),
+            ) {
+                Ok(p) if ok => Some(Box::new(p)),
+                Ok(_) => None,
+                Err(errs) => {
+                    for e in errs {
+                        c.bad(e.key, e.message);
+                    }
+                    None
+                }
+            }
+        }
         "flexible-joint" => {
             let v = plant_params(s, "flexible-joint", &["MgL", "I", "J", "k"], c)?;
             let params = FlexibleJoint {
@@ -774,6 +832,18 @@ impl Setup {
         if !c.issues.is_empty() {
             return Err(ScenarioError::Invalid { issues: c.issues });
         }
+        // [reference]
+        let reference = match &sc.reference {
+            None => None,
+            Some(spec) => match crate::reference::Reference::new(spec, n) {
+                Ok(r) => Some(r),
+                Err(issues) => {
+                    c.issues.extend(issues);
+                    None
+                }
+            },
+        };
+
         // the comparison designs need what the plant can tell
         let mut origin_model = (vec![0.0; n], f64::NAN);
         if let Some(plant) = &built {
@@ -851,6 +921,7 @@ impl Setup {
             record_every: sc.simulation.record_every,
             sample_every,
             divergence_limit: sc.simulation.divergence_limit,
+            reference,
             scenario: sc,
         };
         // a last consistency check through the core's own validation

@@ -12,7 +12,8 @@ use crate::scenario::{ControlMode, ControllerKind};
 use crate::setup::Setup;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
-use tsfuzzy_core::control::{feedback_linearization_law, linear_feedback_law};
+use tsfuzzy_core::control::{feedback_linearization_law, linear_feedback_law, tracking_term};
+use tsfuzzy_core::dot;
 use tsfuzzy_core::rk4::{workspace_len, Rk4};
 use tsfuzzy_core::{Controller, Estimates, EstimatesMut};
 
@@ -68,6 +69,16 @@ pub struct Summary {
     pub total_variation_u: f64,
     /// 2% settling time of `z1`, if it settled.
     pub settling_time_z1: Option<f64>,
+    /// Integral of `|y - y_d|` (trapezoid), with a reference.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iae_ey: Option<f64>,
+    /// Integral of `(y - y_d)^2`, with a reference.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ise_ey: Option<f64>,
+    /// RMS of `y - y_d` over the recorded rows of the second half of the
+    /// run, with a reference.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms_ey_last_half: Option<f64>,
     /// Last row of `P`.
     pub p1: Vec<f64>,
     /// Last row of `A_s`.
@@ -97,20 +108,32 @@ fn command(
     h: &[f64],
     a_hat: &[f64],
     b_hat: &[f64],
+    yd: Option<&[f64]>,
 ) -> (f64, f64) {
     let m = &setup.model;
-    let v = match setup.kind {
-        ControllerKind::AdaptiveFuzzy => return ctrl.command(z, h, a_hat, b_hat),
-        ControllerKind::LinearFeedback => {
-            let (a0, b0) = (&setup.origin_model.0, setup.origin_model.1);
-            linear_feedback_law(&setup.design.a_d, a0, b0, m.m, z)
+    let a_d = &setup.design.a_d;
+    let v = match (setup.kind, yd) {
+        (ControllerKind::AdaptiveFuzzy, None) => return ctrl.command(z, h, a_hat, b_hat),
+        (ControllerKind::AdaptiveFuzzy, Some(yd)) => {
+            return ctrl.command_tracking(z, h, a_hat, b_hat, yd)
         }
-        ControllerKind::FeedbackLinearization => {
+        (ControllerKind::LinearFeedback, None) => {
+            let (a0, b0) = (&setup.origin_model.0, setup.origin_model.1);
+            linear_feedback_law(a_d, a0, b0, m.m, z)
+        }
+        (ControllerKind::LinearFeedback, Some(yd)) => {
+            let (a0, b0) = (&setup.origin_model.0, setup.origin_model.1);
+            (tracking_term(a_d, z, yd) - dot(a0, z)) / (m.m * b0)
+        }
+        (ControllerKind::FeedbackLinearization, yd) => {
             let (a, b) = setup
                 .plant
                 .normal_form_affine(z)
                 .unwrap_or((f64::NAN, f64::NAN));
-            feedback_linearization_law(&setup.design.a_d, a, b, m.m, z)
+            match yd {
+                None => feedback_linearization_law(a_d, a, b, m.m, z),
+                Some(yd) => (tracking_term(a_d, z, yd) - a) / (m.m * b),
+            }
         }
     };
     (m.inverse(setup.inverse, v), v)
@@ -158,6 +181,7 @@ pub struct ClosedLoop<'s> {
     z: Vec<f64>,
     h: Vec<f64>,
     held_h: Vec<f64>,
+    yd: Vec<f64>,
     held_u: f64,
     held_v: f64,
     k: u64,
@@ -184,6 +208,7 @@ impl<'s> ClosedLoop<'s> {
             z: vec![0.0; n],
             h: vec![0.0; r],
             held_h: vec![0.0; r],
+            yd: vec![0.0; n + 1],
             held_u: 0.0,
             held_v: 0.0,
             k: 0,
@@ -220,8 +245,19 @@ impl<'s> ClosedLoop<'s> {
             let (x, _, a_hat, b_hat) = split_state(&self.y, self.nx, n, r);
             self.setup.plant.measure(x, &mut self.z);
             self.ctrl.weights(&self.z, &mut self.held_h);
-            (self.held_u, self.held_v) =
-                command(self.setup, &self.ctrl, &self.z, &self.held_h, a_hat, b_hat);
+            let yd = self.setup.reference.as_ref().map(|rf| {
+                rf.eval(self.k as f64 * self.setup.step, &mut self.yd);
+                &self.yd[..]
+            });
+            (self.held_u, self.held_v) = command(
+                self.setup,
+                &self.ctrl,
+                &self.z,
+                &self.held_h,
+                a_hat,
+                b_hat,
+                yd,
+            );
         }
     }
 
@@ -234,8 +270,9 @@ impl<'s> ClosedLoop<'s> {
         let ctrl = &self.ctrl;
         let sampled = self.sampled();
         let held_u = self.held_u;
-        let (z, h) = (&mut self.z, &mut self.h);
-        let mut rhs = |_t: f64, ys: &[f64], dy: &mut [f64]| {
+        let (z, h, yd_buf) = (&mut self.z, &mut self.h, &mut self.yd);
+        let reference = setup.reference.as_ref();
+        let mut rhs = |t: f64, ys: &[f64], dy: &mut [f64]| {
             let (x, zhat, a_hat, b_hat) = split_state(ys, nx, n, r);
             let (dx, drest) = dy.split_at_mut(nx);
             let (dzhat, drest) = drest.split_at_mut(n);
@@ -245,7 +282,12 @@ impl<'s> ClosedLoop<'s> {
             let u = if sampled {
                 held_u
             } else {
-                command(setup, ctrl, z, h, a_hat, b_hat).0
+                // the reference at the stage's own time
+                let yd = reference.map(|rf| {
+                    rf.eval(t, yd_buf);
+                    &yd_buf[..]
+                });
+                command(setup, ctrl, z, h, a_hat, b_hat, yd).0
             };
             plant.derivative(x, truth.output(u), dx);
             ctrl.estimator_derivative(
@@ -294,12 +336,17 @@ impl<'s> ClosedLoop<'s> {
         let (n, r, nx) = (setup.n, setup.r, self.nx);
         let (x, zhat, a_hat, b_hat) = split_state(&self.y, nx, n, r);
         setup.plant.measure(x, &mut self.z);
+        let t = self.time();
+        if let Some(rf) = &setup.reference {
+            rf.eval(t, &mut self.yd);
+        }
+        let yd = setup.reference.as_ref().map(|_| &self.yd[..]);
         let (u, v) = if self.sampled() {
             self.h.copy_from_slice(&self.held_h);
             (self.held_u, self.held_v)
         } else {
             self.ctrl.weights(&self.z, &mut self.h);
-            command(setup, &self.ctrl, &self.z, &self.h, a_hat, b_hat)
+            command(setup, &self.ctrl, &self.z, &self.h, a_hat, b_hat, yd)
         };
         let mut i = 0;
         let mut put = |vals: &[f64]| {
@@ -321,8 +368,17 @@ impl<'s> ClosedLoop<'s> {
         if setup.plant.has_own_coordinates() {
             put(x);
         }
+        if setup.reference.is_some() {
+            let y_d = self.yd[0];
+            put(&[y_d, self.z[0] - y_d]);
+        }
         (u, v)
     }
+}
+
+/// The planned end time `N h`.
+fn big_n_time(setup: &Setup) -> f64 {
+    setup.steps as f64 * setup.step
 }
 
 /// Runs `setup` from its initial state, streaming rows to `sink`. A run
@@ -345,7 +401,12 @@ pub fn run_with_progress(
     let start = Instant::now();
     let mut cl = ClosedLoop::new(setup)?;
     let n = setup.n;
-    let cols = columns(n, setup.r, setup.plant.has_own_coordinates());
+    let tracking = setup.reference.is_some();
+    let mut cols = columns(n, setup.r, setup.plant.has_own_coordinates());
+    if tracking {
+        cols.extend(["yd".to_string(), "ey".to_string()]);
+    }
+    let mut track = crate::metrics::Tracking::new(0.5 * big_n_time(setup));
     let mut row = vec![0.0; cols.len()];
     let mut metrics = Metrics::new();
     let io = |source: std::io::Error| RunError::Io {
@@ -363,6 +424,9 @@ pub fn run_with_progress(
             let (u, _) = cl.fill_row(&mut row);
             sink.row(&row).map_err(io)?;
             metrics.observe(row[0], row[1], u);
+            if tracking {
+                track.observe(row[0], row[row.len() - 1]);
+            }
         }
         if diverged.is_some() || k == big_n {
             break;
@@ -400,6 +464,9 @@ pub fn run_with_progress(
         a_d: d.a_d.clone(),
         p: d.p_rows(),
         a_s_eigenvalues: d.eigenvalues.iter().map(|e| [e.re, e.im]).collect(),
+        iae_ey: tracking.then_some(track.iae),
+        ise_ey: tracking.then_some(track.ise),
+        rms_ey_last_half: tracking.then(|| track.rms_last_half()),
         steps: cl.step_index(),
         rows: metrics.rows,
         t_end: t,

@@ -11,9 +11,11 @@
 //! whose dynamics in `z` end in `z_n' = a(z) + b(z) Phi` can also offer
 //! [`LocalModels`]: the "linearized" rule consequents of scheme §3.
 
+mod expression;
 mod flexible_joint;
 mod inverted_pendulum;
 
+pub use expression::{ExpressionError, ExpressionPlant};
 pub use flexible_joint::{FlexibleJoint, FlexibleJointPlant};
 pub use inverted_pendulum::InvertedPendulum;
 

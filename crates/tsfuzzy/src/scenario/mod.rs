@@ -40,6 +40,63 @@ pub struct Scenario {
     pub controller: ControllerSpec,
     /// `[estimator]`.
     pub estimator: EstimatorSpec,
+    /// `[reference]`: a signal for `y = z1` to follow (optional; without it
+    /// the controller regulates to the origin, the paper's case).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<ReferenceSpec>,
+}
+
+/// `reference.kind`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReferenceKind {
+    /// `y_d = value`.
+    Constant,
+    /// `y_d = value` from `time` on, 0 before.
+    Step,
+    /// `y_d = amplitude sin(frequency t + phase)`.
+    Sine,
+    /// `y_d = expr`, a formula in `t`.
+    Expression,
+}
+
+impl ReferenceKind {
+    /// The kind's name in the file.
+    pub fn name(self) -> &'static str {
+        match self {
+            ReferenceKind::Constant => "constant",
+            ReferenceKind::Step => "step",
+            ReferenceKind::Sine => "sine",
+            ReferenceKind::Expression => "expression",
+        }
+    }
+}
+
+/// `[reference]`: which keys a kind takes is checked by
+/// [`crate::reference::Reference::new`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// The kind of signal.
+    pub kind: ReferenceKind,
+    /// Level (constant, step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<f64>,
+    /// Step time (step).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<f64>,
+    /// Amplitude (sine).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<f64>,
+    /// Angular frequency in rad/s (sine).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency: Option<f64>,
+    /// Phase in rad (sine; default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<f64>,
+    /// A formula in `t` (expression).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expr: Option<String>,
 }
 
 /// `[simulation]` (scheme §7).
@@ -113,6 +170,19 @@ pub struct PlantSpec {
     pub params: BTreeMap<String, f64>,
     /// Initial state in normal-form coordinates.
     pub z0: Vec<f64>,
+    /// `model = "expression"`: the state names.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub states: Option<Vec<String>>,
+    /// `model = "expression"`: one derivative per state, in the states,
+    /// the parameters and `u` (the actuator output).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub derivatives: Option<Vec<String>>,
+    /// `model = "expression"`, optional: `z = T(x)`, in the states.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurement: Option<Vec<String>>,
+    /// `model = "expression"`, with `measurement`: `x = T^-1(z)`, in `z1..zn`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inverse: Option<Vec<String>>,
 }
 
 /// A dead-zone `{ m, br, bl }` (scheme §2).

@@ -1,0 +1,191 @@
+//! Plants beyond the built-in flexible joint: the same joint written as
+//! expressions (normal form and physical coordinates) reproduces the
+//! built-in one; the inverted pendulum tracks its reference; references
+//! leave regulation untouched.
+
+use std::path::Path;
+use tsfuzzy::output::MemorySink;
+use tsfuzzy::{run, Scenario, Setup};
+
+fn paper_text() -> String {
+    std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/chen-yu.toml"),
+    )
+    .unwrap()
+}
+
+fn simulate(text: &str) -> MemorySink {
+    let s = Scenario::from_toml(text).unwrap_or_else(|e| panic!("{e}"));
+    let setup = Setup::new(&s).unwrap_or_else(|e| panic!("{e}"));
+    let mut rows = MemorySink::default();
+    run(&setup, &mut rows).unwrap();
+    rows
+}
+
+fn max_diff(a: &MemorySink, b: &MemorySink, cols: &[&str]) -> f64 {
+    let mut worst = 0.0f64;
+    for c in cols {
+        for (x, y) in a.column(c).unwrap().iter().zip(b.column(c).unwrap()) {
+            worst = worst.max((x - y).abs());
+        }
+    }
+    worst
+}
+
+const NORMAL_FORM: &str = r#"[plant]
+model = "expression"
+states = ["z1", "z2", "z3", "z4"]
+params = { MgL = 5.0, I = 1.0, J = 1.0, k = 40.0 }
+derivatives = ["z2", "z3", "z4", "(MgL/I)*sin(z1)*(z2^2 - k/J) - z3*(k/I + k/J + (MgL/I)*cos(z1)) + k/(I*J)*u"]
+z0 = [0.6283185307179586, 0.6283185307179586, 0.6283185307179586, 0.0]
+"#;
+
+const PHYSICAL: &str = r#"[plant]
+model = "expression"
+coordinates = "physical"
+states = ["q1", "w1", "q2", "w2"]
+params = { MgL = 5.0, I = 1.0, J = 1.0, k = 40.0 }
+derivatives = ["w1", "-(MgL/I)*sin(q1) - (k/I)*(q1 - q2)", "w2", "(k/J)*(q1 - q2) + u/J"]
+measurement = ["q1", "w1", "-(MgL/I)*sin(q1) - (k/I)*(q1 - q2)", "-(MgL/I)*cos(q1)*w1 - (k/I)*(w1 - w2)"]
+inverse = ["z1", "z2", "z1 + (I/k)*(z3 + (MgL/I)*sin(z1))", "z2 + (I/k)*(z4 + (MgL/I)*cos(z1)*z2)"]
+z0 = [0.6283185307179586, 0.6283185307179586, 0.6283185307179586, 0.0]
+"#;
+
+fn with_plant(plant_section: &str) -> String {
+    let text = paper_text();
+    let start = text.find("[plant]").unwrap();
+    let end = text.find("[deadzone]").unwrap();
+    format!("{}{}\n{}", &text[..start], plant_section, &text[end..])
+}
+
+#[test]
+fn the_flexible_joint_as_expressions_reproduces_the_built_in_plant() {
+    let builtin = simulate(&paper_text());
+    let expr = simulate(&with_plant(NORMAL_FORM));
+    let cols = ["z1", "z2", "z3", "z4", "u", "b_hat_5", "a_hat_5_1"];
+    let d = max_diff(&builtin, &expr, &cols);
+    assert!(d < 1e-9, "normal form differs by {d}");
+    // the linearized estimates are the same numbers
+    assert!(max_diff(&builtin, &expr, &["a_hat_1_1", "a_hat_4_3", "a_hat_9_2"]) < 1e-9);
+    // and in physical coordinates, against the built-in physical model
+    let builtin_phys = simulate(&paper_text().replace(
+        "coordinates = \"normal-form\"",
+        "coordinates = \"physical\"",
+    ));
+    let phys = simulate(&with_plant(PHYSICAL));
+    let d = max_diff(
+        &builtin_phys,
+        &phys,
+        &["z1", "z2", "z3", "z4", "x3", "x4", "u"],
+    );
+    assert!(d < 1e-9, "physical coordinates differ by {d}");
+}
+
+#[test]
+fn expression_errors_name_the_key_and_position() {
+    let bad = with_plant(&NORMAL_FORM.replace("z3*(k/I", "z3*(kk/I"));
+    let err = Setup::new(&Scenario::from_toml(&bad).unwrap())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("plant.derivatives[3]") && err.contains("column") && err.contains("`kk`"),
+        "{err}"
+    );
+    let bad = with_plant(&NORMAL_FORM.replace("derivatives = [\"z2\", ", "derivatives = ["));
+    let err = Setup::new(&Scenario::from_toml(&bad).unwrap())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("plant.derivatives") && err.contains("one expression per state"),
+        "{err}"
+    );
+    let bad = with_plant(&NORMAL_FORM.replace("(MgL/I)*sin(z1)", "(MgL/I)*sin(z1"));
+    let err = Setup::new(&Scenario::from_toml(&bad).unwrap())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("plant.derivatives[3]") && err.contains("expected `)`"),
+        "{err}"
+    );
+}
+
+/// RMS tracking error bound of the pendulum over the second half (rad);
+/// docs/plants.md states it.
+const PENDULUM_RMS_BOUND: f64 = 2e-3;
+
+#[test]
+fn the_inverted_pendulum_tracks_its_reference() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/inverted-pendulum.toml"),
+    )
+    .unwrap();
+    let s = Scenario::from_toml(&text).unwrap();
+    let setup = Setup::new(&s).unwrap();
+    // the input gain depends on the state: the rules' b_i differ
+    assert!(
+        setup.b_hat0.windows(2).any(|w| (w[0] - w[1]).abs() > 1e-3),
+        "{:?}",
+        setup.b_hat0
+    );
+    let mut rows = MemorySink::default();
+    let summary = run(&setup, &mut rows).unwrap();
+    assert!(!summary.diverged);
+    let rms = summary.rms_ey_last_half.unwrap();
+    assert!(rms < PENDULUM_RMS_BOUND, "RMS tracking error {rms}");
+    // the columns: the spec's, then yd and ey = z1 - yd
+    let n = rows.columns.len();
+    assert_eq!(&rows.columns[n - 2..], ["yd", "ey"]);
+    for r in &rows.rows {
+        let t = r[0];
+        let yd = std::f64::consts::PI / 30.0 * t.sin();
+        assert!((r[n - 2] - yd).abs() < 1e-15);
+        assert_eq!(r[n - 1], r[1] - r[n - 2]);
+    }
+    assert!(summary.iae_ey.unwrap() > 0.0 && summary.ise_ey.unwrap() > 0.0);
+}
+
+#[test]
+fn a_zero_reference_tracks_like_regulation_and_none_changes_nothing() {
+    let plain = simulate(&paper_text());
+    let zero = simulate(&format!(
+        "{}\n[reference]\nkind = \"constant\"\nvalue = 0.0\n",
+        paper_text()
+    ));
+    let d = max_diff(&plain, &zero, &["z1", "z2", "z3", "z4", "u", "b_hat_5"]);
+    assert!(
+        d < 1e-9,
+        "the tracking law at y_d = 0 differs from regulation by {d}"
+    );
+    assert!(!plain.columns.iter().any(|c| c == "yd" || c == "ey"));
+    // the ideal design with exact plant knowledge follows a step exactly
+    // (the adaptive scheme, with the paper's b_hat(0) twenty times too
+    // small, settles with an offset: docs/plants.md)
+    let step = simulate(&format!(
+        "{}\n[reference]\nkind = \"step\"\nvalue = 0.2\ntime = 2.0\n",
+        paper_text()
+            .replace("duration = 10.0", "duration = 12.0")
+            .replace(
+                "law = \"paper\"",
+                "kind = \"feedback-linearization\"\nlaw = \"paper\""
+            )
+    ));
+    let ey = step.column("ey").unwrap();
+    assert!(
+        ey.last().unwrap().abs() < 1e-6,
+        "final tracking error {}",
+        ey.last().unwrap()
+    );
+    // an expression reference in t
+    let expr = simulate(&format!(
+        "{}\n[reference]\nkind = \"expression\"\nexpr = \"0.1*sin(t)\"\n",
+        paper_text().replace("duration = 10.0", "duration = 2.0")
+    ));
+    let sine = simulate(&format!(
+        "{}\n[reference]\nkind = \"sine\"\namplitude = 0.1\nfrequency = 1.0\n",
+        paper_text().replace("duration = 10.0", "duration = 2.0")
+    ));
+    assert!(max_diff(&expr, &sine, &["z1", "u", "yd"]) < 1e-9);
+}
