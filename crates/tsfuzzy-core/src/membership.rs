@@ -46,6 +46,87 @@ pub fn triangular_partition(peaks: &[f64], k: usize, v: f64) -> f64 {
     }
 }
 
+/// Grade of set `k` of a *trapezoidal* partition: set `k` is 1 on its flat
+/// top `[c_k - w_k, c_k + w_k]`, falls linearly to 0 at the next set's top
+/// `c_{k+1} - w_{k+1}` (and rises likewise from the previous one's), the end
+/// sets saturate. With every `w_k = 0` it is [`triangular_partition`];
+/// like it, the grades sum to 1 everywhere. Needs `c_k + w_k < c_{k+1} -
+/// w_{k+1}`.
+#[inline]
+pub fn trapezoid_partition(peaks: &[f64], half_widths: &[f64], k: usize, v: f64) -> f64 {
+    let last = match peaks.len() {
+        0 | 1 => return 0.0,
+        len => len - 1,
+    };
+    let (Some(&c), Some(&w)) = (peaks.get(k), half_widths.get(k)) else {
+        return 0.0;
+    };
+    let (lo, hi) = (c - w, c + w);
+    if v < lo {
+        if k == 0 {
+            return 1.0;
+        }
+        let prev = peaks[k - 1] + half_widths.get(k - 1).copied().unwrap_or(0.0);
+        if v <= prev {
+            0.0
+        } else {
+            (v - prev) / (lo - prev)
+        }
+    } else if v <= hi {
+        1.0
+    } else {
+        if k == last {
+            return 1.0;
+        }
+        let next = peaks[k + 1] - half_widths.get(k + 1).copied().unwrap_or(0.0);
+        if v >= next {
+            0.0
+        } else {
+            (next - v) / (next - hi)
+        }
+    }
+}
+
+/// The shape of one premise variable's sets (scheme §3 uses triangles).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Shape {
+    /// [`triangular_partition`] over the peaks.
+    #[default]
+    Triangle,
+    /// [`trapezoid_partition`]: peaks with flat-top half-widths.
+    Trapezoid,
+    /// Gaussians at the peaks with widths `sigma`.
+    Gaussian,
+    /// Generalized bells at the peaks with half-widths `a` and slopes `b`.
+    Bell,
+}
+
+impl Shape {
+    /// Whether at most two adjacent sets are non-zero anywhere and the
+    /// grades sum to 1 (a partition of unity).
+    pub fn is_partition(self) -> bool {
+        matches!(self, Shape::Triangle | Shape::Trapezoid)
+    }
+
+    /// Grade of set `k` with centres `peaks`, widths and slopes (both as
+    /// long as `peaks`; ignored where the shape has none).
+    #[inline]
+    pub fn grade(self, peaks: &[f64], widths: &[f64], slopes: &[f64], k: usize, v: f64) -> f64 {
+        match self {
+            Shape::Triangle => triangular_partition(peaks, k, v),
+            Shape::Trapezoid => trapezoid_partition(peaks, widths, k, v),
+            Shape::Gaussian => match (peaks.get(k), widths.get(k)) {
+                (Some(&c), Some(&sigma)) => Membership::Gaussian { c, sigma }.grade(v),
+                _ => 0.0,
+            },
+            Shape::Bell => match (peaks.get(k), widths.get(k), slopes.get(k)) {
+                (Some(&c), Some(&a), Some(&b)) => Membership::Bell { a, b, c }.grade(v),
+                _ => 0.0,
+            },
+        }
+    }
+}
+
 /// A single membership function of one of the common shapes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Membership {
@@ -188,6 +269,21 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn trapezoid_partition_sums_to_one_and_reduces_to_triangles(peaks in sorted_peaks(), v in -50.0f64..50.0, frac in 0.0f64..0.45) {
+            // half-widths a fraction of the smallest gap keep the tops apart
+            let gap = peaks.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+            let w: std::vec::Vec<f64> = peaks.iter().map(|_| frac * gap).collect();
+            let sum: f64 = (0..peaks.len()).map(|k| trapezoid_partition(&peaks, &w, k, v)).sum();
+            prop_assert!((sum - 1.0).abs() < 1e-12, "sum {sum}");
+            let zero = std::vec![0.0; peaks.len()];
+            for k in 0..peaks.len() {
+                let a = trapezoid_partition(&peaks, &zero, k, v);
+                let b = triangular_partition(&peaks, k, v);
+                prop_assert!((a - b).abs() < 1e-12);
+            }
+        }
+
         #[test]
         fn partition_sums_to_one_everywhere(peaks in sorted_peaks(), v in -50.0f64..50.0) {
             let sum: f64 = (0..peaks.len()).map(|k| triangular_partition(&peaks, k, v)).sum();

@@ -7,7 +7,7 @@
 //! `(set 3, set 3)`.
 
 use crate::error::CoreError;
-use crate::membership::triangular_partition;
+use crate::membership::{triangular_partition, Shape};
 use crate::MAX_STATES;
 
 /// A rule base over triangular partitions, borrowing caller storage.
@@ -20,6 +20,12 @@ pub struct RuleBase<'a> {
     premises: &'a [usize],
     peaks: &'a [f64],
     counts: &'a [usize],
+    /// Per premise; empty means all triangles.
+    shapes: &'a [Shape],
+    /// Aligned with `peaks` (may be empty for all-triangle bases).
+    widths: &'a [f64],
+    /// Aligned with `peaks` (bells only; may be empty).
+    slopes: &'a [f64],
     rules: usize,
     /// `stride[p]` = product of the partition sizes after premise `p`.
     stride: [usize; MAX_STATES],
@@ -94,9 +100,108 @@ impl<'a> RuleBase<'a> {
             premises,
             peaks,
             counts,
+            shapes: &[],
+            widths: &[],
+            slopes: &[],
             rules,
             stride,
         })
+    }
+
+    /// A rule base whose premise `p` has sets of shape `shapes[p]`;
+    /// `widths` and `slopes` are aligned with `peaks` (flat-top half-widths
+    /// for trapezoids, `sigma` for Gaussians, `a` and `b` for bells;
+    /// ignored for triangles).
+    pub fn with_shapes(
+        n: usize,
+        premises: &'a [usize],
+        peaks: &'a [f64],
+        counts: &'a [usize],
+        shapes: &'a [Shape],
+        widths: &'a [f64],
+        slopes: &'a [f64],
+    ) -> Result<Self, CoreError> {
+        let mut rb = RuleBase::new(n, premises, peaks, counts)?;
+        if shapes.len() != premises.len() {
+            return Err(CoreError::Length {
+                what: "shapes",
+                expected: premises.len(),
+                got: shapes.len(),
+            });
+        }
+        let needs_widths = shapes.iter().any(|s| *s != Shape::Triangle);
+        let needs_slopes = shapes.contains(&Shape::Bell);
+        for (what, v, needed) in [
+            ("widths", widths, needs_widths),
+            ("slopes", slopes, needs_slopes),
+        ] {
+            if needed && v.len() != peaks.len() {
+                return Err(CoreError::Length {
+                    what,
+                    expected: peaks.len(),
+                    got: v.len(),
+                });
+            }
+        }
+        let mut start = 0;
+        for (p, &k) in counts.iter().enumerate() {
+            let c = &peaks[start..start + k];
+            let w = widths.get(start..start + k).unwrap_or(&[]);
+            match shapes[p] {
+                Shape::Triangle => {}
+                Shape::Trapezoid => {
+                    if w.iter().any(|x| !(x.is_finite() && *x >= 0.0))
+                        || (0..k - 1).any(|j| !(c[j] + w[j] < c[j + 1] - w[j + 1]))
+                    {
+                        return Err(CoreError::Value {
+                            what: "trapezoid half-widths must be >= 0 and leave a slope between neighbouring tops",
+                        });
+                    }
+                }
+                Shape::Gaussian | Shape::Bell => {
+                    if w.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+                        return Err(CoreError::Value {
+                            what: "Gaussian and bell widths must be finite and > 0",
+                        });
+                    }
+                    if shapes[p] == Shape::Bell
+                        && slopes[start..start + k]
+                            .iter()
+                            .any(|x| !(x.is_finite() && *x > 0.0))
+                    {
+                        return Err(CoreError::Value {
+                            what: "bell slopes must be finite and > 0",
+                        });
+                    }
+                }
+            }
+            start += k;
+        }
+        rb.shapes = shapes;
+        rb.widths = widths;
+        rb.slopes = slopes;
+        Ok(rb)
+    }
+
+    fn shape(&self, p: usize) -> Shape {
+        self.shapes.get(p).copied().unwrap_or_default()
+    }
+
+    /// Grade of set `set` of premise `p` (whose peaks start at `start`).
+    #[inline]
+    fn grade(&self, p: usize, start: usize, set: usize, v: f64) -> f64 {
+        let k = self.counts[p];
+        let peaks = &self.peaks[start..start + k];
+        match self.shape(p) {
+            Shape::Triangle => triangular_partition(peaks, set, v),
+            shape => shape.grade(
+                peaks,
+                self.widths.get(start..start + k).unwrap_or(&[]),
+                self.slopes.get(start..start + k).unwrap_or(&[]),
+                set,
+                v,
+            ),
+        }
     }
 
     /// Number of rules `R` (the product of the partition sizes).
@@ -172,6 +277,10 @@ impl<'a> RuleBase<'a> {
         w: &mut [f64],
     ) -> (f64, Option<[usize; 1 << SPARSE_PREMISES]>) {
         let np = self.premises.len();
+        if self.shapes.iter().any(|s| !s.is_partition()) {
+            // every set may be non-zero: the direct walk
+            return (self.weights_per_rule(z, w), None);
+        }
         let mut lo = [0usize; MAX_STATES];
         let mut g_lo = [0.0f64; MAX_STATES];
         let mut g_hi = [0.0f64; MAX_STATES];
@@ -179,6 +288,7 @@ impl<'a> RuleBase<'a> {
         for p in 0..np {
             let k = self.counts[p];
             let part = &self.peaks[start..start + k];
+            let part_start = start;
             start += k;
             let v = match z.get(self.premises[p]) {
                 Some(v) if !v.is_nan() => *v,
@@ -190,8 +300,8 @@ impl<'a> RuleBase<'a> {
                 .saturating_sub(1)
                 .min(k - 2);
             lo[p] = j;
-            g_lo[p] = triangular_partition(part, j, v);
-            g_hi[p] = triangular_partition(part, j + 1, v);
+            g_lo[p] = self.grade(p, part_start, j, v);
+            g_hi[p] = self.grade(p, part_start, j + 1, v);
         }
         if np <= SPARSE_PREMISES {
             // Only the 2^p rules made of each premise's two live sets can
@@ -263,7 +373,7 @@ impl<'a> RuleBase<'a> {
                 let k = self.counts[p];
                 let start = end - k;
                 let v = z.get(self.premises[p]).copied().unwrap_or(f64::NAN);
-                grades[p] = triangular_partition(&self.peaks[start..end], rem % k, v);
+                grades[p] = self.grade(p, start, rem % k, v);
                 rem /= k;
                 end = start;
             }
@@ -363,6 +473,23 @@ mod tests {
             let ss = rb.weights_per_rule(&z, &mut slow);
             prop_assert_eq!(sf, ss);
             prop_assert_eq!(fast, slow);
+        }
+
+        #[test]
+        fn shaped_bases_normalize_and_trapezoids_take_the_sparse_path(z1 in -4.0f64..4.0, z2 in -4.0f64..4.0) {
+            use crate::membership::Shape;
+            let peaks = [-1.0, 0.0, 1.0, -2.0, 2.0];
+            let widths = [0.2, 0.1, 0.3, 0.5, 0.5];
+            let slopes = [1.0, 2.0, 1.5, 2.0, 2.0];
+            for shapes in [[Shape::Trapezoid, Shape::Triangle], [Shape::Gaussian, Shape::Bell], [Shape::Trapezoid, Shape::Bell]] {
+                let rb = RuleBase::with_shapes(2, &[0, 1], &peaks, &[3, 2], &shapes, &widths, &slopes).unwrap();
+                let (mut fast, mut slow) = ([0.0; 6], [0.0; 6]);
+                prop_assert_eq!(rb.weights(&[z1, z2], &mut fast), rb.weights_per_rule(&[z1, z2], &mut slow));
+                prop_assert_eq!(fast, slow);
+                let mut h = [0.0; 6];
+                rb.normalized_weights(&[z1, z2], &mut h);
+                prop_assert!((h.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            }
         }
 
         #[test]

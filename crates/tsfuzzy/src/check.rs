@@ -184,6 +184,33 @@ fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
             "the exact inverse jumps at v = 0; with sampled control u chatters between the two branches (consider \"smooth\")".into(),
         );
     }
+    // Gaussian weights underflow to exactly 0 far from every centre
+    let mut start = 0;
+    for (p, (&shape, &k)) in setup.shapes.iter().zip(&setup.counts).enumerate() {
+        if shape == tsfuzzy_core::membership::Shape::Gaussian {
+            let c = &setup.peaks[start..start + k];
+            let sd = &setup.widths[start..start + k];
+            // exp(-x^2 / 2) underflows below about x = 38.6
+            let lo = c
+                .iter()
+                .zip(sd)
+                .map(|(c, s)| c - 38.6 * s)
+                .fold(f64::INFINITY, f64::min);
+            let hi = c
+                .iter()
+                .zip(sd)
+                .map(|(c, s)| c + 38.6 * s)
+                .fold(f64::NEG_INFINITY, f64::max);
+            warn(
+                &mut w,
+                &format!("fuzzy.shapes[{p}]"),
+                format!(
+                    "Gaussian grades underflow to 0 outside [{lo:.4}, {hi:.4}]: there the weights of every rule sum to 0 and h_i is undefined (the run diverges)"
+                ),
+            );
+        }
+        start += k;
+    }
     if sim.control == ControlMode::Continuous && sim.sample_period.is_some() {
         warn(
             &mut w,

@@ -42,6 +42,12 @@ pub struct Setup {
     pub peaks: Vec<f64>,
     /// Peaks per premise.
     pub counts: Vec<usize>,
+    /// Set shape per premise.
+    pub shapes: Vec<tsfuzzy_core::membership::Shape>,
+    /// Widths aligned with `peaks` (0 for triangles).
+    pub widths: Vec<f64>,
+    /// Bell slopes aligned with `peaks` (0 elsewhere).
+    pub slopes: Vec<f64>,
     /// `A_s`, `P`, `p1`.
     pub design: Design,
     /// Which controller drives the plant.
@@ -575,6 +581,92 @@ impl Setup {
             counts.push(part.len());
             r = r.saturating_mul(part.len());
         }
+        // shapes, widths, slopes per premise
+        use tsfuzzy_core::membership::Shape;
+        let np = fz.premises.len();
+        let shapes: Vec<Shape> = match &fz.shapes {
+            None => vec![Shape::Triangle; np],
+            Some(v) => {
+                if v.len() != np {
+                    c.bad(
+                        "fuzzy.shapes",
+                        format!("must give one shape per premise ({np}), got {}", v.len()),
+                    );
+                    fuzzy_ok = false;
+                }
+                v.iter()
+                    .map(|s| match s {
+                        crate::scenario::ShapeSpec::Triangle => Shape::Triangle,
+                        crate::scenario::ShapeSpec::Trapezoid => Shape::Trapezoid,
+                        crate::scenario::ShapeSpec::Gaussian => Shape::Gaussian,
+                        crate::scenario::ShapeSpec::Bell => Shape::Bell,
+                    })
+                    .collect()
+            }
+        };
+        let mut widths = Vec::new();
+        let mut slopes = Vec::new();
+        for (p, part) in fz.peaks.iter().enumerate() {
+            let shape = shapes.get(p).copied().unwrap_or_default();
+            let name = match shape {
+                Shape::Triangle => "triangle",
+                Shape::Trapezoid => "trapezoid",
+                Shape::Gaussian => "gaussian",
+                Shape::Bell => "bell",
+            };
+            for (key, list, out, needed) in [
+                ("widths", &fz.widths, &mut widths, shape != Shape::Triangle),
+                ("slopes", &fz.slopes, &mut slopes, shape == Shape::Bell),
+            ] {
+                let given = list.as_ref().and_then(|l| l.get(p));
+                match given {
+                    Some(v) if needed => {
+                        let k = format!("fuzzy.{key}[{p}]");
+                        if v.len() != part.len() {
+                            c.bad(
+                                &k,
+                                format!(
+                                    "a {name} premise needs one number per set ({}), got {}",
+                                    part.len(),
+                                    v.len()
+                                ),
+                            );
+                            fuzzy_ok = false;
+                        } else if c.all_finite(&k, v) {
+                            for (j, x) in v.iter().enumerate() {
+                                let bad = if shape == Shape::Trapezoid {
+                                    *x < 0.0
+                                } else {
+                                    *x <= 0.0
+                                };
+                                if bad {
+                                    c.bad(
+                                        format!("{k}[{j}]"),
+                                        format!(
+                                            "must be {} 0, got {x}",
+                                            if shape == Shape::Trapezoid { ">=" } else { ">" }
+                                        ),
+                                    );
+                                    fuzzy_ok = false;
+                                }
+                            }
+                        } else {
+                            fuzzy_ok = false;
+                        }
+                        out.extend_from_slice(v);
+                    }
+                    None if needed => {
+                        c.bad(
+                            format!("fuzzy.{key}[{p}]"),
+                            format!("missing: a {name} premise needs {key}, one number per set"),
+                        );
+                        fuzzy_ok = false;
+                        out.extend(std::iter::repeat_n(0.0, part.len()));
+                    }
+                    _ => out.extend(std::iter::repeat_n(0.0, part.len())),
+                }
+            }
+        }
         if r > MAX_RULES {
             c.bad(
                 "fuzzy.peaks",
@@ -758,7 +850,13 @@ impl Setup {
         // local models at the rule centres, when asked for
         let mut a_hat0 = Vec::new();
         let rule_base = if fuzzy_ok && n > 0 {
-            RuleBase::new(n, &premises, &peaks, &counts).ok()
+            match RuleBase::with_shapes(n, &premises, &peaks, &counts, &shapes, &widths, &slopes) {
+                Ok(rb) => Some(rb),
+                Err(e) => {
+                    c.bad("fuzzy", e.to_string());
+                    None
+                }
+            }
         } else {
             None
         };
@@ -901,6 +999,9 @@ impl Setup {
             premises,
             peaks,
             counts,
+            shapes,
+            widths,
+            slopes,
             design,
             kind: sc.controller.kind,
             origin_model,
@@ -933,7 +1034,15 @@ impl Setup {
 
     /// The rule base over this set-up's storage.
     pub fn rule_base(&self) -> Result<RuleBase<'_>, CoreError> {
-        RuleBase::new(self.n, &self.premises, &self.peaks, &self.counts)
+        RuleBase::with_shapes(
+            self.n,
+            &self.premises,
+            &self.peaks,
+            &self.counts,
+            &self.shapes,
+            &self.widths,
+            &self.slopes,
+        )
     }
 
     /// The core controller over this set-up's storage.

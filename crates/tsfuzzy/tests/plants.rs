@@ -189,3 +189,93 @@ fn a_zero_reference_tracks_like_regulation_and_none_changes_nothing() {
     ));
     assert!(max_diff(&expr, &sine, &["z1", "u", "yd"]) < 1e-9);
 }
+
+#[test]
+fn membership_shapes_per_premise() {
+    let base = paper_text().replace("duration = 10.0", "duration = 3.0");
+    let shaped = |shapes: &str, extra: &str| {
+        base.replace(
+            "peaks = [[-3.141592653589793, 0.0, 3.141592653589793],",
+            &format!("shapes = {shapes}\n{extra}\npeaks = [[-3.141592653589793, 0.0, 3.141592653589793],"),
+        )
+    };
+    // trapezoids with zero flat tops are the triangles, to the last bit
+    let tri = simulate(&base);
+    let trap0 = simulate(&shaped(
+        "[\"trapezoid\", \"triangle\"]",
+        "widths = [[0.0, 0.0, 0.0], []]",
+    ));
+    assert_eq!(tri.rows, trap0.rows);
+    // real trapezoids, Gaussians and bells run, and their h_i sum to 1
+    for (shapes, extra) in [
+        (
+            "[\"trapezoid\", \"trapezoid\"]",
+            "widths = [[0.5, 0.3, 0.5], [0.2, 0.2, 0.2]]",
+        ),
+        (
+            "[\"gaussian\", \"triangle\"]",
+            "widths = [[1.5, 1.5, 1.5], []]",
+        ),
+        (
+            "[\"bell\", \"gaussian\"]",
+            "widths = [[1.5, 1.5, 1.5], [2.0, 2.0, 2.0]]\nslopes = [[2.0, 2.0, 2.0], []]",
+        ),
+    ] {
+        let rows = simulate(&shaped(shapes, extra));
+        for r in &rows.rows {
+            let h: f64 = (1..=9)
+                .map(|i| {
+                    r[rows
+                        .columns
+                        .iter()
+                        .position(|c| *c == format!("h_{i}"))
+                        .unwrap()]
+                })
+                .sum();
+            assert!((h - 1.0).abs() < 1e-12, "{shapes}: sum h = {h}");
+        }
+        assert_ne!(
+            rows.column("z1"),
+            tri.column("z1"),
+            "{shapes} changed nothing"
+        );
+    }
+    // missing or bad parameters name their key
+    for (shapes, extra, key) in [
+        ("[\"gaussian\", \"triangle\"]", "", "fuzzy.widths[0]"),
+        (
+            "[\"bell\", \"triangle\"]",
+            "widths = [[1.0, 1.0, 1.0], []]",
+            "fuzzy.slopes[0]",
+        ),
+        (
+            "[\"gaussian\", \"triangle\"]",
+            "widths = [[1.0, 0.0, 1.0], []]",
+            "fuzzy.widths[0][1]",
+        ),
+        ("[\"triangle\"]", "", "fuzzy.shapes"),
+        (
+            "[\"trapezoid\", \"triangle\"]",
+            "widths = [[2.0, 2.0, 2.0], []]",
+            "fuzzy",
+        ),
+    ] {
+        let err = Setup::new(&Scenario::from_toml(&shaped(shapes, extra)).unwrap())
+            .err()
+            .unwrap();
+        assert!(
+            err.issues().iter().any(|i| i.key == key),
+            "{shapes} {extra}: expected {key} in {err}"
+        );
+    }
+    // check warns where Gaussian weights can all vanish
+    let report = tsfuzzy::check::Report::from_toml(&shaped(
+        "[\"gaussian\", \"triangle\"]",
+        "widths = [[1.5, 1.5, 1.5], []]",
+    ));
+    assert!(report.valid);
+    assert!(report
+        .warnings
+        .iter()
+        .any(|w| w.key == "fuzzy.shapes[0]" && w.message.contains("underflow")));
+}

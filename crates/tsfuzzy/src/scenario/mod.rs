@@ -268,8 +268,33 @@ impl DeadZoneBounds {
 pub struct FuzzySpec {
     /// Which components of z (1-based) drive the rules.
     pub premises: Vec<usize>,
-    /// Strictly increasing peaks of each premise's triangular partition.
+    /// Strictly increasing peaks (centres) of each premise's sets.
     pub peaks: Vec<Vec<f64>>,
+    /// The sets' shape per premise (default all `"triangle"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shapes: Option<Vec<ShapeSpec>>,
+    /// Per premise, one number per set: the flat-top half-width
+    /// (trapezoid), `sigma` (gaussian) or `a` (bell); `[]` for triangles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub widths: Option<Vec<Vec<f64>>>,
+    /// Per premise, one number per set: the bell's slope `b`; `[]` otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slopes: Option<Vec<Vec<f64>>>,
+}
+
+/// `fuzzy.shapes[p]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShapeSpec {
+    /// Triangular partition with saturating shoulders (scheme §3).
+    #[default]
+    Triangle,
+    /// Trapezoidal partition (flat tops of half-width `widths`).
+    Trapezoid,
+    /// Gaussians of width `widths` (`sigma`).
+    Gaussian,
+    /// Generalized bells, half-width `widths`, slope `slopes`.
+    Bell,
 }
 
 /// `controller.law`.
