@@ -81,6 +81,8 @@ fn units(s: &Scenario, n: usize) -> (Vec<String>, String) {
             .map(|u| format!(" [{u}]"))
             .to_vec();
         (z, " [N m]".into())
+    } else if s.plant.model == "inverted-pendulum" && n == 2 {
+        (vec![" [rad]".into(), " [rad/s]".into()], " [N]".into())
     } else {
         (vec![String::new(); n], String::new())
     }
@@ -181,10 +183,16 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
             title: format!("Fig. {num}: z{j} and its estimate zhat{j}"),
             x_label: time.clone(),
             y_label: format!("z{j}, zhat{j}{}", zu[j - 1]),
-            series: vec![
-                series(format!("z{j}"), &t, col(&format!("z{j}")), false),
-                series(format!("zhat{j}"), &t, col(&format!("zhat{j}")), true),
-            ],
+            series: {
+                let mut v = vec![
+                    series(format!("z{j}"), &t, col(&format!("z{j}")), false),
+                    series(format!("zhat{j}"), &t, col(&format!("zhat{j}")), true),
+                ];
+                if j == 1 && run.col("yd").is_some() {
+                    v.push(series("y_d (reference)".into(), &t, col("yd"), true));
+                }
+                v
+            },
             band: None,
             stacked: false,
             scatter: false,
