@@ -76,7 +76,8 @@ gamma_b = 1.0
 b_min = 0.1
 "#;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// Runs the scenario with the plant; returns the summary and the rows.
+pub fn simulate() -> Result<(tsfuzzy::Summary, MemorySink), Box<dyn std::error::Error>> {
     let scenario = Scenario::from_toml(SCENARIO)?;
     let plant = DuffingMass {
         mass: 2.0,
@@ -87,6 +88,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let setup = Setup::with_plant(&scenario, Box::new(plant))?;
     let mut rows = MemorySink::default();
     let summary = run(&setup, &mut rows)?;
+    Ok((summary, rows))
+}
+
+#[allow(dead_code)] // the test suite includes this file as a module
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let (summary, rows) = simulate()?;
     println!(
         "{}: final |z| = {:.3e}, settling time of z1 = {:?} s, {} rows",
         summary.name,

@@ -91,24 +91,18 @@ fn a_plant_without_local_models_needs_numbers_for_its_estimates() {
     assert!(err.to_string().contains("plant.z0"), "{err}");
 }
 
+#[path = "../examples/user_plant.rs"]
+mod example;
+
 #[test]
 fn the_example_plant_converges() {
-    // the example's scenario and plant, as a user would run them
-    let out = std::process::Command::new(env!("CARGO"))
-        .args([
-            "run",
-            "--release",
-            "-q",
-            "-p",
-            "tsfuzzy",
-            "--example",
-            "user_plant",
-        ])
-        .output();
-    if let Ok(out) = out {
-        if out.status.success() {
-            let text = String::from_utf8_lossy(&out.stdout);
-            assert!(text.starts_with("duffing-mass: final |z| ="), "{text}");
-        }
-    }
+    // the example's own code, as a user runs it
+    let (summary, rows) = example::simulate().unwrap();
+    assert!(!summary.diverged);
+    assert!(
+        summary.final_z_norm < 1e-6,
+        "final |z| = {}",
+        summary.final_z_norm
+    );
+    assert_eq!(rows.columns.len(), 1 + 3 * 2 + 3 + 3 * 2 + 3 + 3);
 }

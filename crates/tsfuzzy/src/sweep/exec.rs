@@ -385,5 +385,9 @@ pub fn run_sweep(
     file.sync_all().map_err(io(&csv))?;
     manifest.complete = true;
     write_manifest(&manifest)?;
+    super::write_parquet_if_enabled(dir).map_err(|e| RunError::Io {
+        path: dir.join("sweep.parquet").display().to_string(),
+        source: std::io::Error::other(e),
+    })?;
     Ok(outcome)
 }

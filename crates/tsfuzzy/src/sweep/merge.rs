@@ -170,5 +170,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<u64, RunError> {
         serde_json::to_string_pretty(&m).unwrap_or_default() + "\n",
     )
     .map_err(|e| fail(out, e.to_string()))?;
+    super::write_parquet_if_enabled(out).map_err(|e| fail(out, e))?;
     Ok(expected)
 }

@@ -12,11 +12,29 @@
 
 mod exec;
 mod merge;
+#[cfg(feature = "parquet")]
+mod parquet_out;
 mod plots;
 pub mod rng;
 
 pub use exec::{run_sweep, SweepOptions, SweepOutcome};
 pub use merge::merge;
+#[cfg(feature = "parquet")]
+pub use parquet_out::write_parquet;
+
+/// Writes `dir/sweep.parquet` from `dir/sweep.csv` when tsfuzzy was built
+/// with the `parquet` feature; returns whether it did.
+pub fn write_parquet_if_enabled(dir: &Path) -> Result<bool, String> {
+    #[cfg(feature = "parquet")]
+    {
+        write_parquet(&dir.join("sweep.csv"), &dir.join("sweep.parquet")).map(|_| true)
+    }
+    #[cfg(not(feature = "parquet"))]
+    {
+        let _ = dir;
+        Ok(false)
+    }
+}
 pub use plots::{split_csv_line, sweep_figures, DEFAULT_METRICS};
 
 use crate::error::{Issue, ScenarioError};
