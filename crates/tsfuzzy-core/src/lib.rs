@@ -39,6 +39,7 @@ pub mod complex;
 pub mod control;
 pub mod controller;
 pub mod deadzone;
+pub mod discrete;
 pub mod error;
 pub mod estimator;
 pub mod linalg;

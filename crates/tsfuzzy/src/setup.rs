@@ -450,11 +450,17 @@ impl Setup {
         }
         c.positive("simulation.divergence_limit", sim.divergence_limit);
         let mut sample_every = None;
-        if sim.control == ControlMode::Sampled {
+        if sim.control != ControlMode::Discrete && sim.estimator_integrator.is_some() {
+            c.bad(
+                "simulation.estimator_integrator",
+                "is only used with control = \"discrete\"",
+            );
+        }
+        if sim.control != ControlMode::Continuous {
             match sim.sample_period {
                 None => c.bad(
                     "simulation.sample_period",
-                    "missing: control = \"sampled\" needs a sample_period (an integer multiple of step)",
+                    "missing: sampled and discrete control need a sample_period (an integer multiple of step)",
                 ),
                 Some(tp) => {
                     if c.positive("simulation.sample_period", tp) && step_ok {
@@ -929,6 +935,20 @@ impl Setup {
         }
         if !c.issues.is_empty() {
             return Err(ScenarioError::Invalid { issues: c.issues });
+        }
+        if sc.simulation.control == ControlMode::Discrete {
+            if sc.reference.is_some() {
+                c.bad(
+                    "reference",
+                    "tracking is not available with control = \"discrete\" yet; use \"sampled\"",
+                );
+            }
+            if sc.controller.kind != ControllerKind::AdaptiveFuzzy {
+                c.bad(
+                    "controller.kind",
+                    "control = \"discrete\" runs the adaptive-fuzzy controller only",
+                );
+            }
         }
         // [reference]
         let reference = match &sc.reference {

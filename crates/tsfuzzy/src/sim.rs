@@ -182,6 +182,10 @@ pub struct ClosedLoop<'s> {
     h: Vec<f64>,
     held_h: Vec<f64>,
     yd: Vec<f64>,
+    /// Discrete control: `theta_k`, shown in rows until the next sample.
+    theta_held: Vec<f64>,
+    dscratch: Vec<f64>,
+    integrator: tsfuzzy_core::discrete::Integrator,
     held_u: f64,
     held_v: f64,
     k: u64,
@@ -209,6 +213,14 @@ impl<'s> ClosedLoop<'s> {
             h: vec![0.0; r],
             held_h: vec![0.0; r],
             yd: vec![0.0; n + 1],
+            theta_held: vec![0.0; n + r * n + r],
+            dscratch: vec![0.0; 5 * (n + r * n + r)],
+            integrator: match setup.scenario.simulation.estimator_integrator {
+                Some(crate::scenario::IntegratorSpec::Rk4) => {
+                    tsfuzzy_core::discrete::Integrator::Rk4
+                }
+                _ => tsfuzzy_core::discrete::Integrator::Euler,
+            },
             held_u: 0.0,
             held_v: 0.0,
             k: 0,
@@ -233,13 +245,37 @@ impl<'s> ClosedLoop<'s> {
         &self.y
     }
 
+    /// Whether `u` is held between samples (sampled or discrete control).
     fn sampled(&self) -> bool {
-        self.setup.control == ControlMode::Sampled
+        self.setup.control != ControlMode::Continuous
+    }
+
+    fn discrete(&self) -> bool {
+        self.setup.control == ControlMode::Discrete
     }
 
     /// At a sampling instant of sampled control, computes and holds the
     /// command from the current state.
     fn sample_if_due(&mut self) {
+        if self.discrete() && self.k.is_multiple_of(self.sample_every) {
+            // the shipped controller: u_k from theta_k, theta advanced to theta_{k+1}
+            let nx = self.nx;
+            self.setup.plant.measure(&self.y[..nx], &mut self.z);
+            self.theta_held.copy_from_slice(&self.y[nx..]);
+            let dc = tsfuzzy_core::discrete::DiscreteController::new(self.ctrl, self.integrator);
+            let dt = self.sample_every as f64 * self.setup.step;
+            match dc.step(
+                &self.z,
+                dt,
+                &mut self.y[nx..],
+                &mut self.held_h,
+                &mut self.dscratch,
+            ) {
+                Ok(out) => (self.held_u, self.held_v) = (out.u, out.v),
+                Err(_) => (self.held_u, self.held_v) = (f64::NAN, f64::NAN),
+            }
+            return;
+        }
         if self.sampled() && self.k.is_multiple_of(self.sample_every) {
             let (n, r) = (self.setup.n, self.setup.r);
             let (x, _, a_hat, b_hat) = split_state(&self.y, self.nx, n, r);
@@ -269,6 +305,7 @@ impl<'s> ClosedLoop<'s> {
         let truth = setup.truth;
         let ctrl = &self.ctrl;
         let sampled = self.sampled();
+        let discrete = self.discrete();
         let held_u = self.held_u;
         let (z, h, yd_buf) = (&mut self.z, &mut self.h, &mut self.yd);
         let reference = setup.reference.as_ref();
@@ -290,6 +327,15 @@ impl<'s> ClosedLoop<'s> {
                 command(setup, ctrl, z, h, a_hat, b_hat, yd).0
             };
             plant.derivative(x, truth.output(u), dx);
+            if discrete {
+                // theta moves only at the samples
+                dzhat
+                    .iter_mut()
+                    .chain(da.iter_mut())
+                    .chain(db.iter_mut())
+                    .for_each(|d| *d = 0.0);
+                return;
+            }
             ctrl.estimator_derivative(
                 z,
                 Estimates {
@@ -335,6 +381,13 @@ impl<'s> ClosedLoop<'s> {
         let setup = self.setup;
         let (n, r, nx) = (setup.n, setup.r, self.nx);
         let (x, zhat, a_hat, b_hat) = split_state(&self.y, nx, n, r);
+        // discrete control shows theta_k until the next sample
+        let (zhat, a_hat, b_hat) = if self.discrete() {
+            let (_, zh, a, b) = split_state(&self.theta_held, 0, n, r);
+            (zh, a, b)
+        } else {
+            (zhat, a_hat, b_hat)
+        };
         setup.plant.measure(x, &mut self.z);
         let t = self.time();
         if let Some(rf) = &setup.reference {

@@ -119,6 +119,10 @@ pub struct SimulationSpec {
     /// A state component beyond this magnitude means divergence. Default 1e6.
     #[serde(default = "default_divergence_limit")]
     pub divergence_limit: f64,
+    /// With `control = "discrete"`: how the estimates advance per sample
+    /// (default `"euler"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator_integrator: Option<IntegratorSpec>,
 }
 
 fn default_record_every() -> u64 {
@@ -143,6 +147,20 @@ pub enum ControlMode {
     Continuous,
     /// `u` computed every `sample_period` and held (zero-order hold).
     Sampled,
+    /// The shipped discrete-time controller: `u_k` from `theta_k`, then the
+    /// estimates advanced by one `estimator_integrator` step per sample.
+    Discrete,
+}
+
+/// `simulation.estimator_integrator` (with `control = "discrete"`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorSpec {
+    /// Forward Euler.
+    #[default]
+    Euler,
+    /// One classic RK4 step per sample.
+    Rk4,
 }
 
 /// `plant.coordinates`.

@@ -1,0 +1,255 @@
+//! A discrete-time controller for a real loop: at each sample it measures
+//! `z_k`, computes `u_k` from the current estimates `theta_k = (z_hat,
+//! a_hat, b_hat)` (the same laws as [`Controller::step`]), and advances the
+//! estimates over one sample period with `z_k` and `u_k` held, by forward
+//! Euler or one classic RK4 step of `theta' = F(theta; z_k, u_k)`, the
+//! projection applied at every evaluation of `F`.
+//!
+//! Storage is the caller's: the estimator state as one slice `[z_hat (n) |
+//! a_hat (R n) | b_hat (R)]` (copy it to save, copy it back to restore),
+//! the weights `h` (R) and a scratch slice; on a microcontroller these are
+//! plain arrays, e.g. `[0.0; 4 + 9 * 4 + 9]` for the paper's controller.
+
+use crate::controller::{Controller, Estimates, EstimatesMut};
+use crate::error::CoreError;
+
+/// How the estimates advance over one sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Integrator {
+    /// `theta_{k+1} = theta_k + T_s F(theta_k)`.
+    #[default]
+    Euler,
+    /// One classic RK4 step of size `T_s`.
+    Rk4,
+}
+
+impl Integrator {
+    /// Scratch length for a state of `len` numbers.
+    pub const fn scratch_len(self, len: usize) -> usize {
+        match self {
+            Integrator::Euler => len,
+            Integrator::Rk4 => 5 * len,
+        }
+    }
+}
+
+/// What one sample produced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiscreteOutput {
+    /// The command to hold until the next sample.
+    pub u: f64,
+    /// The desired actuator output over `m_hat`.
+    pub v: f64,
+    /// `s = p1 . (z_k - z_hat_k)`.
+    pub s: f64,
+    /// How many `b_hat_i` the projection held at the first evaluation of `F`.
+    pub projected: usize,
+}
+
+/// A [`Controller`] stepped in discrete time.
+#[derive(Clone, Copy, Debug)]
+pub struct DiscreteController<'a> {
+    ctrl: Controller<'a>,
+    integrator: Integrator,
+}
+
+impl<'a> DiscreteController<'a> {
+    /// Wraps a validated controller.
+    pub fn new(ctrl: Controller<'a>, integrator: Integrator) -> Self {
+        DiscreteController { ctrl, integrator }
+    }
+
+    /// The wrapped controller.
+    pub fn controller(&self) -> &Controller<'a> {
+        &self.ctrl
+    }
+
+    /// Length of the estimator state `[z_hat | a_hat | b_hat]`.
+    pub fn state_len(&self) -> usize {
+        let (n, r) = (self.ctrl.states(), self.ctrl.rules());
+        n + r * n + r
+    }
+
+    /// One sample: `u_k` from `theta_k` (in `state`) and `z_k`, then
+    /// `state` advanced to `theta_{k+1}` over `dt`. `h` (length `R`)
+    /// receives `h(z_k)`; `scratch` needs [`Integrator::scratch_len`].
+    pub fn step(
+        &self,
+        z: &[f64],
+        dt: f64,
+        state: &mut [f64],
+        h: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Result<DiscreteOutput, CoreError> {
+        let (n, r) = (self.ctrl.states(), self.ctrl.rules());
+        let len = self.state_len();
+        if state.len() != len || h.len() != r || z.len() != n {
+            return Err(CoreError::Length {
+                what: "discrete controller state, weights or measurement",
+                expected: len,
+                got: state.len(),
+            });
+        }
+        if scratch.len() < self.integrator.scratch_len(len) {
+            return Err(CoreError::Length {
+                what: "discrete controller scratch",
+                expected: self.integrator.scratch_len(len),
+                got: scratch.len(),
+            });
+        }
+        self.ctrl.weights(z, h);
+        let (u, v, s) = {
+            let (zh, rest) = state.split_at(n);
+            let (a, b) = rest.split_at(r * n);
+            let (u, v) = self.ctrl.command(z, h, a, b);
+            (
+                u,
+                v,
+                crate::estimator::adaptation_signal(self.ctrl.params().p1, z, zh),
+            )
+        };
+        let ctrl = &self.ctrl;
+        let h_ro: &[f64] = h;
+        // F(theta; z_k, u_k): z and u held, h(z_k) held with them
+        let f = |theta: &[f64], d: &mut [f64]| -> usize {
+            let (zh, rest) = theta.split_at(n);
+            let (a, b) = rest.split_at(r * n);
+            let (dz, drest) = d.split_at_mut(n);
+            let (da, db) = drest.split_at_mut(r * n);
+            ctrl.estimator_derivative(
+                z,
+                Estimates {
+                    z_hat: zh,
+                    a_hat: a,
+                    b_hat: b,
+                },
+                h_ro,
+                u,
+                EstimatesMut {
+                    z_hat: dz,
+                    a_hat: da,
+                    b_hat: db,
+                },
+            )
+            .1
+        };
+        let projected = match self.integrator {
+            Integrator::Euler => {
+                let k = &mut scratch[..len];
+                let p = f(state, k);
+                for (x, d) in state.iter_mut().zip(k.iter()) {
+                    *x += dt * d;
+                }
+                p
+            }
+            Integrator::Rk4 => {
+                let (k1, rest) = scratch.split_at_mut(len);
+                let (k2, rest) = rest.split_at_mut(len);
+                let (k3, rest) = rest.split_at_mut(len);
+                let (k4, rest) = rest.split_at_mut(len);
+                let stage = &mut rest[..len];
+                let half = 0.5 * dt;
+                let p = f(state, k1);
+                for ((s, x), k) in stage.iter_mut().zip(state.iter()).zip(k1.iter()) {
+                    *s = x + half * k;
+                }
+                f(stage, k2);
+                for ((s, x), k) in stage.iter_mut().zip(state.iter()).zip(k2.iter()) {
+                    *s = x + half * k;
+                }
+                f(stage, k3);
+                for ((s, x), k) in stage.iter_mut().zip(state.iter()).zip(k3.iter()) {
+                    *s = x + dt * k;
+                }
+                f(stage, k4);
+                let sixth = dt / 6.0;
+                for (i, x) in state.iter_mut().enumerate() {
+                    *x += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                }
+                p
+            }
+        };
+        Ok(DiscreteOutput { u, v, s, projected })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::ControllerParams;
+    use crate::{DeadZone, Inverse, Law, RuleBase};
+
+    fn ctrl() -> Controller<'static> {
+        static P: [usize; 1] = [0];
+        static PEAKS: [f64; 2] = [-1.0, 1.0];
+        static COUNTS: [usize; 1] = [2];
+        static A_D: [f64; 2] = [-4.0, -4.0];
+        static P1: [f64; 2] = [0.1, 0.2];
+        static G: [f64; 2] = [2.0, 3.0];
+        static BMIN: [f64; 2] = [0.1, 0.1];
+        Controller::new(
+            RuleBase::new(2, &P, &PEAKS, &COUNTS).unwrap(),
+            ControllerParams {
+                a_d: &A_D,
+                p1: &P1,
+                model: DeadZone::new(1.0, 0.2, -0.2).unwrap(),
+                law: Law::Paper,
+                inverse: Inverse::Exact,
+                gamma_a: &G,
+                gamma_b: &G,
+                b_min: &BMIN,
+                adapt: true,
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn euler_is_one_derivative_step_and_rk4_is_close_for_small_dt() {
+        let c = ctrl();
+        let theta0 = [0.3, -0.1, 1.0, 2.0, -1.0, 0.5, 1.5, 2.5];
+        let z = [0.5, 0.2];
+        let mut h = [0.0; 2];
+        // by hand: u from theta_0, then theta_0 + dt F(theta_0)
+        let mut hh = [0.0; 2];
+        c.weights(&z, &mut hh);
+        let (u, _) = c.command(&z, &hh, &theta0[2..6], &theta0[6..]);
+        let mut d = [0.0; 8];
+        {
+            let (dz, rest) = d.split_at_mut(2);
+            let (da, db) = rest.split_at_mut(4);
+            c.estimator_derivative(
+                &z,
+                Estimates {
+                    z_hat: &theta0[..2],
+                    a_hat: &theta0[2..6],
+                    b_hat: &theta0[6..],
+                },
+                &hh,
+                u,
+                EstimatesMut {
+                    z_hat: dz,
+                    a_hat: da,
+                    b_hat: db,
+                },
+            );
+        }
+        let dt = 1e-3;
+        let e = DiscreteController::new(c, Integrator::Euler);
+        let mut th = theta0;
+        let mut scratch = [0.0; 8];
+        let out = e.step(&z, dt, &mut th, &mut h, &mut scratch).unwrap();
+        assert_eq!(out.u, u);
+        for i in 0..8 {
+            assert_eq!(th[i], theta0[i] + dt * d[i]);
+        }
+        let rk = DiscreteController::new(c, Integrator::Rk4);
+        let mut th2 = theta0;
+        let mut scratch = [0.0; 40];
+        rk.step(&z, dt, &mut th2, &mut h, &mut scratch).unwrap();
+        for i in 0..8 {
+            assert!((th2[i] - th[i]).abs() < 1e-4 * (1.0 + th[i].abs()));
+        }
+        assert!(e.step(&z, dt, &mut th, &mut h, &mut [0.0; 3]).is_err());
+    }
+}

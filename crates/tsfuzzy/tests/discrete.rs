@@ -1,0 +1,108 @@
+//! `control = "discrete"`: the simulator drives the shipped
+//! `DiscreteController` at each sample; a hand-written loop around the same
+//! type gives the same numbers, bit for bit.
+
+use tsfuzzy::core::discrete::{DiscreteController, Integrator};
+use tsfuzzy::core::rk4::Rk4;
+use tsfuzzy::output::MemorySink;
+use tsfuzzy::scenario::{ControlMode, IntegratorSpec};
+use tsfuzzy::{run, Scenario, Setup};
+
+fn discrete(period: f64, integrator: IntegratorSpec) -> Scenario {
+    let mut sc = Scenario::paper();
+    sc.simulation.control = ControlMode::Discrete;
+    sc.simulation.sample_period = Some(period);
+    sc.simulation.estimator_integrator = Some(integrator);
+    sc
+}
+
+#[test]
+fn the_discrete_controller_at_1_khz_converges_and_holds_between_samples() {
+    let mut sc = discrete(0.005, IntegratorSpec::Euler);
+    sc.simulation.sample_period = Some(0.001);
+    sc.simulation.record_every = 1;
+    sc.simulation.duration = 10.0;
+    let setup = Setup::new(&sc).unwrap();
+    let mut rows = MemorySink::default();
+    let s = run(&setup, &mut rows).unwrap();
+    assert!(!s.diverged);
+    assert!(s.final_z_norm < 1e-3, "|z(10 s)| = {}", s.final_z_norm);
+    // a sample every step here: u and a_hat change at every row, but the
+    // a_hat shown is the one u was computed from (theta_k, not theta_{k+1})
+    let mut sc5 = discrete(0.005, IntegratorSpec::Rk4);
+    sc5.simulation.record_every = 1;
+    sc5.simulation.duration = 0.05;
+    let mut rows5 = MemorySink::default();
+    run(&Setup::new(&sc5).unwrap(), &mut rows5).unwrap();
+    let u = rows5.column("u").unwrap();
+    let a = rows5.column("a_hat_5_1").unwrap();
+    for k in 1..u.len() {
+        if k % 5 != 0 {
+            assert_eq!(u[k], u[k - 1], "u moved between samples at step {k}");
+            assert_eq!(a[k], a[k - 1], "theta moved between samples at step {k}");
+        }
+    }
+    assert!(a.windows(2).any(|w| w[0] != w[1]));
+}
+
+#[test]
+fn a_hand_written_loop_around_the_shipped_type_gives_the_same_numbers() {
+    for integrator in [IntegratorSpec::Euler, IntegratorSpec::Rk4] {
+        let mut sc = discrete(0.002, integrator);
+        sc.simulation.duration = 1.0;
+        let setup = Setup::new(&sc).unwrap();
+        let summary = run(&setup, &mut MemorySink::default()).unwrap();
+
+        // the loop a user writes on the target: sample, step, hold u
+        let dc = DiscreteController::new(
+            setup.controller().unwrap(),
+            match integrator {
+                IntegratorSpec::Euler => Integrator::Euler,
+                IntegratorSpec::Rk4 => Integrator::Rk4,
+            },
+        );
+        let mut theta: Vec<f64> = [
+            setup.zhat0.clone(),
+            setup.a_hat0.clone(),
+            setup.b_hat0.clone(),
+        ]
+        .concat();
+        let mut h = vec![0.0; setup.r];
+        let mut scratch = vec![0.0; 5 * theta.len()];
+        let mut x = setup.x0.clone();
+        let mut work = vec![0.0; 20];
+        let mut z = vec![0.0; 4];
+        let mut u = 0.0;
+        for k in 0..setup.steps {
+            if k % 2 == 0 {
+                setup.plant.measure(&x, &mut z);
+                u = dc
+                    .step(&z, 0.002, &mut theta, &mut h, &mut scratch)
+                    .unwrap()
+                    .u;
+            }
+            let phi = setup.truth.output(u);
+            let mut f = |_t: f64, xs: &[f64], dx: &mut [f64]| setup.plant.derivative(xs, phi, dx);
+            Rk4::new(&mut work, 4)
+                .unwrap()
+                .step(&mut f, k as f64 * setup.step, setup.step, &mut x);
+        }
+        setup.plant.measure(&x, &mut z);
+        assert_eq!(z, summary.final_z, "{integrator:?}");
+    }
+}
+
+#[test]
+fn discrete_keys_are_checked() {
+    let mut sc = Scenario::paper();
+    sc.simulation.estimator_integrator = Some(IntegratorSpec::Rk4);
+    let e = Setup::new(&sc).err().unwrap().to_string();
+    assert!(e.contains("simulation.estimator_integrator"), "{e}");
+    let mut sc = discrete(0.001, IntegratorSpec::Euler);
+    sc.simulation.sample_period = None;
+    assert!(Setup::new(&sc)
+        .err()
+        .unwrap()
+        .to_string()
+        .contains("simulation.sample_period"));
+}
