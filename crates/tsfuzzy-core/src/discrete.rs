@@ -133,12 +133,30 @@ impl<'a> DiscreteController<'a> {
             )
             .1
         };
+        // A finite step can carry b_hat_i from outside the band across it
+        // (even through zero) before the projection sees it: the discrete
+        // counterpart of eq. 11 stops it on the band's edge, on its side.
+        let b_start = n + r * n;
+        let b_min = self.ctrl.params().b_min;
+        let guard = |i: usize, old: f64, new: f64| -> f64 {
+            match i.checked_sub(b_start).and_then(|j| b_min.get(j)) {
+                Some(&bm) => {
+                    let side = if old >= 0.0 { 1.0 } else { -1.0 };
+                    if new * side < bm {
+                        side * bm
+                    } else {
+                        new
+                    }
+                }
+                None => new,
+            }
+        };
         let projected = match self.integrator {
             Integrator::Euler => {
                 let k = &mut scratch[..len];
                 let p = f(state, k);
-                for (x, d) in state.iter_mut().zip(k.iter()) {
-                    *x += dt * d;
+                for (i, (x, d)) in state.iter_mut().zip(k.iter()).enumerate() {
+                    *x = guard(i, *x, *x + dt * d);
                 }
                 p
             }
@@ -164,7 +182,11 @@ impl<'a> DiscreteController<'a> {
                 f(stage, k4);
                 let sixth = dt / 6.0;
                 for (i, x) in state.iter_mut().enumerate() {
-                    *x += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+                    *x = guard(
+                        i,
+                        *x,
+                        *x + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]),
+                    );
                 }
                 p
             }
@@ -251,5 +273,27 @@ mod tests {
             assert!((th2[i] - th[i]).abs() < 1e-4 * (1.0 + th[i].abs()));
         }
         assert!(e.step(&z, dt, &mut th, &mut h, &mut [0.0; 3]).is_err());
+    }
+
+    #[test]
+    fn a_long_step_never_carries_b_hat_across_the_band() {
+        let c = ctrl();
+        // b_hat just above b_min = 0.1, a huge step that would cross zero
+        for (integrator, dt) in [(Integrator::Euler, 5.0), (Integrator::Rk4, 0.3)] {
+            let dc = DiscreteController::new(c, integrator);
+            for sign in [1.0, -1.0] {
+                let mut th = [0.3, -0.1, 1.0, 2.0, -1.0, 0.5, 0.11 * sign, 0.12 * sign];
+                let (mut h, mut scratch) = ([0.0; 2], [0.0; 40]);
+                for k in 0..50 {
+                    let z = [0.5 - 0.01 * k as f64, 0.2 * sign];
+                    dc.step(&z, dt, &mut th, &mut h, &mut scratch).unwrap();
+                    assert!(
+                        th[6] * sign >= 0.1 && th[7] * sign >= 0.1,
+                        "{integrator:?}: {:?}",
+                        &th[6..]
+                    );
+                }
+            }
+        }
     }
 }

@@ -40,9 +40,11 @@ pub enum Func {
     Sqrt,
     /// abs
     Abs,
+    /// sign: -1, 0 or 1
+    Sign,
 }
 
-const FUNCS: [(&str, Func); 14] = [
+const FUNCS: [(&str, Func); 15] = [
     ("sin", Func::Sin),
     ("cos", Func::Cos),
     ("tan", Func::Tan),
@@ -57,6 +59,7 @@ const FUNCS: [(&str, Func); 14] = [
     ("log", Func::Ln),
     ("sqrt", Func::Sqrt),
     ("abs", Func::Abs),
+    ("sign", Func::Sign),
 ];
 
 /// An expression tree. Variables are indices into the slice given to
@@ -181,7 +184,12 @@ struct Parser<'a> {
     at: usize,
     end: usize,
     names: &'a Names<'a>,
+    depth: usize,
 }
+
+/// Deepest nesting an expression may have (deeper ones are refused rather
+/// than risk the stack).
+pub const MAX_DEPTH: usize = 200;
 
 impl Parser<'_> {
     fn peek(&self) -> Option<&Tok> {
@@ -223,6 +231,17 @@ impl Parser<'_> {
         Ok(a)
     }
     fn unary(&mut self) -> Result<Expr, ParseError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return self.err(format!(
+                "the expression nests deeper than {MAX_DEPTH} levels"
+            ));
+        }
+        let r = self.unary_inner();
+        self.depth -= 1;
+        r
+    }
+    fn unary_inner(&mut self) -> Result<Expr, ParseError> {
         match self.peek() {
             Some(Tok::Op('-')) => {
                 self.at += 1;
@@ -318,11 +337,18 @@ impl Parser<'_> {
 pub fn parse(src: &str, names: &Names<'_>) -> Result<Expr, ParseError> {
     let toks = lex(src)?;
     let end = src.chars().count();
+    if toks.len() > 20_000 {
+        return Err(ParseError {
+            pos: 0,
+            message: "the expression is too long (more than 20000 tokens)".into(),
+        });
+    }
     let mut p = Parser {
         toks,
         at: 0,
         end,
         names,
+        depth: 0,
     };
     let e = p.expr()?;
     if p.at < p.toks.len() {
@@ -370,8 +396,30 @@ impl Expr {
                     Func::Ln => x.ln(),
                     Func::Sqrt => x.sqrt(),
                     Func::Abs => x.abs(),
+                    Func::Sign => {
+                        if x > 0.0 {
+                            1.0
+                        } else if x < 0.0 {
+                            -1.0
+                        } else {
+                            x // 0 (or NaN)
+                        }
+                    }
                 }
             }
+        }
+    }
+
+    /// The number of nodes.
+    pub fn size(&self) -> usize {
+        match self {
+            Expr::Num(_) | Expr::Var(_) => 1,
+            Expr::Neg(a) | Expr::Call(_, a) => 1 + a.size(),
+            Expr::Add(a, b)
+            | Expr::Sub(a, b)
+            | Expr::Mul(a, b)
+            | Expr::Div(a, b)
+            | Expr::Pow(a, b) => 1 + a.size() + b.size(),
         }
     }
 
@@ -460,7 +508,10 @@ impl Expr {
                     Func::Exp => Call(Func::Exp, b(x)),
                     Func::Ln => Div(num(1.0), b(x)),
                     Func::Sqrt => Div(num(0.5), Box::new(Call(Func::Sqrt, b(x)))),
-                    Func::Abs => Div(b(x), Box::new(Call(Func::Abs, b(x)))),
+                    // d|x| = sign(x), taken as 0 at 0
+                    Func::Abs => Call(Func::Sign, b(x)),
+                    // sign is piecewise constant
+                    Func::Sign => Num(0.0),
                 };
                 Mul(Box::new(inner), d(x))
             }

@@ -91,7 +91,10 @@ impl Reference {
             ReferenceKind::Sine => Reference::Sine {
                 amplitude: need(&mut issues, "amplitude", spec.amplitude),
                 frequency: need(&mut issues, "frequency", spec.frequency),
-                phase: spec.phase.unwrap_or(0.0),
+                phase: match spec.phase {
+                    None => 0.0,
+                    p => need(&mut issues, "phase", p),
+                },
             },
             ReferenceKind::Expression => match &spec.expr {
                 None => {
@@ -112,9 +115,20 @@ impl Reference {
                     ) {
                         Ok(e) => {
                             let mut d = vec![e];
+                            let mut too_big = false;
                             for k in 0..n {
                                 let next = d[k].diff(0);
+                                if next.size() > 200_000 {
+                                    too_big = true;
+                                    break;
+                                }
                                 d.push(next);
+                            }
+                            if too_big {
+                                issues.push(Issue::new(
+                                    &key("expr"),
+                                    "its derivatives grow too large to evaluate; simplify the formula",
+                                ));
                             }
                             Reference::Expression(d)
                         }

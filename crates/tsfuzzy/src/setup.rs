@@ -330,6 +330,13 @@ fn build_plant(s: &Scenario, c: &mut Checker) -> Option<Box<dyn Plant>> {
                 );
                 ok = false;
             }
+            if spec.measurement.is_some() && spec.coordinates != Coordinates::Physical {
+                c.bad(
+                    "plant.coordinates",
+                    "a measurement map means the states are the plant's own coordinates: set coordinates = \"physical\"",
+                );
+                ok = false;
+            }
             match ExpressionPlant::new(
                 states,
                 &consts,
@@ -337,7 +344,15 @@ fn build_plant(s: &Scenario, c: &mut Checker) -> Option<Box<dyn Plant>> {
                 spec.measurement.as_deref(),
                 spec.inverse.as_deref(),
             ) {
-                Ok(p) if ok => Some(Box::new(p)),
+                Ok(p) if ok => {
+                    if spec.z0.len() == p.dim() && spec.z0.iter().all(|v| v.is_finite()) {
+                        if let Err(e) = p.check_map_at(&spec.z0) {
+                            c.bad(e.key, e.message);
+                            return None;
+                        }
+                    }
+                    Some(Box::new(p))
+                }
                 Ok(_) => None,
                 Err(errs) => {
                     for e in errs {
@@ -892,6 +907,22 @@ impl Setup {
                 }
             }
         }
+        for (i, row) in lin_a.chunks(n.max(1)).enumerate() {
+            if row.iter().any(|v| !v.is_finite()) && matches!(est.a_hat0, AHat0::Linearized(_)) {
+                c.bad(
+                    "estimator.a_hat0",
+                    format!("the plant's local model at rule {}'s centre is not finite ({row:?}); give the rows instead", i + 1),
+                );
+            }
+        }
+        for (i, b) in lin_b.iter().enumerate() {
+            if !b.is_finite() && matches!(est.b_hat0, GainsOrLinearized::Linearized(_)) {
+                c.bad(
+                    format!("estimator.b_hat0[{i}]"),
+                    format!("the plant's input gain at rule {}'s centre is {b}; give the numbers instead", i + 1),
+                );
+            }
+        }
         match &est.a_hat0 {
             AHat0::Linearized(_) => a_hat0 = lin_a,
             AHat0::Rows(rows) => {
@@ -918,7 +949,7 @@ impl Setup {
         };
         if b_min_ok && b_hat0.len() == r {
             for (i, (b, bm)) in b_hat0.iter().zip(b_min.iter().flatten()).enumerate() {
-                if b.abs() < *bm {
+                if b.is_nan() || b.abs() < *bm {
                     c.bad(
                         format!("estimator.b_hat0[{i}]"),
                         format!(

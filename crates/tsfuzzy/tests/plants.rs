@@ -279,3 +279,53 @@ fn membership_shapes_per_premise() {
         .iter()
         .any(|w| w.key == "fuzzy.shapes[0]" && w.message.contains("underflow")));
 }
+
+#[test]
+fn expression_plants_are_checked_against_the_schemes_assumptions() {
+    let err_of = |plant: &str| {
+        Setup::new(&Scenario::from_toml(&with_plant(plant)).unwrap())
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    // without a map the states must be a chain of integrators
+    let e = err_of(&NORMAL_FORM.replace("derivatives = [\"z2\",", "derivatives = [\"2*z2\","));
+    assert!(
+        e.contains("plant.derivatives[0]") && e.contains("next state"),
+        "{e}"
+    );
+    // the last row must be affine in u
+    let e = err_of(&NORMAL_FORM.replace("+ k/(I*J)*u\"", "+ k/(I*J)*sin(u)\""));
+    assert!(
+        e.contains("plant.derivatives[3]") && e.contains("affine in u"),
+        "{e}"
+    );
+    // a wrong inverse, and a map that is not a chain of integrators
+    let e = err_of(&PHYSICAL.replace("\"z1 + (I/k)*(z3", "\"z1 + (2*I/k)*(z3"));
+    assert!(
+        e.contains("plant.inverse") && e.contains("not the inverse"),
+        "{e}"
+    );
+    let e = err_of(
+        &PHYSICAL
+            .replace(
+                "measurement = [\"q1\", \"w1\",",
+                "measurement = [\"q1\", \"2*w1\",",
+            )
+            .replace(
+                "inverse = [\"z1\", \"z2\", \"z1 + (I/k)*(z3 + (MgL/I)*sin(z1))\", \"z2 + (I/k)*(z4 + (MgL/I)*cos(z1)*z2)\"]",
+                "inverse = [\"z1\", \"z2/2\", \"z1 + (I/k)*(z3 + (MgL/I)*sin(z1))\", \"z2/2 + (I/k)*(z4 + (MgL/I)*cos(z1)*z2/2)\"]",
+            ),
+    );
+    assert!(
+        e.contains("plant.measurement[0]") && e.contains("chain of integrators"),
+        "{e}"
+    );
+    // a map needs physical coordinates
+    let e = err_of(&PHYSICAL.replace("coordinates = \"physical\"\n", ""));
+    assert!(e.contains("plant.coordinates"), "{e}");
+    // |z2| is differentiable enough: its slope at 0 is taken as 0, not NaN
+    let ok = with_plant(&NORMAL_FORM.replace("+ k/(I*J)*u\"", "- 0.1*abs(z2)*z2 + k/(I*J)*u\""));
+    let setup = Setup::new(&Scenario::from_toml(&ok).unwrap()).unwrap();
+    assert!(setup.a_hat0.iter().all(|v| v.is_finite()));
+}

@@ -273,3 +273,17 @@ fn huge_sweeps_and_unknown_metrics_are_refused_when_loaded() {
         );
     }
 }
+
+#[test]
+fn overlapping_axes_are_refused() {
+    let dir = temp("overlap");
+    let _ = sweep_in(&dir, GRID);
+    for body in [
+        "[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5]\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [1.0]\n",
+        "[[axis]]\nkey = \"plant.z0\"\nvalues = [[0.1, 0.0, 0.0, 0.0]]\n[[axis]]\nkey = \"plant.z0[0]\"\nvalues = [0.2]\n",
+    ] {
+        std::fs::write(dir.join("bad.toml"), format!("base = \"base.toml\"\n{body}")).unwrap();
+        let e = Sweep::load(&dir.join("bad.toml")).unwrap_err();
+        assert!(e.issues().iter().any(|i| i.key == "axis[1].key" && i.message.contains("overlaps")), "{e}");
+    }
+}

@@ -186,9 +186,29 @@ impl ExpressionPlant {
                 ))
             }
         };
-        let dg_dz = (0..n).map(|j| g.diff(j)).collect();
+        if measure.is_none() {
+            // the states are the normal form: a chain of integrators
+            for (j, fj) in f.iter().enumerate().take(n - 1) {
+                if *fj != Expr::Var(j + 1) {
+                    return Err(err(
+                        &format!("plant.derivatives[{j}]"),
+                        format!(
+                            "without a measurement map the states are the normal form, so this must be `{}` (the next state); give plant.measurement and plant.inverse otherwise",
+                            states[j + 1]
+                        ),
+                    ));
+                }
+            }
+        }
         let dg_du = g.diff(n);
-        Ok(ExpressionPlant {
+        if dg_du.depends_on(n) {
+            return Err(err(
+                &format!("plant.derivatives[{}]", n - 1),
+                "the plant must be affine in u (z_n' = a(z) + b(z) u): u may not appear inside a function or a power".into(),
+            ));
+        }
+        let dg_dz = (0..n).map(|j| g.diff(j)).collect();
+        let plant = ExpressionPlant {
             n,
             f,
             measure,
@@ -196,7 +216,54 @@ impl ExpressionPlant {
             g,
             dg_dz,
             dg_du,
-        })
+        };
+        Ok(plant)
+    }
+
+    /// With a measurement map: checks at `z0` that `T(T^-1(z0)) = z0` and
+    /// that `T` makes a chain of integrators there (`z_j' = z_{j+1}` for
+    /// `j < n`, at `u = 0` and `u = 1`), to a relative `1e-7`.
+    pub fn check_map_at(&self, z0: &[f64]) -> Result<(), ExpressionError> {
+        let (Some(t), Some(_)) = (&self.measure, &self.inverse) else {
+            return Ok(());
+        };
+        let n = self.n;
+        let mut x = vec![0.0; n];
+        self.state_from_normal_form(z0, &mut x);
+        let mut z = vec![0.0; n];
+        self.measure(&x, &mut z);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * (1.0 + a.abs().max(b.abs()));
+        if let Some(j) = (0..n).find(|&j| !close(z[j], z0[j])) {
+            return Err(ExpressionError {
+                key: "plant.inverse".into(),
+                message: format!(
+                    "is not the inverse of plant.measurement at z0: T(T^-1(z0)) has z{} = {} instead of {}",
+                    j + 1,
+                    z[j],
+                    z0[j]
+                ),
+            });
+        }
+        for u in [0.0, 1.0] {
+            let mut dx = vec![0.0; n];
+            self.derivative(&x, u, &mut dx);
+            for j in 0..n - 1 {
+                // z_j' = grad T_j . x'
+                let dzj: f64 = (0..n).map(|k| t[j].diff(k).eval(&x) * dx[k]).sum();
+                if !close(dzj, z[j + 1]) {
+                    return Err(ExpressionError {
+                        key: format!("plant.measurement[{j}]"),
+                        message: format!(
+                            "the map must make a chain of integrators, but at z0 (u = {u}) z{}' = {dzj} while z{} = {}",
+                            j + 1,
+                            j + 2,
+                            z[j + 1]
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The normal form's last row `G(z, u)`.

@@ -148,8 +148,14 @@ fn row(sweep: &Sweep, i: u64, n: usize, result: &Result<Summary, String>) -> Str
                 s.steps.to_string(),
                 num(s.t_end),
             ]);
-            f.extend(s.final_z.iter().map(|v| num(*v)));
-            f.extend(s.final_e.iter().map(|v| num(*v)));
+            // exactly n columns each, whatever the run's own dimension
+            let fixed = |v: &[f64]| {
+                (0..n)
+                    .map(|j| v.get(j).map_or(String::new(), |x| num(*x)))
+                    .collect::<Vec<_>>()
+            };
+            f.extend(fixed(&s.final_z));
+            f.extend(fixed(&s.final_e));
             f.push(field(s.diverged_component.as_deref().unwrap_or("")));
             f.push(s.diverged.to_string());
             f.push(String::new());

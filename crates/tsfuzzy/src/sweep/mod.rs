@@ -366,6 +366,22 @@ impl Sweep {
             }
             axes.push((a.key.clone(), steps, axis));
         }
+        // two axes on the same key, or one inside another, would fight
+        for (i, (ki, si, _)) in axes.iter().enumerate() {
+            for (kj, sj, _) in &axes[..i] {
+                let (short, long) = if si.len() <= sj.len() {
+                    (si, sj)
+                } else {
+                    (sj, si)
+                };
+                if long[..short.len()] == short[..] {
+                    issues.push(Issue::new(
+                        &format!("axis[{i}].key"),
+                        &format!("`{ki}` overlaps the earlier axis `{kj}`: each part of the scenario may vary along one axis"),
+                    ));
+                }
+            }
+        }
         let has_draws = axes.iter().any(|(_, _, a)| !matches!(a, Axis::Values(_)));
         let samples = spec.samples.unwrap_or(1);
         if samples == 0 {

@@ -48,11 +48,13 @@ pub fn write_parquet(csv: &Path, out: &Path) -> Result<u64, String> {
                 Kind::Bool => f == "true" || f == "false",
                 Kind::Text => true,
             };
+            // numbers widen Int -> Double -> Text; booleans stay Bool only
+            // while every field is one
             while !fits(*k) {
                 *k = match *k {
+                    Kind::Int if f == "true" || f == "false" => Kind::Bool,
                     Kind::Int => Kind::Double,
-                    Kind::Double => Kind::Bool,
-                    Kind::Bool | Kind::Text => Kind::Text,
+                    Kind::Double | Kind::Bool | Kind::Text => Kind::Text,
                 };
             }
         }
