@@ -287,3 +287,32 @@ fn overlapping_axes_are_refused() {
         assert!(e.issues().iter().any(|i| i.key == "axis[1].key" && i.message.contains("overlaps")), "{e}");
     }
 }
+
+#[test]
+fn keep_all_and_keep_failed_save_the_right_run_folders() {
+    let dir = temp("keep");
+    // gamma_b = 1e4 diverges within a second on the paper scenario, 100 does not
+    let body = "[[axis]]\nkey = \"estimator.gamma_b\"\nvalues = [100.0, 10000.0]\n";
+    let all = sweep_in(&dir, &format!("keep = \"all\"\n{body}"));
+    go(&all, &dir.join("all"), SweepOptions::default());
+    for i in 0..2 {
+        assert!(
+            dir.join(format!("all/runs/{i:06}/summary.json")).is_file(),
+            "run {i}"
+        );
+    }
+    let failed = sweep_in(&dir, &format!("keep = \"failed\"\n{body}"));
+    let out = run_sweep(
+        &failed,
+        &dir.join("failed"),
+        SweepOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(out.diverged, 1);
+    assert!(!dir.join("failed/runs/000000").exists());
+    assert!(dir.join("failed/runs/000001/summary.json").is_file());
+    let none = sweep_in(&dir, body);
+    go(&none, &dir.join("none"), SweepOptions::default());
+    assert!(!dir.join("none/runs").exists());
+}
