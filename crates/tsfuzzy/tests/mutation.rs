@@ -7,6 +7,49 @@ use toml::{Table, Value};
 use tsfuzzy::check::Report;
 use tsfuzzy::{Scenario, Setup};
 
+/// A scenario with the newer parts: an expression plant with a measurement
+/// map, a reference, shaped premises, discrete control.
+const RICH: &str = r#"
+name = "rich"
+[simulation]
+duration = 1.0
+step = 0.001
+control = "discrete"
+sample_period = 0.002
+estimator_integrator = "rk4"
+[plant]
+model = "expression"
+coordinates = "physical"
+states = ["q", "w"]
+params = { g = 9.8, l = 1.0 }
+derivatives = ["w", "(g/l)*sin(q) + u"]
+measurement = ["q", "w"]
+inverse = ["z1", "z2"]
+z0 = [0.1, 0.0]
+[deadzone]
+m = 1.0
+br = 0.2
+bl = -0.2
+bounds = { m_max = 1.5, br_max = 0.3, bl_min = -0.3 }
+[fuzzy]
+premises = [1, 2]
+peaks = [[-1.0, 0.0, 1.0], [-2.0, 2.0]]
+shapes = ["trapezoid", "bell"]
+widths = [[0.1, 0.1, 0.1], [1.0, 1.0]]
+slopes = [[], [2.0, 2.0]]
+[controller]
+poles = [[-2.0, 1.0], [-2.0, -1.0]]
+Q = [[1.0, 0.0], [0.0, 1.0]]
+inverse = "smooth"
+smooth_width = 0.05
+[estimator]
+zhat0 = [0.1, 0.0]
+b_hat0 = "linearized"
+gamma_a = 1.0
+gamma_b = 1.0
+b_min = 0.1
+"#;
+
 fn paper_table() -> Table {
     tsfuzzy::scenario::PAPER_SCENARIO_TOML
         .parse::<Table>()
@@ -173,8 +216,30 @@ proptest! {
     }
 
     #[test]
+    fn mutated_rich_scenarios_never_panic(muts in prop::collection::vec(mutation(), 1..4)) {
+        let mut root = Value::Table(RICH.parse::<Table>().unwrap());
+        for m in &muts {
+            apply(&mut root, m);
+        }
+        let Ok(text) = toml::to_string(&root) else { return Ok(()) };
+        if let Ok(s) = Scenario::from_toml(&text) {
+            let report = Report::new(&s);
+            prop_assert_eq!(report.valid, Setup::new(&s).is_ok());
+            let _ = report.to_string();
+        }
+    }
+
+    #[test]
     fn random_text_never_panics(text in "[ -~\n]{0,200}") {
         let _ = Scenario::from_toml(&text);
         let _ = Report::from_toml(&text).to_string();
     }
+}
+
+#[test]
+fn the_rich_scenario_is_valid_and_runs() {
+    let s = Scenario::from_toml(RICH).unwrap();
+    let setup = Setup::new(&s).unwrap_or_else(|e| panic!("{e}"));
+    let summary = tsfuzzy::run(&setup, &mut tsfuzzy::output::NullSink).unwrap();
+    assert!(summary.final_z.iter().all(|v| v.is_finite()));
 }
