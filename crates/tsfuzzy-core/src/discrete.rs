@@ -24,11 +24,12 @@ pub enum Integrator {
 }
 
 impl Integrator {
-    /// Scratch length for a state of `len` numbers.
-    pub const fn scratch_len(self, len: usize) -> usize {
+    /// Scratch length for a state of `len` numbers and `rules` rules: the
+    /// integrator's work vectors and room to keep `b_hat_k`.
+    pub const fn scratch_len(self, len: usize, rules: usize) -> usize {
         match self {
-            Integrator::Euler => len,
-            Integrator::Rk4 => 5 * len,
+            Integrator::Euler => len + rules,
+            Integrator::Rk4 => crate::rk4::workspace_len(len) + rules,
         }
     }
 }
@@ -90,10 +91,11 @@ impl<'a> DiscreteController<'a> {
                 got: state.len(),
             });
         }
-        if scratch.len() < self.integrator.scratch_len(len) {
+        let need = self.integrator.scratch_len(len, r);
+        if scratch.len() < need {
             return Err(CoreError::Length {
                 what: "discrete controller scratch",
-                expected: self.integrator.scratch_len(len),
+                expected: need,
                 got: scratch.len(),
             });
         }
@@ -133,64 +135,42 @@ impl<'a> DiscreteController<'a> {
             )
             .1
         };
-        // A finite step can carry b_hat_i from outside the band across it
-        // (even through zero) before the projection sees it: the discrete
-        // counterpart of eq. 11 stops it on the band's edge, on its side.
         let b_start = n + r * n;
-        let b_min = self.ctrl.params().b_min;
-        let guard = |i: usize, old: f64, new: f64| -> f64 {
-            match i.checked_sub(b_start).and_then(|j| b_min.get(j)) {
-                Some(&bm) => {
-                    let side = if old >= 0.0 { 1.0 } else { -1.0 };
-                    if new * side < bm {
-                        side * bm
-                    } else {
-                        new
-                    }
-                }
-                None => new,
-            }
-        };
+        let (work, rest) = scratch.split_at_mut(need - r);
+        let b_old = &mut rest[..r];
+        b_old.copy_from_slice(&state[b_start..]);
         let projected = match self.integrator {
             Integrator::Euler => {
-                let k = &mut scratch[..len];
-                let p = f(state, k);
-                for (i, (x, d)) in state.iter_mut().zip(k.iter()).enumerate() {
-                    *x = guard(i, *x, *x + dt * d);
+                let p = f(state, work);
+                for (x, d) in state.iter_mut().zip(work.iter()) {
+                    *x += dt * d;
                 }
                 p
             }
             Integrator::Rk4 => {
-                let (k1, rest) = scratch.split_at_mut(len);
-                let (k2, rest) = rest.split_at_mut(len);
-                let (k3, rest) = rest.split_at_mut(len);
-                let (k4, rest) = rest.split_at_mut(len);
-                let stage = &mut rest[..len];
-                let half = 0.5 * dt;
-                let p = f(state, k1);
-                for ((s, x), k) in stage.iter_mut().zip(state.iter()).zip(k1.iter()) {
-                    *s = x + half * k;
-                }
-                f(stage, k2);
-                for ((s, x), k) in stage.iter_mut().zip(state.iter()).zip(k2.iter()) {
-                    *s = x + half * k;
-                }
-                f(stage, k3);
-                for ((s, x), k) in stage.iter_mut().zip(state.iter()).zip(k3.iter()) {
-                    *s = x + dt * k;
-                }
-                f(stage, k4);
-                let sixth = dt / 6.0;
-                for (i, x) in state.iter_mut().enumerate() {
-                    *x = guard(
-                        i,
-                        *x,
-                        *x + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]),
-                    );
-                }
-                p
+                // the same classic RK4 as the simulator's, over theta
+                let mut first = None;
+                let mut rhs = |_t: f64, theta: &[f64], d: &mut [f64]| {
+                    let p = f(theta, d);
+                    first.get_or_insert(p);
+                };
+                crate::rk4::Rk4::new(work, len)?.step(&mut rhs, 0.0, dt, state);
+                first.unwrap_or(0)
             }
         };
+        // A finite step can carry b_hat_i from outside the band across it
+        // (even through zero) before the projection sees it: the discrete
+        // counterpart of eq. 11 stops it on the band's edge, on its side.
+        for ((b, old), bm) in state[b_start..]
+            .iter_mut()
+            .zip(b_old.iter())
+            .zip(self.ctrl.params().b_min)
+        {
+            let side = if *old >= 0.0 { 1.0 } else { -1.0 };
+            if *b * side < *bm {
+                *b = side * bm;
+            }
+        }
         Ok(DiscreteOutput { u, v, s, projected })
     }
 }
@@ -259,7 +239,7 @@ mod tests {
         let dt = 1e-3;
         let e = DiscreteController::new(c, Integrator::Euler);
         let mut th = theta0;
-        let mut scratch = [0.0; 8];
+        let mut scratch = [0.0; 10];
         let out = e.step(&z, dt, &mut th, &mut h, &mut scratch).unwrap();
         assert_eq!(out.u, u);
         for i in 0..8 {
@@ -267,7 +247,7 @@ mod tests {
         }
         let rk = DiscreteController::new(c, Integrator::Rk4);
         let mut th2 = theta0;
-        let mut scratch = [0.0; 40];
+        let mut scratch = [0.0; 42];
         rk.step(&z, dt, &mut th2, &mut h, &mut scratch).unwrap();
         for i in 0..8 {
             assert!((th2[i] - th[i]).abs() < 1e-4 * (1.0 + th[i].abs()));
@@ -283,7 +263,7 @@ mod tests {
             let dc = DiscreteController::new(c, integrator);
             for sign in [1.0, -1.0] {
                 let mut th = [0.3, -0.1, 1.0, 2.0, -1.0, 0.5, 0.11 * sign, 0.12 * sign];
-                let (mut h, mut scratch) = ([0.0; 2], [0.0; 40]);
+                let (mut h, mut scratch) = ([0.0; 2], [0.0; 42]);
                 for k in 0..50 {
                     let z = [0.5 - 0.01 * k as f64, 0.2 * sign];
                     dc.step(&z, dt, &mut th, &mut h, &mut scratch).unwrap();

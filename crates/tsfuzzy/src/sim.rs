@@ -214,7 +214,10 @@ impl<'s> ClosedLoop<'s> {
             held_h: vec![0.0; r],
             yd: vec![0.0; n + 1],
             theta_held: vec![0.0; n + r * n + r],
-            dscratch: vec![0.0; 5 * (n + r * n + r)],
+            dscratch: vec![
+                0.0;
+                tsfuzzy_core::discrete::Integrator::Rk4.scratch_len(n + r * n + r, r)
+            ],
             integrator: match setup.scenario.simulation.estimator_integrator {
                 Some(crate::scenario::IntegratorSpec::Rk4) => {
                     tsfuzzy_core::discrete::Integrator::Rk4

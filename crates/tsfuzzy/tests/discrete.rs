@@ -68,7 +68,7 @@ fn a_hand_written_loop_around_the_shipped_type_gives_the_same_numbers() {
         ]
         .concat();
         let mut h = vec![0.0; setup.r];
-        let mut scratch = vec![0.0; 5 * theta.len()];
+        let mut scratch = vec![0.0; 5 * theta.len() + setup.r];
         let mut x = setup.x0.clone();
         let mut work = vec![0.0; 20];
         let mut z = vec![0.0; 4];
