@@ -154,9 +154,7 @@ pub fn csv_header(n: usize) -> Vec<String> {
     c
 }
 
-fn num(v: f64) -> String {
-    ryu::Buffer::new().format(v).to_string()
-}
+use crate::output::shortest as num;
 
 /// One `compare.csv` line.
 pub fn csv_line(row: &Row) -> String {

@@ -21,6 +21,12 @@ pub trait RowSink {
     }
 }
 
+/// A number in the shortest form that reads back to the same `f64` (the
+/// format spec's rule for every number written to a CSV).
+pub fn shortest(v: f64) -> String {
+    ryu::Buffer::new().format(v).to_string()
+}
+
 /// Discards rows (benchmarks, metrics-only runs).
 #[derive(Debug, Default)]
 pub struct NullSink;

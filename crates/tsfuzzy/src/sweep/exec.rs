@@ -120,16 +120,14 @@ fn field(s: &str) -> String {
 
 fn value_field(v: &Value) -> String {
     match v {
-        Value::Float(f) => ryu::Buffer::new().format(*f).to_string(),
+        Value::Float(f) => num(*f),
         Value::Integer(i) => i.to_string(),
         Value::String(s) => field(s),
         other => field(&other.to_string()),
     }
 }
 
-fn num(v: f64) -> String {
-    ryu::Buffer::new().format(v).to_string()
-}
+use crate::output::shortest as num;
 
 fn row(sweep: &Sweep, i: u64, n: usize, result: &Result<Summary, String>) -> String {
     let mut f = vec![i.to_string()];
