@@ -684,6 +684,15 @@ impl Setup {
                         fuzzy_ok = false;
                         out.extend(std::iter::repeat_n(0.0, part.len()));
                     }
+                    Some(v) if !v.is_empty() => {
+                        // numbers the shape has no use for are a mistake, not a no-op
+                        c.bad(
+                            format!("fuzzy.{key}[{p}]"),
+                            format!("a {name} premise takes no {key}; give [] (or change fuzzy.shapes[{p}])"),
+                        );
+                        fuzzy_ok = false;
+                        out.extend(std::iter::repeat_n(0.0, part.len()));
+                    }
                     _ => out.extend(std::iter::repeat_n(0.0, part.len())),
                 }
             }

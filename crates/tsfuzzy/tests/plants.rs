@@ -255,6 +255,16 @@ fn membership_shapes_per_premise() {
         ),
         ("[\"triangle\"]", "", "fuzzy.shapes"),
         (
+            "[\"triangle\", \"triangle\"]",
+            "widths = [[1.0, 1.0, 1.0], []]",
+            "fuzzy.widths[0]",
+        ),
+        (
+            "[\"gaussian\", \"triangle\"]",
+            "widths = [[1.0, 1.0, 1.0], []]\nslopes = [[2.0, 2.0, 2.0], []]",
+            "fuzzy.slopes[0]",
+        ),
+        (
             "[\"trapezoid\", \"triangle\"]",
             "widths = [[2.0, 2.0, 2.0], []]",
             "fuzzy",
