@@ -486,6 +486,16 @@ mod tests {
                 let (mut fast, mut slow) = ([0.0; 6], [0.0; 6]);
                 prop_assert_eq!(rb.weights(&[z1, z2], &mut fast), rb.weights_per_rule(&[z1, z2], &mut slow));
                 prop_assert_eq!(fast, slow);
+                // independently: rule i = (set i / 2 of z1, set i % 2 of z2),
+                // each grade from the shape's own formula
+                for i in 0..6 {
+                    let g1 = shapes[0].grade(&peaks[..3], &widths[..3], &slopes[..3], i / 2, z1);
+                    let g2 = shapes[1].grade(&peaks[3..], &widths[3..], &slopes[3..], i % 2, z2);
+                    prop_assert_eq!(fast[i], g1 * g2);
+                }
+                // partitions take the sparse path
+                let sparse = rb.weights_sparse(&[z1, z2], &mut slow).1.is_some();
+                prop_assert_eq!(sparse, shapes.iter().all(|s| s.is_partition()));
                 let mut h = [0.0; 6];
                 rb.normalized_weights(&[z1, z2], &mut h);
                 prop_assert!((h.iter().sum::<f64>() - 1.0).abs() < 1e-12);
