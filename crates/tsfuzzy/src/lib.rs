@@ -97,6 +97,15 @@ pub fn run_to_dir_with_progress(
         }
     };
     drop(sink);
-    let toml = setup.scenario.to_toml();
+    let toml = match setup.scenario.to_toml() {
+        Ok(t) => t,
+        Err(e) => {
+            out.abandon();
+            return Err(RunError::Io {
+                path: dir.join(output::SCENARIO).display().to_string(),
+                source: std::io::Error::other(e),
+            });
+        }
+    };
     out.commit(&summary, &toml).map(|()| summary)
 }

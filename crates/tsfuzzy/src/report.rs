@@ -103,7 +103,7 @@ pub fn report_html(run: &RunData) -> Result<String, PlotError> {
     let _ = writeln!(
         h,
         "<h2 id=\"scenario\">Scenario</h2>\n<pre>{}</pre>\n</body>\n</html>",
-        escape(&run.scenario.to_toml())
+        escape(&run.scenario.to_toml().unwrap_or_else(|e| format!("({e})")))
     );
     Ok(h)
 }

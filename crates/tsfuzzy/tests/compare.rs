@@ -35,7 +35,7 @@ fn diff(a: &toml::Value, b: &toml::Value, path: &str, out: &mut BTreeSet<String>
 }
 
 fn as_value(s: &Scenario) -> toml::Value {
-    toml::Value::Table(s.to_toml().parse::<toml::Table>().unwrap())
+    toml::Value::Table(s.to_toml().unwrap().parse::<toml::Table>().unwrap())
 }
 
 #[test]

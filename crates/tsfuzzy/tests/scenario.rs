@@ -77,7 +77,7 @@ fn written_scenario_reads_back_identically_with_defaults_filled() {
     assert_eq!(s.simulation.divergence_limit, 1e6);
     let setup = Setup::new(&s).unwrap();
     assert_eq!(setup.scenario.controller.deadzone, Some(s.deadzone.model()));
-    let back = Scenario::from_toml(&setup.scenario.to_toml()).unwrap();
+    let back = Scenario::from_toml(&setup.scenario.to_toml().unwrap()).unwrap();
     assert_eq!(back, setup.scenario);
     // the smooth inverse's width is filled in too
     let mut sm = s.clone();

@@ -449,8 +449,8 @@ impl Scenario {
         }
     }
 
-    /// The scenario as TOML.
-    pub fn to_toml(&self) -> String {
-        toml::to_string(self).unwrap_or_else(|e| format!("# could not serialize: {e}\n"))
+    /// The scenario as TOML (an error only if a value has no TOML form).
+    pub fn to_toml(&self) -> Result<String, String> {
+        toml::to_string(self).map_err(|e| format!("the scenario cannot be written as TOML: {e}"))
     }
 }
