@@ -264,9 +264,7 @@ pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
         x_label: "t [s]".into(),
         y_label: y.into(),
         series,
-        band: None,
-        stacked: false,
-        scatter: false,
+        ..Figure::default()
     };
     vec![
         fig("compare-z1", "z1 of every variant", "z1", z1),

@@ -104,9 +104,7 @@ fn a_figure_of_a_known_trajectory_has_its_labels_and_line() {
             x,
             dashed: false,
         }],
-        band: None,
-        stacked: false,
-        scatter: false,
+        ..Figure::default()
     };
     let svg = render_svg(&fig, SIZE).unwrap();
     let texts = svg_texts(&svg);

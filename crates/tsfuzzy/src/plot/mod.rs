@@ -29,8 +29,9 @@ pub struct Series {
     pub dashed: bool,
 }
 
-/// One figure, as data.
-#[derive(Clone, Debug, PartialEq)]
+/// One figure, as data. `Figure::default()` fills the rarely used fields
+/// (no band, lines, not stacked).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Figure {
     /// File name without extension, e.g. `fig09-estimation-error`.
     pub file: String,
@@ -123,9 +124,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
                     )
                 })
                 .collect(),
-            band: None,
-            stacked: false,
-            scatter: false,
+            ..Figure::default()
         });
         num += 1;
     }
@@ -137,9 +136,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
         series: (1..=r)
             .map(|i| series(format!("rule {i}"), &t, col(&format!("b_hat_{i}")), false))
             .collect(),
-        band: None,
-        stacked: false,
-        scatter: false,
+        ..Figure::default()
     });
     num += 1;
     out.push(Figure {
@@ -157,9 +154,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
                 )
             })
             .collect(),
-        band: None,
-        stacked: false,
-        scatter: false,
+        ..Figure::default()
     });
     num += 1;
     let dz = run.scenario.deadzone;
@@ -173,8 +168,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
             series("Phi(u) (actuator)".into(), &t, col("phi"), true),
         ],
         band: Some((dz.bl, dz.br, format!("dead band [{}, {}]", dz.bl, dz.br))),
-        stacked: false,
-        scatter: false,
+        ..Figure::default()
     });
     num += 1;
     for j in 1..=n {
@@ -193,9 +187,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
                 }
                 v
             },
-            band: None,
-            stacked: false,
-            scatter: false,
+            ..Figure::default()
         });
         num += 1;
     }
@@ -244,9 +236,7 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
                 true,
             ),
         ],
-        band: None,
-        stacked: false,
-        scatter: false,
+        ..Figure::default()
     });
     out
 }
