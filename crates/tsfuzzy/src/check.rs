@@ -7,7 +7,7 @@
 
 use crate::design::{companion_eigenvalues, Design};
 use crate::error::{Issue, ScenarioError};
-use crate::scenario::{ControlMode, InverseSpec, QSpec, Scenario};
+use crate::scenario::{ControlMode, InverseSpec, Scenario};
 use crate::setup::{plant_of, reference_row, Setup};
 use serde::Serialize;
 use std::fmt;
@@ -113,22 +113,6 @@ fn in_group(key: &str, prefix: &str) -> bool {
 
 fn warn(w: &mut Vec<Issue>, key: &str, msg: String) {
     w.push(Issue::new(key, &msg));
-}
-
-fn q_matrix(q: &QSpec, n: usize) -> Option<Vec<f64>> {
-    match q {
-        QSpec::Scalar(x) => {
-            let mut m = vec![0.0; n * n];
-            for i in 0..n {
-                m[i * n + i] = *x;
-            }
-            Some(m)
-        }
-        QSpec::Matrix(rows) if rows.len() == n && rows.iter().all(|r| r.len() == n) => {
-            Some(rows.iter().flatten().copied().collect())
-        }
-        QSpec::Matrix(_) => None,
-    }
 }
 
 /// Warnings for a scenario that validated.
@@ -296,7 +280,7 @@ impl Report {
                 r.a_s_eigenvalues = Some(e.iter().map(|c| [c.re, c.im]).collect());
             }
             r.a_s_hurwitz = Some(tsfuzzy_core::companion::is_hurwitz(&a_d));
-            if let Some(q) = q_matrix(&s.controller.q, a_d.len()) {
+            if let Some(q) = s.controller.q.matrix(a_d.len()) {
                 if let Ok(design) = Design::new(&a_d, &q) {
                     r.p = Some(design.p_rows());
                     r.p_positive_definite = Some(design.p_eigenvalues.iter().all(|e| *e > 0.0));

@@ -755,11 +755,7 @@ impl Setup {
         let q: Option<Vec<f64>> = match &ctl.q {
             QSpec::Scalar(x) => {
                 if c.positive("controller.Q", *x) {
-                    let mut q = vec![0.0; n * n];
-                    for i in 0..n {
-                        q[i * n + i] = *x;
-                    }
-                    Some(q)
+                    ctl.q.matrix(n)
                 } else {
                     None
                 }
@@ -775,7 +771,11 @@ impl Setup {
                 for (i, row) in rows.iter().enumerate() {
                     ok &= c.length(&format!("controller.Q[{i}]"), row, n, "a row of Q");
                 }
-                ok.then(|| rows.iter().flatten().copied().collect())
+                if ok {
+                    ctl.q.matrix(n)
+                } else {
+                    None
+                }
             }
         };
         // Q on its own, so that its problems show even when A_s fails too
@@ -803,9 +803,7 @@ impl Setup {
         let mut design = None;
         // with a bad Q, A_s is still checked (against Q = I) so that both
         // problems are reported
-        let identity: Vec<f64> = (0..n * n)
-            .map(|k| if k % (n + 1) == 0 { 1.0 } else { 0.0 })
-            .collect();
+        let identity = QSpec::Scalar(1.0).matrix(n).unwrap_or_default();
         let q_used = if q_checked {
             q.as_ref()
         } else {

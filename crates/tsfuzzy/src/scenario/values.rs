@@ -208,6 +208,24 @@ impl<'de> Deserialize<'de> for QSpec {
     }
 }
 
+impl QSpec {
+    /// `Q` as a row-major `n x n` matrix, or `None` when the rows do not
+    /// have that shape (validation says why).
+    pub fn matrix(&self, n: usize) -> Option<Vec<f64>> {
+        match self {
+            QSpec::Scalar(x) => Some(
+                (0..n * n)
+                    .map(|k| if k % (n + 1) == 0 { *x } else { 0.0 })
+                    .collect(),
+            ),
+            QSpec::Matrix(rows) if rows.len() == n && rows.iter().all(|r| r.len() == n) => {
+                Some(rows.iter().flatten().copied().collect())
+            }
+            QSpec::Matrix(_) => None,
+        }
+    }
+}
+
 impl Gains {
     /// The list for `r` rules, or `None` when a list has the wrong length.
     pub fn expand(&self, r: usize) -> Option<Vec<f64>> {
