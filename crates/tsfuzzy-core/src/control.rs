@@ -3,6 +3,7 @@
 //! ([`crate::deadzone::DeadZone::inverse`]) turns into the command `u`.
 
 use crate::dot;
+use crate::real::Real;
 
 /// Which control law computes `v` (scheme §6).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -19,25 +20,18 @@ pub enum Law {
 /// a_hat_i) . z / (m_hat b_hat_i)`. `a_hat` is rule-major (`R x n`).
 /// Rules with `h_i = 0` are skipped, so their `b_hat_i` is never divided by.
 #[inline]
-pub fn paper_law(
-    h: &[f64],
-    a_d: &[f64],
-    a_hat: &[f64],
-    b_hat: &[f64],
-    m_hat: f64,
-    z: &[f64],
-) -> f64 {
+pub fn paper_law<T: Real>(h: &[T], a_d: &[T], a_hat: &[T], b_hat: &[T], m_hat: T, z: &[T]) -> T {
     let n = a_d.len();
-    let mut v = 0.0;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
-        if *hi == 0.0 {
+    let mut v = T::ZERO;
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
+        if *hi == T::ZERO {
             continue;
         }
-        let mut num = 0.0;
-        for ((ad, a), zj) in a_d.iter().zip(ai).zip(z) {
+        let mut num = T::ZERO;
+        for ((&ad, &a), &zj) in a_d.iter().zip(ai).zip(z) {
             num += (ad - a) * zj;
         }
-        v += hi * num / (m_hat * bi);
+        v += *hi * num / (m_hat * *bi);
     }
     v
 }
@@ -45,23 +39,23 @@ pub fn paper_law(
 /// The certainty-equivalence law: `v = (a_d - sum_i h_i a_hat_i) . z /
 /// (m_hat sum_i h_i b_hat_i)`.
 #[inline]
-pub fn certainty_equivalence_law(
-    h: &[f64],
-    a_d: &[f64],
-    a_hat: &[f64],
-    b_hat: &[f64],
-    m_hat: f64,
-    z: &[f64],
-) -> f64 {
+pub fn certainty_equivalence_law<T: Real>(
+    h: &[T],
+    a_d: &[T],
+    a_hat: &[T],
+    b_hat: &[T],
+    m_hat: T,
+    z: &[T],
+) -> T {
     let n = a_d.len();
     let mut num = dot(a_d, z);
-    let mut bsum = 0.0;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
-        if *hi == 0.0 {
+    let mut bsum = T::ZERO;
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
+        if *hi == T::ZERO {
             continue;
         }
-        num -= hi * dot(ai, z);
-        bsum += hi * bi;
+        num -= *hi * dot(ai, z);
+        bsum += *hi * *bi;
     }
     num / (m_hat * bsum)
 }
@@ -70,9 +64,9 @@ pub fn certainty_equivalence_law(
 /// feedback that places the poles of `A_s` on the plant linearized at one
 /// point, `z_n' = a0 . z + b0 Phi`: `v = (a_d - a0) . z / (m_hat b0)`.
 #[inline]
-pub fn linear_feedback_law(a_d: &[f64], a0: &[f64], b0: f64, m_hat: f64, z: &[f64]) -> f64 {
-    let mut num = 0.0;
-    for ((ad, a), zj) in a_d.iter().zip(a0).zip(z) {
+pub fn linear_feedback_law<T: Real>(a_d: &[T], a0: &[T], b0: T, m_hat: T, z: &[T]) -> T {
+    let mut num = T::ZERO;
+    for ((&ad, &a), &zj) in a_d.iter().zip(a0).zip(z) {
         num += (ad - a) * zj;
     }
     num / (m_hat * b0)
@@ -82,17 +76,17 @@ pub fn linear_feedback_law(a_d: &[f64], a0: &[f64], b0: f64, m_hat: f64, z: &[f6
 /// linearization with the true `a(z)` and `b(z)`, `v = (a_d . z - a(z)) /
 /// (m_hat b(z))`, so that with an exact dead-zone model `z_n' = a_d . z`.
 #[inline]
-pub fn feedback_linearization_law(a_d: &[f64], a: f64, b: f64, m_hat: f64, z: &[f64]) -> f64 {
+pub fn feedback_linearization_law<T: Real>(a_d: &[T], a: T, b: T, m_hat: T, z: &[T]) -> T {
     (dot(a_d, z) - a) / (m_hat * b)
 }
 
 /// The tracking term `y_d^(n) + a_d . (z - z_d)` with `yd = [y_d, y_d',
 /// ..., y_d^(n)]` (`n + 1` numbers) and `z_d` its first `n`.
 #[inline]
-pub fn tracking_term(a_d: &[f64], z: &[f64], yd: &[f64]) -> f64 {
+pub fn tracking_term<T: Real>(a_d: &[T], z: &[T], yd: &[T]) -> T {
     let n = a_d.len();
-    let mut r = yd.get(n).copied().unwrap_or(f64::NAN);
-    for ((ad, zj), ydj) in a_d.iter().zip(z).zip(yd) {
+    let mut r = yd.get(n).copied().unwrap_or(T::NAN);
+    for ((&ad, &zj), &ydj) in a_d.iter().zip(z).zip(yd) {
         r += ad * (zj - ydj);
     }
     r
@@ -103,23 +97,23 @@ pub fn tracking_term(a_d: &[f64], z: &[f64], yd: &[f64]) -> f64 {
 /// `y_d = 0` it equals [`paper_law`] in exact arithmetic; the simulator
 /// calls [`paper_law`] itself when there is no reference.
 #[inline]
-pub fn paper_law_tracking(
-    h: &[f64],
-    a_d: &[f64],
-    a_hat: &[f64],
-    b_hat: &[f64],
-    m_hat: f64,
-    z: &[f64],
-    yd: &[f64],
-) -> f64 {
+pub fn paper_law_tracking<T: Real>(
+    h: &[T],
+    a_d: &[T],
+    a_hat: &[T],
+    b_hat: &[T],
+    m_hat: T,
+    z: &[T],
+    yd: &[T],
+) -> T {
     let n = a_d.len();
     let r = tracking_term(a_d, z, yd);
-    let mut v = 0.0;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
-        if *hi == 0.0 {
+    let mut v = T::ZERO;
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
+        if *hi == T::ZERO {
             continue;
         }
-        v += hi * (r - dot(ai, z)) / (m_hat * bi);
+        v += *hi * (r - dot(ai, z)) / (m_hat * *bi);
     }
     v
 }
@@ -127,24 +121,24 @@ pub fn paper_law_tracking(
 /// The certainty-equivalence law for tracking: `v = [y_d^(n) + a_d . (z -
 /// z_d) - (sum_i h_i a_hat_i) . z] / (m_hat sum_i h_i b_hat_i)`.
 #[inline]
-pub fn certainty_equivalence_law_tracking(
-    h: &[f64],
-    a_d: &[f64],
-    a_hat: &[f64],
-    b_hat: &[f64],
-    m_hat: f64,
-    z: &[f64],
-    yd: &[f64],
-) -> f64 {
+pub fn certainty_equivalence_law_tracking<T: Real>(
+    h: &[T],
+    a_d: &[T],
+    a_hat: &[T],
+    b_hat: &[T],
+    m_hat: T,
+    z: &[T],
+    yd: &[T],
+) -> T {
     let n = a_d.len();
     let mut num = tracking_term(a_d, z, yd);
-    let mut bsum = 0.0;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
-        if *hi == 0.0 {
+    let mut bsum = T::ZERO;
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
+        if *hi == T::ZERO {
             continue;
         }
-        num -= hi * dot(ai, z);
-        bsum += hi * bi;
+        num -= *hi * dot(ai, z);
+        bsum += *hi * *bi;
     }
     num / (m_hat * bsum)
 }
@@ -154,16 +148,16 @@ impl Law {
     /// derivatives up to order `n`).
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub fn evaluate_tracking(
+    pub fn evaluate_tracking<T: Real>(
         self,
-        h: &[f64],
-        a_d: &[f64],
-        a_hat: &[f64],
-        b_hat: &[f64],
-        m_hat: f64,
-        z: &[f64],
-        yd: &[f64],
-    ) -> f64 {
+        h: &[T],
+        a_d: &[T],
+        a_hat: &[T],
+        b_hat: &[T],
+        m_hat: T,
+        z: &[T],
+        yd: &[T],
+    ) -> T {
         match self {
             Law::Paper => paper_law_tracking(h, a_d, a_hat, b_hat, m_hat, z, yd),
             Law::CertaintyEquivalence => {
@@ -174,15 +168,15 @@ impl Law {
 
     /// `v` by this law.
     #[inline]
-    pub fn evaluate(
+    pub fn evaluate<T: Real>(
         self,
-        h: &[f64],
-        a_d: &[f64],
-        a_hat: &[f64],
-        b_hat: &[f64],
-        m_hat: f64,
-        z: &[f64],
-    ) -> f64 {
+        h: &[T],
+        a_d: &[T],
+        a_hat: &[T],
+        b_hat: &[T],
+        m_hat: T,
+        z: &[T],
+    ) -> T {
         match self {
             Law::Paper => paper_law(h, a_d, a_hat, b_hat, m_hat, z),
             Law::CertaintyEquivalence => certainty_equivalence_law(h, a_d, a_hat, b_hat, m_hat, z),

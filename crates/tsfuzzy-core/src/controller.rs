@@ -9,66 +9,67 @@ use crate::control::Law;
 use crate::deadzone::{DeadZone, Inverse};
 use crate::error::CoreError;
 use crate::estimator::{adaptation_signal, adaptive_laws, z_hat_derivative};
+use crate::real::Real;
 use crate::rules::RuleBase;
 
 /// The estimator's state, borrowed: `z_hat` (`n`), `a_hat` (rule-major
 /// `R x n`), `b_hat` (`R`).
 #[derive(Clone, Copy, Debug)]
-pub struct Estimates<'b> {
+pub struct Estimates<'b, T = f64> {
     /// The estimator's state `z_hat`.
-    pub z_hat: &'b [f64],
+    pub z_hat: &'b [T],
     /// The rules' last rows `a_hat_i`, rule-major.
-    pub a_hat: &'b [f64],
+    pub a_hat: &'b [T],
     /// The rules' input gains `b_hat_i`.
-    pub b_hat: &'b [f64],
+    pub b_hat: &'b [T],
 }
 
 /// Mutable counterpart of [`Estimates`] (for derivatives).
 #[derive(Debug)]
-pub struct EstimatesMut<'b> {
+pub struct EstimatesMut<'b, T = f64> {
     /// `z_hat` or its derivative.
-    pub z_hat: &'b mut [f64],
+    pub z_hat: &'b mut [T],
     /// `a_hat` or its derivative.
-    pub a_hat: &'b mut [f64],
+    pub a_hat: &'b mut [T],
     /// `b_hat` or its derivative.
-    pub b_hat: &'b mut [f64],
+    pub b_hat: &'b mut [T],
 }
 
 /// What one evaluation of the controller produced (a breakdown in the
 /// manner of the `pid` crate).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ControlOutput {
+pub struct ControlOutput<T = f64> {
     /// The command sent to the actuator.
-    pub u: f64,
+    pub u: T,
     /// The desired actuator output divided by `m_hat` (scheme §6).
-    pub v: f64,
+    pub v: T,
     /// `s = p1 . (z - z_hat)`.
-    pub s: f64,
+    pub s: T,
     /// `Phi_hat(u)`: what the controller's model says the actuator delivers.
-    pub phi_hat: f64,
+    pub phi_hat: T,
     /// Sum of the raw rule weights (0 would mean no rule fires).
-    pub weight_sum: f64,
+    pub weight_sum: T,
 }
 
 /// Parameters of a [`Controller`] besides its rule base.
 #[derive(Clone, Copy, Debug)]
-pub struct ControllerParams<'a> {
+pub struct ControllerParams<'a, T = f64> {
     /// Last row of `A_s` (length `n`, Hurwitz).
-    pub a_d: &'a [f64],
+    pub a_d: &'a [T],
     /// Last row of `P` (length `n`).
-    pub p1: &'a [f64],
+    pub p1: &'a [T],
     /// The controller's dead-zone model.
-    pub model: DeadZone,
+    pub model: DeadZone<T>,
     /// The control law.
     pub law: Law,
     /// The dead-zone inverse.
-    pub inverse: Inverse,
+    pub inverse: Inverse<T>,
     /// Adaptation gains of the `a_hat_i` (length `R`, `>= 0`).
-    pub gamma_a: &'a [f64],
+    pub gamma_a: &'a [T],
     /// Adaptation gains of the `b_hat_i` (length `R`, `>= 0`).
-    pub gamma_b: &'a [f64],
+    pub gamma_b: &'a [T],
     /// Projection bounds (length `R`, `> 0`).
-    pub b_min: &'a [f64],
+    pub b_min: &'a [T],
     /// `false` freezes `a_hat` and `b_hat` (scheme §5).
     pub adapt: bool,
 }
@@ -76,9 +77,9 @@ pub struct ControllerParams<'a> {
 /// A validated controller: rule base, reference dynamics, dead-zone model,
 /// law, inverse and adaptation gains. `Copy`; holds no estimator state.
 #[derive(Clone, Copy, Debug)]
-pub struct Controller<'a> {
-    rules: RuleBase<'a>,
-    p: ControllerParams<'a>,
+pub struct Controller<'a, T = f64> {
+    rules: RuleBase<'a, T>,
+    p: ControllerParams<'a, T>,
 }
 
 fn len_check(what: &'static str, expected: usize, got: usize) -> Result<(), CoreError> {
@@ -92,11 +93,11 @@ fn len_check(what: &'static str, expected: usize, got: usize) -> Result<(), Core
     Ok(())
 }
 
-impl<'a> Controller<'a> {
+impl<'a, T: Real> Controller<'a, T> {
     /// Checks every length and value; the step functions can then not
     /// index out of bounds or divide by a zero `b_hat_i` of a firing rule
     /// (the projection keeps `|b_hat_i| >= b_min_i`).
-    pub fn new(rules: RuleBase<'a>, p: ControllerParams<'a>) -> Result<Self, CoreError> {
+    pub fn new(rules: RuleBase<'a, T>, p: ControllerParams<'a, T>) -> Result<Self, CoreError> {
         let n = p.a_d.len();
         let r = rules.rule_count();
         len_check("p1", n, p.p1.len())?;
@@ -111,20 +112,20 @@ impl<'a> Controller<'a> {
         if p.gamma_a
             .iter()
             .chain(p.gamma_b)
-            .any(|g| !(g.is_finite() && *g >= 0.0))
+            .any(|g| !(g.is_finite() && *g >= T::ZERO))
         {
             return Err(CoreError::Value {
                 what: "adaptation gains must be finite and >= 0",
             });
         }
-        if p.b_min.iter().any(|b| !(b.is_finite() && *b > 0.0)) {
+        if p.b_min.iter().any(|b| !(b.is_finite() && *b > T::ZERO)) {
             return Err(CoreError::Value {
                 what: "b_min must be finite and > 0",
             });
         }
         DeadZone::new(p.model.m, p.model.br, p.model.bl)?;
         if let Inverse::Smooth { width } = p.inverse {
-            if !(width.is_finite() && width > 0.0) {
+            if !(width.is_finite() && width > T::ZERO) {
                 return Err(CoreError::Value {
                     what: "smooth inverse width must be finite and > 0",
                 });
@@ -151,23 +152,23 @@ impl<'a> Controller<'a> {
     }
 
     /// The rule base.
-    pub fn rule_base(&self) -> &RuleBase<'a> {
+    pub fn rule_base(&self) -> &RuleBase<'a, T> {
         &self.rules
     }
 
     /// The parameters.
-    pub fn params(&self) -> &ControllerParams<'a> {
+    pub fn params(&self) -> &ControllerParams<'a, T> {
         &self.p
     }
 
     /// Checks that `e` has the lengths this controller needs.
-    pub fn check_estimates(&self, e: &Estimates<'_>) -> Result<(), CoreError> {
+    pub fn check_estimates(&self, e: &Estimates<'_, T>) -> Result<(), CoreError> {
         let (n, r) = (self.states(), self.rules());
         len_check("z_hat", n, e.z_hat.len())?;
         len_check("a_hat", n * r, e.a_hat.len())?;
         len_check("b_hat", r, e.b_hat.len())?;
         for (b, bmin) in e.b_hat.iter().zip(self.p.b_min) {
-            if !(crate::abs(*b) >= *bmin) {
+            if !(b.abs() >= *bmin) {
                 return Err(CoreError::Value {
                     what: "every |b_hat_i| must be >= b_min_i",
                 });
@@ -179,13 +180,13 @@ impl<'a> Controller<'a> {
     /// The normalized rule weights `h_i(z)` into `h` (length `R`); returns
     /// the raw weight sum.
     #[inline]
-    pub fn weights(&self, z: &[f64], h: &mut [f64]) -> f64 {
+    pub fn weights(&self, z: &[T], h: &mut [T]) -> T {
         self.rules.normalized_weights(z, h)
     }
 
     /// `v` and `u` (scheme §6) for weights `h` already computed at `z`.
     #[inline]
-    pub fn command(&self, z: &[f64], h: &[f64], a_hat: &[f64], b_hat: &[f64]) -> (f64, f64) {
+    pub fn command(&self, z: &[T], h: &[T], a_hat: &[T], b_hat: &[T]) -> (T, T) {
         let v = self
             .p
             .law
@@ -196,14 +197,7 @@ impl<'a> Controller<'a> {
     /// `v` and `u` for tracking `yd = [y_d, y_d', ..., y_d^(n)]` (an
     /// extension of scheme §6: `y = z1` follows `y_d`).
     #[inline]
-    pub fn command_tracking(
-        &self,
-        z: &[f64],
-        h: &[f64],
-        a_hat: &[f64],
-        b_hat: &[f64],
-        yd: &[f64],
-    ) -> (f64, f64) {
+    pub fn command_tracking(&self, z: &[T], h: &[T], a_hat: &[T], b_hat: &[T], yd: &[T]) -> (T, T) {
         let v = self
             .p
             .law
@@ -214,7 +208,7 @@ impl<'a> Controller<'a> {
     /// The step entry point: from the measured `z` and the estimates,
     /// computes `h_i(z)` into `h` and returns `u` with its breakdown.
     #[inline]
-    pub fn step(&self, z: &[f64], est: Estimates<'_>, h: &mut [f64]) -> ControlOutput {
+    pub fn step(&self, z: &[T], est: Estimates<'_, T>, h: &mut [T]) -> ControlOutput<T> {
         let weight_sum = self.weights(z, h);
         let (u, v) = self.command(z, h, est.a_hat, est.b_hat);
         ControlOutput {
@@ -232,12 +226,12 @@ impl<'a> Controller<'a> {
     #[inline]
     pub fn estimator_derivative(
         &self,
-        z: &[f64],
-        est: Estimates<'_>,
-        h: &[f64],
-        u: f64,
-        d: EstimatesMut<'_>,
-    ) -> (f64, usize) {
+        z: &[T],
+        est: Estimates<'_, T>,
+        h: &[T],
+        u: T,
+        d: EstimatesMut<'_, T>,
+    ) -> (T, usize) {
         let m = &self.p.model;
         let u_plus_psi = u + m.psi(u);
         let phi_hat = m.m * u_plus_psi;
@@ -260,8 +254,8 @@ impl<'a> Controller<'a> {
             );
             (s, held)
         } else {
-            d.a_hat.iter_mut().for_each(|x| *x = 0.0);
-            d.b_hat.iter_mut().for_each(|x| *x = 0.0);
+            d.a_hat.iter_mut().for_each(|x| *x = T::ZERO);
+            d.b_hat.iter_mut().for_each(|x| *x = T::ZERO);
             (s, 0)
         }
     }

@@ -6,6 +6,7 @@
 //! with `m = 1, br = bl = 0` is "no compensation".
 
 use crate::error::CoreError;
+use crate::real::Real;
 
 /// A dead-zone with equal slopes on both sides (scheme §2):
 ///
@@ -15,54 +16,54 @@ use crate::error::CoreError;
 ///          m (u - bl)  if u <= bl
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DeadZone {
+pub struct DeadZone<T = f64> {
     /// Slope `m > 0`.
-    pub m: f64,
+    pub m: T,
     /// Right break point `br >= 0`.
-    pub br: f64,
+    pub br: T,
     /// Left break point `bl <= 0`, `bl < br`.
-    pub bl: f64,
+    pub bl: T,
 }
 
 /// How the control law inverts the controller's dead-zone model (scheme §6).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Inverse {
+pub enum Inverse<T = f64> {
     /// `u = v + br` for `v > 0`, `v + bl` for `v < 0`, `0` for `v = 0`.
     Exact,
     /// `u = v + (br + bl)/2 + (br - bl)/2 tanh(v / width)`, `width > 0`.
     Smooth {
         /// The smoothing width `eps > 0`.
-        width: f64,
+        width: T,
     },
 }
 
-impl DeadZone {
+impl<T: Real> DeadZone<T> {
     /// The identity "dead-zone" (`m = 1, br = bl = 0`): no compensation.
-    pub const IDENTITY: DeadZone = DeadZone {
-        m: 1.0,
-        br: 0.0,
-        bl: 0.0,
+    pub const IDENTITY: DeadZone<T> = DeadZone {
+        m: T::ONE,
+        br: T::ZERO,
+        bl: T::ZERO,
     };
 
     /// A checked dead-zone: finite, `m > 0`, `bl <= 0 <= br`, `bl < br`
     /// (or the identity's `bl = br = 0`).
-    pub fn new(m: f64, br: f64, bl: f64) -> Result<Self, CoreError> {
+    pub fn new(m: T, br: T, bl: T) -> Result<Self, CoreError> {
         if !(m.is_finite() && br.is_finite() && bl.is_finite()) {
             return Err(CoreError::Value {
                 what: "dead-zone parameters must be finite",
             });
         }
-        if m <= 0.0 {
+        if m <= T::ZERO {
             return Err(CoreError::Value {
                 what: "dead-zone slope m must be > 0",
             });
         }
-        if br < 0.0 || bl > 0.0 {
+        if br < T::ZERO || bl > T::ZERO {
             return Err(CoreError::Value {
                 what: "dead-zone needs bl <= 0 <= br",
             });
         }
-        if bl >= br && !(bl == 0.0 && br == 0.0) {
+        if bl >= br && !(bl == T::ZERO && br == T::ZERO) {
             return Err(CoreError::Value {
                 what: "dead-zone needs bl < br",
             });
@@ -72,19 +73,19 @@ impl DeadZone {
 
     /// The actuator output `Phi(u)` (eq. 3), computed as printed.
     #[inline]
-    pub fn output(&self, u: f64) -> f64 {
+    pub fn output(&self, u: T) -> T {
         if u >= self.br {
             self.m * (u - self.br)
         } else if u <= self.bl {
             self.m * (u - self.bl)
         } else {
-            0.0
+            T::ZERO
         }
     }
 
     /// `psi(u)` of eq. 6, so that `Phi(u) = m (u + psi(u))`.
     #[inline]
-    pub fn psi(&self, u: f64) -> f64 {
+    pub fn psi(&self, u: T) -> T {
         if u >= self.br {
             -self.br
         } else if u <= self.bl {
@@ -97,44 +98,45 @@ impl DeadZone {
     /// `phi(u) = m psi(u)` of eq. 4 and 5, the bounded disturbance with
     /// `Phi(u) = m u + phi(u)`.
     #[inline]
-    pub fn disturbance(&self, u: f64) -> f64 {
+    pub fn disturbance(&self, u: T) -> T {
         self.m * self.psi(u)
     }
 
     /// `Phi(u)` written as `m (u + psi(u))`, the form the estimator uses
     /// for the controller's model (scheme §5).
     #[inline]
-    pub fn output_via_psi(&self, u: f64) -> f64 {
+    pub fn output_via_psi(&self, u: T) -> T {
         self.m * (u + self.psi(u))
     }
 
     /// The bound `rho = m_max max(br_max, -bl_min)` of `|phi(u)|` (eq. 5).
-    pub fn rho(m_max: f64, br_max: f64, bl_min: f64) -> f64 {
+    pub fn rho(m_max: T, br_max: T, bl_min: T) -> T {
         let w = if br_max > -bl_min { br_max } else { -bl_min };
         m_max * w
     }
 
     /// The exact inverse of `u + psi(u) = v` (scheme §6).
     #[inline]
-    pub fn inverse_exact(&self, v: f64) -> f64 {
-        if v > 0.0 {
+    pub fn inverse_exact(&self, v: T) -> T {
+        if v > T::ZERO {
             v + self.br
-        } else if v < 0.0 {
+        } else if v < T::ZERO {
             v + self.bl
         } else {
-            0.0
+            T::ZERO
         }
     }
 
     /// The smooth inverse with width `eps` (scheme §6).
     #[inline]
-    pub fn inverse_smooth(&self, v: f64, eps: f64) -> f64 {
-        v + (self.br + self.bl) / 2.0 + (self.br - self.bl) / 2.0 * libm::tanh(v / eps)
+    pub fn inverse_smooth(&self, v: T, eps: T) -> T {
+        let half = T::lit(0.5);
+        v + (self.br + self.bl) * half + (self.br - self.bl) * half * (v / eps).tanh()
     }
 
     /// The chosen inverse of `v`.
     #[inline]
-    pub fn inverse(&self, inverse: Inverse, v: f64) -> f64 {
+    pub fn inverse(&self, inverse: Inverse<T>, v: T) -> T {
         match inverse {
             Inverse::Exact => self.inverse_exact(v),
             Inverse::Smooth { width } => self.inverse_smooth(v, width),

@@ -12,6 +12,7 @@
 
 use crate::controller::{Controller, Estimates, EstimatesMut};
 use crate::error::CoreError;
+use crate::real::Real;
 
 /// How the estimates advance over one sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -36,32 +37,32 @@ impl Integrator {
 
 /// What one sample produced.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DiscreteOutput {
+pub struct DiscreteOutput<T = f64> {
     /// The command to hold until the next sample.
-    pub u: f64,
+    pub u: T,
     /// The desired actuator output over `m_hat`.
-    pub v: f64,
+    pub v: T,
     /// `s = p1 . (z_k - z_hat_k)`.
-    pub s: f64,
+    pub s: T,
     /// How many `b_hat_i` the projection held at the first evaluation of `F`.
     pub projected: usize,
 }
 
 /// A [`Controller`] stepped in discrete time.
 #[derive(Clone, Copy, Debug)]
-pub struct DiscreteController<'a> {
-    ctrl: Controller<'a>,
+pub struct DiscreteController<'a, T = f64> {
+    ctrl: Controller<'a, T>,
     integrator: Integrator,
 }
 
-impl<'a> DiscreteController<'a> {
+impl<'a, T: Real> DiscreteController<'a, T> {
     /// Wraps a validated controller.
-    pub fn new(ctrl: Controller<'a>, integrator: Integrator) -> Self {
+    pub fn new(ctrl: Controller<'a, T>, integrator: Integrator) -> Self {
         DiscreteController { ctrl, integrator }
     }
 
     /// The wrapped controller.
-    pub fn controller(&self) -> &Controller<'a> {
+    pub fn controller(&self) -> &Controller<'a, T> {
         &self.ctrl
     }
 
@@ -76,12 +77,12 @@ impl<'a> DiscreteController<'a> {
     /// receives `h(z_k)`; `scratch` needs [`Integrator::scratch_len`].
     pub fn step(
         &self,
-        z: &[f64],
-        dt: f64,
-        state: &mut [f64],
-        h: &mut [f64],
-        scratch: &mut [f64],
-    ) -> Result<DiscreteOutput, CoreError> {
+        z: &[T],
+        dt: T,
+        state: &mut [T],
+        h: &mut [T],
+        scratch: &mut [T],
+    ) -> Result<DiscreteOutput<T>, CoreError> {
         let (n, r) = (self.ctrl.states(), self.ctrl.rules());
         let len = self.state_len();
         if state.len() != len || h.len() != r || z.len() != n {
@@ -111,9 +112,9 @@ impl<'a> DiscreteController<'a> {
             )
         };
         let ctrl = &self.ctrl;
-        let h_ro: &[f64] = h;
+        let h_ro: &[T] = h;
         // F(theta; z_k, u_k): z and u held, h(z_k) held with them
-        let f = |theta: &[f64], d: &mut [f64]| -> usize {
+        let f = |theta: &[T], d: &mut [T]| -> usize {
             let (zh, rest) = theta.split_at(n);
             let (a, b) = rest.split_at(r * n);
             let (dz, drest) = d.split_at_mut(n);
@@ -143,18 +144,18 @@ impl<'a> DiscreteController<'a> {
             Integrator::Euler => {
                 let p = f(state, work);
                 for (x, d) in state.iter_mut().zip(work.iter()) {
-                    *x += dt * d;
+                    *x += dt * *d;
                 }
                 p
             }
             Integrator::Rk4 => {
                 // the same classic RK4 as the simulator's, over theta
                 let mut first = None;
-                let mut rhs = |_t: f64, theta: &[f64], d: &mut [f64]| {
+                let mut rhs = |_t: T, theta: &[T], d: &mut [T]| {
                     let p = f(theta, d);
                     first.get_or_insert(p);
                 };
-                crate::rk4::Rk4::new(work, len)?.step(&mut rhs, 0.0, dt, state);
+                crate::rk4::Rk4::new(work, len)?.step(&mut rhs, T::ZERO, dt, state);
                 first.unwrap_or(0)
             }
         };
@@ -166,9 +167,9 @@ impl<'a> DiscreteController<'a> {
             .zip(b_old.iter())
             .zip(self.ctrl.params().b_min)
         {
-            let side = if *old >= 0.0 { 1.0 } else { -1.0 };
+            let side = if *old >= T::ZERO { T::ONE } else { -T::ONE };
             if *b * side < *bm {
-                *b = side * bm;
+                *b = side * *bm;
             }
         }
         Ok(DiscreteOutput { u, v, s, projected })
@@ -274,6 +275,66 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod f32_tests {
+    use super::*;
+    use crate::controller::ControllerParams;
+    use crate::{DeadZone, Inverse, Law, RuleBase};
+
+    /// One generic set-up in either float type.
+    fn run<T: Real>(integrator: Integrator) -> std::vec::Vec<f64> {
+        let l = |x: f64| T::from_f64(x);
+        let peaks = [l(-1.0), l(1.0)];
+        let (a_d, p1) = ([l(-4.0), l(-4.0)], [l(0.1), l(0.2)]);
+        let (g, bmin) = ([l(2.0), l(3.0)], [l(0.1), l(0.1)]);
+        let c = Controller::new(
+            RuleBase::new(2, &[0], &peaks, &[2]).unwrap(),
+            ControllerParams {
+                a_d: &a_d,
+                p1: &p1,
+                model: DeadZone::new(l(1.0), l(0.2), l(-0.2)).unwrap(),
+                law: Law::Paper,
+                inverse: Inverse::Smooth { width: l(0.05) },
+                gamma_a: &g,
+                gamma_b: &g,
+                b_min: &bmin,
+                adapt: true,
+            },
+        )
+        .unwrap();
+        let dc = DiscreteController::new(c, integrator);
+        let mut th = [0.3, -0.1, 1.0, 2.0, -1.0, 0.5, 1.5, 2.5].map(l);
+        let (mut h, mut scratch) = ([T::ZERO; 2], [T::ZERO; 42]);
+        let mut us = std::vec::Vec::new();
+        for k in 0..200 {
+            let z = [0.5 * libm::cos(0.05 * k as f64), -0.3].map(l);
+            let out = dc.step(&z, l(0.01), &mut th, &mut h, &mut scratch).unwrap();
+            us.push(out.u.to_f64());
+        }
+        us.extend(th.iter().map(|x| x.to_f64()));
+        us
+    }
+
+    #[test]
+    fn the_f32_controller_is_the_f64_one_to_single_precision() {
+        for integrator in [Integrator::Euler, Integrator::Rk4] {
+            let (a, b) = (run::<f32>(integrator), run::<f64>(integrator));
+            let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let gap = a
+                .iter()
+                .zip(&b)
+                .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+            // f32 rounds at 6e-8; 200 steps of a contracting loop stay
+            // within a few hundred roundings of the largest value
+            assert!(
+                gap < 1e-5 * scale,
+                "{integrator:?}: gap {gap} at scale {scale}"
+            );
+            assert!(gap > 0.0, "the f32 run must actually round");
         }
     }
 }

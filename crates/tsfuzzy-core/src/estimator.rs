@@ -13,11 +13,13 @@
 //! and the projection of eq. 11: whenever `|b_hat_i| <= b_min_i` and
 //! `b_hat_i' sign(b_hat_i) < 0` (`sign(0) = +1`), `b_hat_i' = 0`.
 
+use crate::real::Real;
+
 /// `s = p1 . (z - z_hat)`, the scalar that drives all adaptation.
 #[inline]
-pub fn adaptation_signal(p1: &[f64], z: &[f64], z_hat: &[f64]) -> f64 {
-    let mut s = 0.0;
-    for ((p, zj), zh) in p1.iter().zip(z).zip(z_hat) {
+pub fn adaptation_signal<T: Real>(p1: &[T], z: &[T], z_hat: &[T]) -> T {
+    let mut s = T::ZERO;
+    for ((&p, &zj), &zh) in p1.iter().zip(z).zip(z_hat) {
         s += p * (zj - zh);
     }
     s
@@ -27,15 +29,15 @@ pub fn adaptation_signal(p1: &[f64], z: &[f64], z_hat: &[f64]) -> f64 {
 /// measured `z` and the model's output `phi_hat = Phi_hat(u)`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub fn z_hat_derivative(
-    a_d: &[f64],
-    z: &[f64],
-    z_hat: &[f64],
-    h: &[f64],
-    a_hat: &[f64],
-    b_hat: &[f64],
-    phi_hat: f64,
-    dz_hat: &mut [f64],
+pub fn z_hat_derivative<T: Real>(
+    a_d: &[T],
+    z: &[T],
+    z_hat: &[T],
+    h: &[T],
+    a_hat: &[T],
+    b_hat: &[T],
+    phi_hat: T,
+    dz_hat: &mut [T],
 ) {
     let n = a_d.len();
     if n == 0 || dz_hat.len() < n || z_hat.len() < n {
@@ -44,18 +46,18 @@ pub fn z_hat_derivative(
     // A_s z_hat: the shift, then the last row a_d . z_hat
     dz_hat[..n - 1].copy_from_slice(&z_hat[1..n]);
     let mut last = crate::dot(a_d, z_hat);
-    let mut corr = 0.0;
-    let mut bsum = 0.0;
+    let mut corr = T::ZERO;
+    let mut bsum = T::ZERO;
     for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
-        if *hi == 0.0 {
+        if *hi == T::ZERO {
             continue; // an idle rule adds nothing
         }
-        let mut d = 0.0;
-        for ((a, ad), zj) in ai.iter().zip(a_d).zip(z) {
+        let mut d = T::ZERO;
+        for ((&a, &ad), &zj) in ai.iter().zip(a_d).zip(z) {
             d += (a - ad) * zj;
         }
-        corr += hi * d;
-        bsum += hi * bi;
+        corr += *hi * d;
+        bsum += *hi * *bi;
     }
     last += corr + bsum * phi_hat;
     dz_hat[n - 1] = last;
@@ -64,10 +66,10 @@ pub fn z_hat_derivative(
 /// The projection of eq. 11 applied to one derivative: returns the
 /// derivative to use and whether the projection zeroed it.
 #[inline]
-pub fn project(b_hat: f64, db_hat: f64, b_min: f64) -> (f64, bool) {
-    let sign = if b_hat >= 0.0 { 1.0 } else { -1.0 };
-    if libm::fabs(b_hat) <= b_min && db_hat * sign < 0.0 {
-        (0.0, true)
+pub fn project<T: Real>(b_hat: T, db_hat: T, b_min: T) -> (T, bool) {
+    let sign = if b_hat >= T::ZERO { T::ONE } else { -T::ONE };
+    if b_hat.abs() <= b_min && db_hat * sign < T::ZERO {
+        (T::ZERO, true)
     } else {
         (db_hat, false)
     }
@@ -78,17 +80,17 @@ pub fn project(b_hat: f64, db_hat: f64, b_min: f64) -> (f64, bool) {
 /// psi_hat(u)`. Returns how many `b_hat_i` the projection held.
 #[inline]
 #[allow(clippy::too_many_arguments)]
-pub fn adaptive_laws(
-    gamma_a: &[f64],
-    gamma_b: &[f64],
-    b_min: &[f64],
-    h: &[f64],
-    s: f64,
-    z: &[f64],
-    u_plus_psi: f64,
-    b_hat: &[f64],
-    da_hat: &mut [f64],
-    db_hat: &mut [f64],
+pub fn adaptive_laws<T: Real>(
+    gamma_a: &[T],
+    gamma_b: &[T],
+    b_min: &[T],
+    h: &[T],
+    s: T,
+    z: &[T],
+    u_plus_psi: T,
+    b_hat: &[T],
+    da_hat: &mut [T],
+    db_hat: &mut [T],
 ) -> usize {
     let n = z.len();
     if n == 0 {
@@ -97,15 +99,15 @@ pub fn adaptive_laws(
     // idle rules (h_i = 0) get g = 0: four multiplications are cheaper
     // than a branch and a memset
     for ((dai, ga), hi) in da_hat.chunks_exact_mut(n).zip(gamma_a).zip(h) {
-        let g = ga * hi * s;
-        for (d, zj) in dai.iter_mut().zip(z) {
+        let g = *ga * *hi * s;
+        for (d, &zj) in dai.iter_mut().zip(z) {
             *d = g * zj;
         }
     }
     let mut held = 0;
     for ((((db, gb), hi), bi), bmin) in db_hat.iter_mut().zip(gamma_b).zip(h).zip(b_hat).zip(b_min)
     {
-        let (d, active) = project(*bi, gb * hi * s * u_plus_psi, *bmin);
+        let (d, active) = project(*bi, *gb * *hi * s * u_plus_psi, *bmin);
         *db = d;
         held += active as usize;
     }

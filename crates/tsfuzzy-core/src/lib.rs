@@ -18,6 +18,12 @@
 //! | [`controller`] | the pieces bound together: one `step`-style entry point | |
 //! | [`rk4`] | §7 classic fixed-step Runge-Kutta 4 | |
 //! | [`linalg`] | small dense kernels (LU, Cholesky, Jacobi) | |
+//! | [`real`] | the float type: `f32` or `f64` | |
+//!
+//! The run-time pieces (membership to [`discrete`]) are generic over
+//! [`Real`] (`f32` and `f64`, one code path, the type parameter defaults
+//! to `f64`); the design pieces ([`companion`], [`lyapunov`], [`linalg`])
+//! are `f64`, solved once and rounded.
 //!
 //! Nothing here allocates. Sizes are chosen at set-up through storage the
 //! caller provides (slices), so the same code serves a scenario file read at
@@ -45,6 +51,7 @@ pub mod estimator;
 pub mod linalg;
 pub mod lyapunov;
 pub mod membership;
+pub mod real;
 pub mod rk4;
 pub mod rules;
 
@@ -53,6 +60,7 @@ pub use control::Law;
 pub use controller::{ControlOutput, Controller, Estimates, EstimatesMut};
 pub use deadzone::{DeadZone, Inverse};
 pub use error::CoreError;
+pub use real::Real;
 pub use rules::RuleBase;
 
 /// Largest state dimension `n` (and largest number of premise variables)
@@ -67,6 +75,6 @@ pub(crate) fn abs(x: f64) -> f64 {
 
 /// Dot product of two equally long slices (the shorter one bounds it).
 #[inline]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+pub fn dot<T: Real>(a: &[T], b: &[T]) -> T {
+    a.iter().zip(b).map(|(&x, &y)| x * y).sum()
 }

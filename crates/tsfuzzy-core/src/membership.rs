@@ -6,6 +6,8 @@
 //! of `c_K`, and the grades of all `K` sets sum to one on the whole line.
 //! The other shapes ([`Membership`]) are for later extensions.
 
+use crate::real::Real;
+
 /// Grade of set `k` (0-based) of the triangular partition with `peaks`
 /// (scheme §3):
 ///
@@ -15,31 +17,31 @@
 ///
 /// Returns 0 for a `k` out of range or fewer than two peaks (never panics).
 #[inline]
-pub fn triangular_partition(peaks: &[f64], k: usize, v: f64) -> f64 {
+pub fn triangular_partition<T: Real>(peaks: &[T], k: usize, v: T) -> T {
     let last = match peaks.len() {
-        0 | 1 => return 0.0,
+        0 | 1 => return T::ZERO,
         len => len - 1,
     };
     let Some(&c) = peaks.get(k) else {
-        return 0.0;
+        return T::ZERO;
     };
     if v <= c {
         if k == 0 {
-            return 1.0;
+            return T::ONE;
         }
         let l = peaks[k - 1];
         if v <= l {
-            0.0
+            T::ZERO
         } else {
             (v - l) / (c - l)
         }
     } else {
         if k == last {
-            return 1.0;
+            return T::ONE;
         }
         let r = peaks[k + 1];
         if v >= r {
-            0.0
+            T::ZERO
         } else {
             (r - v) / (r - c)
         }
@@ -53,34 +55,34 @@ pub fn triangular_partition(peaks: &[f64], k: usize, v: f64) -> f64 {
 /// like it, the grades sum to 1 everywhere. Needs `c_k + w_k < c_{k+1} -
 /// w_{k+1}`.
 #[inline]
-pub fn trapezoid_partition(peaks: &[f64], half_widths: &[f64], k: usize, v: f64) -> f64 {
+pub fn trapezoid_partition<T: Real>(peaks: &[T], half_widths: &[T], k: usize, v: T) -> T {
     let last = match peaks.len() {
-        0 | 1 => return 0.0,
+        0 | 1 => return T::ZERO,
         len => len - 1,
     };
     let (Some(&c), Some(&w)) = (peaks.get(k), half_widths.get(k)) else {
-        return 0.0;
+        return T::ZERO;
     };
     let (lo, hi) = (c - w, c + w);
     if v < lo {
         if k == 0 {
-            return 1.0;
+            return T::ONE;
         }
-        let prev = peaks[k - 1] + half_widths.get(k - 1).copied().unwrap_or(0.0);
+        let prev = peaks[k - 1] + half_widths.get(k - 1).copied().unwrap_or(T::ZERO);
         if v <= prev {
-            0.0
+            T::ZERO
         } else {
             (v - prev) / (lo - prev)
         }
     } else if v <= hi {
-        1.0
+        T::ONE
     } else {
         if k == last {
-            return 1.0;
+            return T::ONE;
         }
-        let next = peaks[k + 1] - half_widths.get(k + 1).copied().unwrap_or(0.0);
+        let next = peaks[k + 1] - half_widths.get(k + 1).copied().unwrap_or(T::ZERO);
         if v >= next {
-            0.0
+            T::ZERO
         } else {
             (next - v) / (next - hi)
         }
@@ -111,17 +113,17 @@ impl Shape {
     /// Grade of set `k` with centres `peaks`, widths and slopes (both as
     /// long as `peaks`; ignored where the shape has none).
     #[inline]
-    pub fn grade(self, peaks: &[f64], widths: &[f64], slopes: &[f64], k: usize, v: f64) -> f64 {
+    pub fn grade<T: Real>(self, peaks: &[T], widths: &[T], slopes: &[T], k: usize, v: T) -> T {
         match self {
             Shape::Triangle => triangular_partition(peaks, k, v),
             Shape::Trapezoid => trapezoid_partition(peaks, widths, k, v),
             Shape::Gaussian => match (peaks.get(k), widths.get(k)) {
                 (Some(&c), Some(&sigma)) => Membership::Gaussian { c, sigma }.grade(v),
-                _ => 0.0,
+                _ => T::ZERO,
             },
             Shape::Bell => match (peaks.get(k), widths.get(k), slopes.get(k)) {
                 (Some(&c), Some(&a), Some(&b)) => Membership::Bell { a, b, c }.grade(v),
-                _ => 0.0,
+                _ => T::ZERO,
             },
         }
     }
@@ -129,71 +131,71 @@ impl Shape {
 
 /// A single membership function of one of the common shapes.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Membership {
+pub enum Membership<T = f64> {
     /// Triangle with feet `a`, `c` and peak `b` (`a <= b <= c`).
     Triangle {
         /// Left foot.
-        a: f64,
+        a: T,
         /// Peak.
-        b: f64,
+        b: T,
         /// Right foot.
-        c: f64,
+        c: T,
     },
     /// Trapezoid rising on `[a, b]`, 1 on `[b, c]`, falling on `[c, d]`.
     Trapezoid {
         /// Left foot.
-        a: f64,
+        a: T,
         /// Left shoulder.
-        b: f64,
+        b: T,
         /// Right shoulder.
-        c: f64,
+        c: T,
         /// Right foot.
-        d: f64,
+        d: T,
     },
     /// Gaussian `exp(-(v - c)^2 / (2 sigma^2))`.
     Gaussian {
         /// Centre.
-        c: f64,
+        c: T,
         /// Width (> 0).
-        sigma: f64,
+        sigma: T,
     },
     /// Generalized bell `1 / (1 + |(v - c) / a|^(2 b))`.
     Bell {
         /// Half width (> 0).
-        a: f64,
+        a: T,
         /// Slope exponent (> 0).
-        b: f64,
+        b: T,
         /// Centre.
-        c: f64,
+        c: T,
     },
 }
 
-impl Membership {
+impl<T: Real> Membership<T> {
     /// The grade of `v`, in `[0, 1]` for valid parameters.
-    pub fn grade(&self, v: f64) -> f64 {
+    pub fn grade(&self, v: T) -> T {
         match *self {
             Membership::Triangle { a, b, c } => Membership::Trapezoid { a, b, c: b, d: c }.grade(v),
             Membership::Trapezoid { a, b, c, d } => {
                 if v < a || v > d {
-                    0.0
+                    T::ZERO
                 } else if v < b {
                     (v - a) / (b - a)
                 } else if v <= c {
-                    1.0
+                    T::ONE
                 } else if v < d {
                     (d - v) / (d - c)
                 } else {
                     // v == d with c == d
-                    1.0
+                    T::ONE
                 }
             }
             Membership::Gaussian { c, sigma } => {
                 let x = (v - c) / sigma;
-                libm::exp(-0.5 * x * x)
+                (T::lit(-0.5) * x * x).exp()
             }
             Membership::Bell { a, b, c } => {
-                let x = libm::fabs((v - c) / a);
-                1.0 / (1.0 + libm::pow(x, 2.0 * b))
+                let x = ((v - c) / a).abs();
+                T::ONE / (T::ONE + x.powf(T::lit(2.0) * b))
             }
         }
     }

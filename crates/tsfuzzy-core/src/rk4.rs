@@ -6,6 +6,7 @@
 //! ```
 
 use crate::error::CoreError;
+use crate::real::Real;
 
 /// Workspace length that [`Rk4::new`] needs for a state of `dim` numbers.
 pub const fn workspace_len(dim: usize) -> usize {
@@ -14,17 +15,17 @@ pub const fn workspace_len(dim: usize) -> usize {
 
 /// An RK4 integrator bound to its workspace (five vectors of `dim`).
 #[derive(Debug)]
-pub struct Rk4<'w> {
-    k1: &'w mut [f64],
-    k2: &'w mut [f64],
-    k3: &'w mut [f64],
-    k4: &'w mut [f64],
-    stage: &'w mut [f64],
+pub struct Rk4<'w, T = f64> {
+    k1: &'w mut [T],
+    k2: &'w mut [T],
+    k3: &'w mut [T],
+    k4: &'w mut [T],
+    stage: &'w mut [T],
 }
 
-impl<'w> Rk4<'w> {
+impl<'w, T: Real> Rk4<'w, T> {
     /// Binds `work` (at least [`workspace_len`]`(dim)` numbers).
-    pub fn new(work: &'w mut [f64], dim: usize) -> Result<Self, CoreError> {
+    pub fn new(work: &'w mut [T], dim: usize) -> Result<Self, CoreError> {
         if work.len() < workspace_len(dim) {
             return Err(CoreError::Length {
                 what: "RK4 workspace",
@@ -53,30 +54,25 @@ impl<'w> Rk4<'w> {
 
     /// One step of size `h` from `(t, y)`; `f(t, y, dy)` writes `y'`.
     /// `y` must have `dim` numbers (extra ones are left alone).
-    pub fn step<F: FnMut(f64, &[f64], &mut [f64])>(
-        &mut self,
-        f: &mut F,
-        t: f64,
-        h: f64,
-        y: &mut [f64],
-    ) {
-        let half = 0.5 * h;
+    pub fn step<F: FnMut(T, &[T], &mut [T])>(&mut self, f: &mut F, t: T, h: T, y: &mut [T]) {
+        let half = T::lit(0.5) * h;
         f(t, y, self.k1);
         for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k1.iter()) {
-            *s = yi + half * k;
+            *s = *yi + half * *k;
         }
         f(t + half, self.stage, self.k2);
         for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k2.iter()) {
-            *s = yi + half * k;
+            *s = *yi + half * *k;
         }
         f(t + half, self.stage, self.k3);
         for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k3.iter()) {
-            *s = yi + h * k;
+            *s = *yi + h * *k;
         }
         f(t + h, self.stage, self.k4);
-        let sixth = h / 6.0;
+        let sixth = h / T::lit(6.0);
         for (i, yi) in y.iter_mut().enumerate().take(self.k1.len()) {
-            *yi += sixth * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+            let two = T::lit(2.0);
+            *yi += sixth * (self.k1[i] + two * self.k2[i] + two * self.k3[i] + self.k4[i]);
         }
     }
 }

@@ -8,6 +8,7 @@
 
 use crate::error::CoreError;
 use crate::membership::{triangular_partition, Shape};
+use crate::real::Real;
 use crate::MAX_STATES;
 
 /// A rule base over triangular partitions, borrowing caller storage.
@@ -16,16 +17,16 @@ use crate::MAX_STATES;
 /// `counts[p]` says how many belong to premise `p`. `premises[p]` is the
 /// 0-based index of the state component that drives premise `p`.
 #[derive(Clone, Copy, Debug)]
-pub struct RuleBase<'a> {
+pub struct RuleBase<'a, T = f64> {
     premises: &'a [usize],
-    peaks: &'a [f64],
+    peaks: &'a [T],
     counts: &'a [usize],
     /// Per premise; empty means all triangles.
     shapes: &'a [Shape],
     /// Aligned with `peaks` (may be empty for all-triangle bases).
-    widths: &'a [f64],
+    widths: &'a [T],
     /// Aligned with `peaks` (bells only; may be empty).
-    slopes: &'a [f64],
+    slopes: &'a [T],
     rules: usize,
     /// `stride[p]` = product of the partition sizes after premise `p`.
     stride: [usize; MAX_STATES],
@@ -35,14 +36,14 @@ pub struct RuleBase<'a> {
 /// rules that can fire.
 const SPARSE_PREMISES: usize = 4;
 
-impl<'a> RuleBase<'a> {
+impl<'a, T: Real> RuleBase<'a, T> {
     /// Checks and binds the storage. `n` is the state dimension; every
     /// premise must index a state component, each partition needs at least
     /// two strictly increasing finite peaks.
     pub fn new(
         n: usize,
         premises: &'a [usize],
-        peaks: &'a [f64],
+        peaks: &'a [T],
         counts: &'a [usize],
     ) -> Result<Self, CoreError> {
         if premises.is_empty() || premises.len() > MAX_STATES || premises.len() > n {
@@ -115,11 +116,11 @@ impl<'a> RuleBase<'a> {
     pub fn with_shapes(
         n: usize,
         premises: &'a [usize],
-        peaks: &'a [f64],
+        peaks: &'a [T],
         counts: &'a [usize],
         shapes: &'a [Shape],
-        widths: &'a [f64],
-        slopes: &'a [f64],
+        widths: &'a [T],
+        slopes: &'a [T],
     ) -> Result<Self, CoreError> {
         let mut rb = RuleBase::new(n, premises, peaks, counts)?;
         if shapes.len() != premises.len() {
@@ -150,7 +151,7 @@ impl<'a> RuleBase<'a> {
             match shapes[p] {
                 Shape::Triangle => {}
                 Shape::Trapezoid => {
-                    if w.iter().any(|x| !(x.is_finite() && *x >= 0.0))
+                    if w.iter().any(|x| !(x.is_finite() && *x >= T::ZERO))
                         || (0..k - 1).any(|j| !(c[j] + w[j] < c[j + 1] - w[j + 1]))
                     {
                         return Err(CoreError::Value {
@@ -159,7 +160,7 @@ impl<'a> RuleBase<'a> {
                     }
                 }
                 Shape::Gaussian | Shape::Bell => {
-                    if w.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+                    if w.iter().any(|x| !(x.is_finite() && *x > T::ZERO)) {
                         return Err(CoreError::Value {
                             what: "Gaussian and bell widths must be finite and > 0",
                         });
@@ -167,7 +168,7 @@ impl<'a> RuleBase<'a> {
                     if shapes[p] == Shape::Bell
                         && slopes[start..start + k]
                             .iter()
-                            .any(|x| !(x.is_finite() && *x > 0.0))
+                            .any(|x| !(x.is_finite() && *x > T::ZERO))
                     {
                         return Err(CoreError::Value {
                             what: "bell slopes must be finite and > 0",
@@ -189,7 +190,7 @@ impl<'a> RuleBase<'a> {
 
     /// Grade of set `set` of premise `p` (whose peaks start at `start`).
     #[inline]
-    fn grade(&self, p: usize, start: usize, set: usize, v: f64) -> f64 {
+    fn grade(&self, p: usize, start: usize, set: usize, v: T) -> T {
         let k = self.counts[p];
         let peaks = &self.peaks[start..start + k];
         match self.shape(p) {
@@ -220,7 +221,7 @@ impl<'a> RuleBase<'a> {
     }
 
     /// The peaks of premise `p`'s partition.
-    pub fn partition(&self, p: usize) -> Option<&'a [f64]> {
+    pub fn partition(&self, p: usize) -> Option<&'a [T]> {
         let k = *self.counts.get(p)?;
         let start: usize = self.counts[..p].iter().sum();
         self.peaks.get(start..start + k)
@@ -239,13 +240,13 @@ impl<'a> RuleBase<'a> {
 
     /// The centre of rule `rule`: each premise variable at its set's peak,
     /// every other component 0 (scheme §3). `out` has length `n`.
-    pub fn centre(&self, rule: usize, out: &mut [f64]) -> Result<(), CoreError> {
+    pub fn centre(&self, rule: usize, out: &mut [T]) -> Result<(), CoreError> {
         if rule >= self.rules {
             return Err(CoreError::Value {
                 what: "rule index out of range",
             });
         }
-        out.iter_mut().for_each(|x| *x = 0.0);
+        out.iter_mut().for_each(|x| *x = T::ZERO);
         for p in 0..self.premises.len() {
             let (Some(set), Some(part)) = (self.set_of(rule, p), self.partition(p)) else {
                 continue;
@@ -265,25 +266,21 @@ impl<'a> RuleBase<'a> {
     /// to four premises only the `2^p` rules that can fire are visited,
     /// otherwise all rules are walked with an odometer. The values are
     /// exactly those of [`RuleBase::weights_per_rule`].
-    pub fn weights(&self, z: &[f64], w: &mut [f64]) -> f64 {
+    pub fn weights(&self, z: &[T], w: &mut [T]) -> T {
         self.weights_sparse(z, w).0
     }
 
     /// [`RuleBase::weights`], also returning, on the sparse path, the `2^p`
     /// rule indices that may be non-zero (`None` otherwise).
-    fn weights_sparse(
-        &self,
-        z: &[f64],
-        w: &mut [f64],
-    ) -> (f64, Option<[usize; 1 << SPARSE_PREMISES]>) {
+    fn weights_sparse(&self, z: &[T], w: &mut [T]) -> (T, Option<[usize; 1 << SPARSE_PREMISES]>) {
         let np = self.premises.len();
         if self.shapes.iter().any(|s| !s.is_partition()) {
             // every set may be non-zero: the direct walk
             return (self.weights_per_rule(z, w), None);
         }
         let mut lo = [0usize; MAX_STATES];
-        let mut g_lo = [0.0f64; MAX_STATES];
-        let mut g_hi = [0.0f64; MAX_STATES];
+        let mut g_lo = [T::ZERO; MAX_STATES];
+        let mut g_hi = [T::ZERO; MAX_STATES];
         let mut start = 0;
         for p in 0..np {
             let k = self.counts[p];
@@ -308,12 +305,12 @@ impl<'a> RuleBase<'a> {
             // be non-zero; visit them in increasing rule order (first
             // premise slowest), so that the sum adds the same terms in the
             // same order as a walk over all rules would.
-            w.iter_mut().take(self.rules).for_each(|x| *x = 0.0);
-            let mut sum = 0.0;
+            w.iter_mut().take(self.rules).for_each(|x| *x = T::ZERO);
+            let mut sum = T::ZERO;
             let mut live = [usize::MAX; 1 << SPARSE_PREMISES];
             for combo in 0..(1usize << np) {
                 let mut index = 0;
-                let mut prod = 1.0;
+                let mut prod = T::ONE;
                 for p in 0..np {
                     let hi = (combo >> (np - 1 - p)) & 1 == 1;
                     index += (lo[p] + hi as usize) * self.stride[p];
@@ -328,18 +325,18 @@ impl<'a> RuleBase<'a> {
             }
             return (sum, Some(live));
         }
-        let grade = |p: usize, set: usize| -> f64 {
+        let grade = |p: usize, set: usize| -> T {
             if set == lo[p] {
                 g_lo[p]
             } else if set == lo[p] + 1 {
                 g_hi[p]
             } else {
-                0.0
+                T::ZERO
             }
         };
         // odometer over the rules, last premise fastest
         let mut digit = [0usize; MAX_STATES];
-        let mut sum = 0.0;
+        let mut sum = T::ZERO;
         for wi in w.iter_mut().take(self.rules) {
             let mut prod = grade(0, digit[0]);
             for p in 1..np {
@@ -361,10 +358,10 @@ impl<'a> RuleBase<'a> {
     /// [`RuleBase::weights`] the direct way: every set of every premise for
     /// every rule. Used for non-numbers (NaN propagates) and as the
     /// reference in tests.
-    pub fn weights_per_rule(&self, z: &[f64], w: &mut [f64]) -> f64 {
+    pub fn weights_per_rule(&self, z: &[T], w: &mut [T]) -> T {
         let np = self.premises.len();
-        let mut grades = [0.0f64; MAX_STATES];
-        let mut sum = 0.0;
+        let mut grades = [T::ZERO; MAX_STATES];
+        let mut sum = T::ZERO;
         for (rule, wi) in w.iter_mut().take(self.rules).enumerate() {
             // decode the digits, last premise fastest
             let mut rem = rule;
@@ -372,14 +369,14 @@ impl<'a> RuleBase<'a> {
             for p in (0..np).rev() {
                 let k = self.counts[p];
                 let start = end - k;
-                let v = z.get(self.premises[p]).copied().unwrap_or(f64::NAN);
+                let v = z.get(self.premises[p]).copied().unwrap_or(T::NAN);
                 grades[p] = self.grade(p, start, rem % k, v);
                 rem /= k;
                 end = start;
             }
             let mut prod = grades[0];
             for g in &grades[1..np] {
-                prod *= g;
+                prod *= *g;
             }
             *wi = prod;
             sum += prod;
@@ -390,11 +387,11 @@ impl<'a> RuleBase<'a> {
     /// Normalized weights `h_i = w_i / sum_j w_j` into `h` (length `R`);
     /// returns the sum of the raw weights (for triangular partitions it is 1
     /// up to rounding, and never 0 for a finite `z`).
-    pub fn normalized_weights(&self, z: &[f64], h: &mut [f64]) -> f64 {
+    pub fn normalized_weights(&self, z: &[T], h: &mut [T]) -> T {
         let (sum, live) = self.weights_sparse(z, h);
         match live {
             // every other h_i is 0, and 0 / sum = 0 for a finite non-zero sum
-            Some(live) if sum.is_finite() && sum != 0.0 => {
+            Some(live) if sum.is_finite() && sum != T::ZERO => {
                 for &i in live.iter().take(1 << self.premises.len()) {
                     if let Some(hi) = h.get_mut(i) {
                         *hi /= sum;
@@ -457,7 +454,7 @@ mod tests {
         assert!(RuleBase::new(4, &[0, 1], &PEAKS, &[3, 2]).is_err());
         assert!(RuleBase::new(4, &[0, 1], &[0.0, 0.0, 1.0, 2.0], &[2, 2]).is_err());
         assert!(RuleBase::new(4, &[0], &[1.0], &[1]).is_err());
-        assert!(RuleBase::new(4, &[], &[], &[]).is_err());
+        assert!(RuleBase::<f64>::new(4, &[], &[], &[]).is_err());
     }
 
     proptest! {

@@ -17,6 +17,7 @@
 
 pub mod check;
 pub mod compare;
+pub mod controller_data;
 pub mod design;
 pub mod error;
 pub mod expr;

@@ -471,6 +471,12 @@ impl Setup {
                 "is only used with control = \"discrete\"",
             );
         }
+        if sim.control != ControlMode::Discrete && sim.controller_precision.is_some() {
+            c.bad(
+                "simulation.controller_precision",
+                "is only used with control = \"discrete\"",
+            );
+        }
         if sim.control != ControlMode::Continuous {
             match sim.sample_period {
                 None => c.bad(

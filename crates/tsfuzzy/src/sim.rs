@@ -5,10 +5,11 @@
 //! every `record_every`-th step and step `N`, and streamed to a
 //! [`RowSink`]; nothing is allocated inside the loop.
 
+use crate::controller_data::ControllerData;
 use crate::error::RunError;
 use crate::metrics::Metrics;
 use crate::output::{columns, RowSink};
-use crate::scenario::{ControlMode, ControllerKind};
+use crate::scenario::{ControlMode, ControllerKind, Precision};
 use crate::setup::Setup;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -186,10 +187,75 @@ pub struct ClosedLoop<'s> {
     theta_held: Vec<f64>,
     dscratch: Vec<f64>,
     integrator: tsfuzzy_core::discrete::Integrator,
+    /// `controller_precision = "f32"`: the controller in `f32`.
+    single: Option<Single>,
     held_u: f64,
     held_v: f64,
     k: u64,
     sample_every: u64,
+}
+
+/// The `f32` controller of `controller_precision = "f32"` and its buffers.
+struct Single {
+    data: ControllerData<f32>,
+    z: Vec<f32>,
+    theta: Vec<f32>,
+    h: Vec<f32>,
+    scratch: Vec<f32>,
+}
+
+impl Single {
+    fn new(setup: &Setup) -> Result<Single, RunError> {
+        let data = ControllerData::<f32>::from_setup(setup);
+        data.controller().map_err(RunError::Core)?;
+        let (n, r) = (setup.n, setup.r);
+        let len = n + r * n + r;
+        Ok(Single {
+            z: vec![0.0; n],
+            theta: data.theta0.clone(),
+            h: vec![0.0; r],
+            scratch: vec![0.0; tsfuzzy_core::discrete::Integrator::Rk4.scratch_len(len, r)],
+            data,
+        })
+    }
+
+    /// One sample of the `f32` controller from the measured `z`; `theta`
+    /// (the simulated estimator state, which holds `f32` values exactly)
+    /// is advanced in place. Returns `(u, v)` widened to `f64`.
+    fn sample(
+        &mut self,
+        z: &[f64],
+        dt: f64,
+        integrator: tsfuzzy_core::discrete::Integrator,
+        theta: &mut [f64],
+        h: &mut [f64],
+    ) -> (f64, f64) {
+        for (d, s) in self.z.iter_mut().zip(z) {
+            *d = *s as f32;
+        }
+        for (d, s) in self.theta.iter_mut().zip(theta.iter()) {
+            *d = *s as f32;
+        }
+        let out = self.data.controller().and_then(|c| {
+            tsfuzzy_core::discrete::DiscreteController::new(c, integrator).step(
+                &self.z,
+                dt as f32,
+                &mut self.theta,
+                &mut self.h,
+                &mut self.scratch,
+            )
+        });
+        for (d, s) in theta.iter_mut().zip(&self.theta) {
+            *d = f64::from(*s);
+        }
+        for (d, s) in h.iter_mut().zip(&self.h) {
+            *d = f64::from(*s);
+        }
+        match out {
+            Ok(o) => (f64::from(o.u), f64::from(o.v)),
+            Err(_) => (f64::NAN, f64::NAN),
+        }
+    }
 }
 
 impl<'s> ClosedLoop<'s> {
@@ -224,11 +290,23 @@ impl<'s> ClosedLoop<'s> {
                 }
                 _ => tsfuzzy_core::discrete::Integrator::Euler,
             },
+            single: match setup.scenario.simulation.controller_precision {
+                Some(Precision::F32) if setup.control == ControlMode::Discrete => {
+                    Some(Single::new(setup)?)
+                }
+                _ => None,
+            },
             held_u: 0.0,
             held_v: 0.0,
             k: 0,
             sample_every: setup.sample_every.unwrap_or(1).max(1),
         };
+        if cl.single.is_some() {
+            // the f32 controller starts from theta_0 rounded to f32
+            for v in &mut cl.y[nx..] {
+                *v = f64::from(*v as f32);
+            }
+        }
         cl.sample_if_due();
         Ok(cl)
     }
@@ -265,8 +343,18 @@ impl<'s> ClosedLoop<'s> {
             let nx = self.nx;
             self.setup.plant.measure(&self.y[..nx], &mut self.z);
             self.theta_held.copy_from_slice(&self.y[nx..]);
-            let dc = tsfuzzy_core::discrete::DiscreteController::new(self.ctrl, self.integrator);
             let dt = self.sample_every as f64 * self.setup.step;
+            if let Some(single) = &mut self.single {
+                (self.held_u, self.held_v) = single.sample(
+                    &self.z,
+                    dt,
+                    self.integrator,
+                    &mut self.y[nx..],
+                    &mut self.held_h,
+                );
+                return;
+            }
+            let dc = tsfuzzy_core::discrete::DiscreteController::new(self.ctrl, self.integrator);
             match dc.step(
                 &self.z,
                 dt,

@@ -5,7 +5,7 @@
 use tsfuzzy::core::discrete::{DiscreteController, Integrator};
 use tsfuzzy::core::rk4::Rk4;
 use tsfuzzy::output::MemorySink;
-use tsfuzzy::scenario::{ControlMode, IntegratorSpec};
+use tsfuzzy::scenario::{ControlMode, IntegratorSpec, Precision};
 use tsfuzzy::{run, Scenario, Setup};
 
 fn discrete(period: f64, integrator: IntegratorSpec) -> Scenario {
@@ -105,4 +105,46 @@ fn discrete_keys_are_checked() {
         .unwrap()
         .to_string()
         .contains("simulation.sample_period"));
+}
+
+/// Issue 7 point 5: the paper scenario with the `f32` controller at 1 kHz
+/// converges, and its trajectory stays close to the `f64` controller's.
+#[test]
+fn the_f32_controller_at_1_khz_converges_and_tracks_the_f64_one() {
+    let mut sc = discrete(0.001, IntegratorSpec::Euler);
+    sc.simulation.duration = 10.0;
+    sc.simulation.record_every = 10;
+    let mut rows64 = MemorySink::default();
+    let s64 = run(&Setup::new(&sc).unwrap(), &mut rows64).unwrap();
+    sc.simulation.controller_precision = Some(Precision::F32);
+    let mut rows32 = MemorySink::default();
+    let s32 = run(&Setup::new(&sc).unwrap(), &mut rows32).unwrap();
+    assert!(!s32.diverged && !s64.diverged);
+    assert!(s32.final_z_norm < 1e-3, "|z(10 s)| = {}", s32.final_z_norm);
+    // the largest gap between the two runs over the whole record, relative
+    // to the f64 signal's peak magnitude
+    let drift = |name: &str| {
+        let (a, b) = (rows32.column(name).unwrap(), rows64.column(name).unwrap());
+        assert_eq!(a.len(), b.len());
+        let gap = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        let peak = b.iter().map(|y| y.abs()).fold(0.0, f64::max);
+        gap / peak
+    };
+    let names = ["z1", "z2", "z3", "z4", "u", "a_hat_5_1", "b_hat_5"];
+    let rel: Vec<f64> = names.iter().map(|n| drift(n)).collect();
+    eprintln!(
+        "relative drift f32 vs f64: {:?}",
+        names.iter().zip(&rel).collect::<Vec<_>>()
+    );
+    // f32 rounds at ~6e-8; over 10 000 samples of a contracting loop the
+    // gap stays within a few thousand roundings of the peak
+    for (n, r) in names.iter().zip(&rel) {
+        assert!(*r < 1e-4, "{n}: relative drift {r}");
+    }
+    // and it is not zero: the f32 path really ran in f32
+    assert!(rel.iter().all(|r| *r > 0.0));
 }

@@ -123,6 +123,10 @@ pub struct SimulationSpec {
     /// (default `"euler"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub estimator_integrator: Option<IntegratorSpec>,
+    /// With `control = "discrete"`: the float type the controller computes
+    /// in (default `"f64"`; the plant is always integrated in `f64`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller_precision: Option<Precision>,
 }
 
 fn default_record_every() -> u64 {
@@ -161,6 +165,19 @@ pub enum IntegratorSpec {
     Euler,
     /// One classic RK4 step per sample.
     Rk4,
+}
+
+/// `simulation.controller_precision` (with `control = "discrete"`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Precision {
+    /// Double precision, as the rest of the simulator.
+    #[default]
+    F64,
+    /// Single precision, as on a Cortex-M4F: the measurement is rounded to
+    /// `f32`, the controller and its estimates compute in `f32`, and `u` is
+    /// widened back for the actuator.
+    F32,
 }
 
 /// `plant.coordinates`.

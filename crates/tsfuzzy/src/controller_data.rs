@@ -1,0 +1,156 @@
+//! A set-up's controller as owned data in a chosen float type: everything
+//! [`tsfuzzy_core::Controller`] borrows (rule base, `a_d`, `p1`, the
+//! dead-zone model, gains, bounds) plus the initial estimates `theta_0`.
+//!
+//! `ControllerData<f32>` is what `controller_precision = "f32"` simulates
+//! and what a Cortex-M4F build would carry: the design (poles, Lyapunov) is
+//! solved once in `f64` and rounded, the loop then runs in `f32` on the
+//! very code the `f64` simulation runs ([`tsfuzzy_core::real::Real`]).
+
+use crate::setup::Setup;
+use tsfuzzy_core::controller::ControllerParams;
+use tsfuzzy_core::membership::Shape;
+use tsfuzzy_core::real::Real;
+use tsfuzzy_core::{Controller, CoreError, DeadZone, Inverse, Law, RuleBase};
+
+/// The controller's parameters and initial estimates, owned, in `T`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerData<T> {
+    /// State dimension `n`.
+    pub n: usize,
+    /// Premise state indices (0-based).
+    pub premises: Vec<usize>,
+    /// All partitions' peaks, back to back.
+    pub peaks: Vec<T>,
+    /// Peaks per premise.
+    pub counts: Vec<usize>,
+    /// Set shape per premise.
+    pub shapes: Vec<Shape>,
+    /// Widths aligned with `peaks`.
+    pub widths: Vec<T>,
+    /// Bell slopes aligned with `peaks`.
+    pub slopes: Vec<T>,
+    /// Last row of `A_s`.
+    pub a_d: Vec<T>,
+    /// Last row of `P`.
+    pub p1: Vec<T>,
+    /// The controller's dead-zone model.
+    pub model: DeadZone<T>,
+    /// The control law.
+    pub law: Law,
+    /// The dead-zone inverse.
+    pub inverse: Inverse<T>,
+    /// Per-rule gains of `a_hat`.
+    pub gamma_a: Vec<T>,
+    /// Per-rule gains of `b_hat`.
+    pub gamma_b: Vec<T>,
+    /// Per-rule projection bounds.
+    pub b_min: Vec<T>,
+    /// Whether the estimates adapt.
+    pub adapt: bool,
+    /// `theta_0 = [z_hat0 | a_hat0 (rule-major) | b_hat0]`.
+    pub theta0: Vec<T>,
+}
+
+fn conv<T: Real>(v: &[f64]) -> Vec<T> {
+    v.iter().map(|x| T::from_f64(*x)).collect()
+}
+
+impl<T: Real> ControllerData<T> {
+    /// The set-up's controller, every number rounded to `T`.
+    pub fn from_setup(setup: &Setup) -> Self {
+        let dz = |d: &DeadZone| DeadZone {
+            m: T::from_f64(d.m),
+            br: T::from_f64(d.br),
+            bl: T::from_f64(d.bl),
+        };
+        let mut theta0 = conv::<T>(&setup.zhat0);
+        theta0.extend(conv::<T>(&setup.a_hat0));
+        theta0.extend(conv::<T>(&setup.b_hat0));
+        ControllerData {
+            n: setup.n,
+            premises: setup.premises.clone(),
+            peaks: conv(&setup.peaks),
+            counts: setup.counts.clone(),
+            shapes: setup.shapes.clone(),
+            widths: conv(&setup.widths),
+            slopes: conv(&setup.slopes),
+            a_d: conv(&setup.design.a_d),
+            p1: conv(&setup.design.p1),
+            model: dz(&setup.model),
+            law: setup.law,
+            inverse: match setup.inverse {
+                Inverse::Exact => Inverse::Exact,
+                Inverse::Smooth { width } => Inverse::Smooth {
+                    width: T::from_f64(width),
+                },
+            },
+            gamma_a: conv(&setup.gamma_a),
+            gamma_b: conv(&setup.gamma_b),
+            b_min: conv(&setup.b_min),
+            adapt: setup.adapt,
+            theta0,
+        }
+    }
+
+    /// The rule base over this storage.
+    pub fn rule_base(&self) -> Result<RuleBase<'_, T>, CoreError> {
+        RuleBase::with_shapes(
+            self.n,
+            &self.premises,
+            &self.peaks,
+            &self.counts,
+            &self.shapes,
+            &self.widths,
+            &self.slopes,
+        )
+    }
+
+    /// The core controller over this storage (checked again in `T`: a
+    /// bound that rounds to zero in `f32` is refused here).
+    pub fn controller(&self) -> Result<Controller<'_, T>, CoreError> {
+        Controller::new(
+            self.rule_base()?,
+            ControllerParams {
+                a_d: &self.a_d,
+                p1: &self.p1,
+                model: self.model,
+                law: self.law,
+                inverse: self.inverse,
+                gamma_a: &self.gamma_a,
+                gamma_b: &self.gamma_b,
+                b_min: &self.b_min,
+                adapt: self.adapt,
+            },
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scenario;
+
+    #[test]
+    fn f64_data_is_the_setup_and_f32_data_its_rounding() {
+        let setup = Setup::new(&Scenario::paper()).unwrap();
+        let d64 = ControllerData::<f64>::from_setup(&setup);
+        assert_eq!(d64.a_d, setup.design.a_d);
+        assert_eq!(d64.theta0.len(), setup.n + setup.r * setup.n + setup.r);
+        let d32 = ControllerData::<f32>::from_setup(&setup);
+        for (a, b) in d32.p1.iter().zip(&setup.design.p1) {
+            assert_eq!(*a, *b as f32);
+        }
+        let c64 = d64.controller().unwrap();
+        let c32 = d32.controller().unwrap();
+        assert_eq!((c32.states(), c32.rules()), (c64.states(), c64.rules()));
+        // the same weights, to f32 rounding
+        let z = [0.3, -0.7, 0.1, 0.2];
+        let (mut h64, mut h32) = (vec![0.0; setup.r], vec![0.0f32; setup.r]);
+        c64.weights(&z, &mut h64);
+        c32.weights(&z.map(|x| x as f32), &mut h32);
+        for (a, b) in h32.iter().zip(&h64) {
+            assert!((f64::from(*a) - b).abs() < 1e-6, "{a} vs {b}");
+        }
+    }
+}
