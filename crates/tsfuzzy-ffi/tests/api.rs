@@ -1,0 +1,467 @@
+//! The C API from Rust: a valid configuration runs the same numbers as the
+//! core's `DiscreteController`; every kind of bad input gets its error code
+//! and a message, never a crash, and leaves the controller as it was.
+
+use std::ffi::CStr;
+use std::ptr::{null, null_mut};
+use tsfuzzy_ffi::*;
+
+struct Cfg {
+    premises: [u32; 1],
+    counts: [u32; 1],
+    peaks: [f64; 2],
+    a_d: [f64; 2],
+    p1: [f64; 2],
+    gamma: [f64; 2],
+    b_min: [f64; 2],
+    zhat0: [f64; 2],
+    a_hat0: [f64; 4],
+    b_hat0: [f64; 2],
+}
+
+impl Cfg {
+    fn new() -> Cfg {
+        Cfg {
+            premises: [0],
+            counts: [2],
+            peaks: [-1.0, 1.0],
+            a_d: [-4.0, -4.0],
+            p1: [0.1, 0.2],
+            gamma: [2.0, 3.0],
+            b_min: [0.1, 0.1],
+            zhat0: [0.3, -0.1],
+            a_hat0: [1.0, 2.0, -1.0, 0.5],
+            b_hat0: [1.5, 2.5],
+        }
+    }
+    fn raw(&self, integrator: u32) -> TsfuzzyConfig {
+        TsfuzzyConfig {
+            n: 2,
+            premise_count: 1,
+            premises: self.premises.as_ptr(),
+            counts: self.counts.as_ptr(),
+            peaks: self.peaks.as_ptr(),
+            a_d: self.a_d.as_ptr(),
+            p1: self.p1.as_ptr(),
+            deadzone_m: 1.0,
+            deadzone_br: 0.2,
+            deadzone_bl: -0.2,
+            law: TSFUZZY_LAW_PAPER,
+            smooth_width: 0.0,
+            gamma_a: self.gamma.as_ptr(),
+            gamma_b: self.gamma.as_ptr(),
+            b_min: self.b_min.as_ptr(),
+            adapt: 1,
+            zhat0: self.zhat0.as_ptr(),
+            a_hat0: self.a_hat0.as_ptr(),
+            b_hat0: self.b_hat0.as_ptr(),
+            integrator,
+        }
+    }
+}
+
+fn blank() -> TsfuzzyController {
+    TsfuzzyController {
+        words: [0; TSFUZZY_CONTROLLER_WORDS],
+    }
+}
+
+fn message(ctl: &TsfuzzyController) -> String {
+    let mut buf = [0 as std::ffi::c_char; 128];
+    let len = unsafe { tsfuzzy_error_message(ctl, buf.as_mut_ptr(), buf.len()) };
+    let s = unsafe { CStr::from_ptr(buf.as_ptr()) }
+        .to_string_lossy()
+        .into_owned();
+    assert_eq!(len, s.len(), "full length of a message that fits");
+    s
+}
+
+fn init(cfg: &TsfuzzyConfig, storage: &mut [f64]) -> (TsfuzzyController, TsfuzzyStatus) {
+    let mut ctl = blank();
+    let s = unsafe { tsfuzzy_init(&mut ctl, cfg, storage.as_mut_ptr(), storage.len()) };
+    (ctl, s)
+}
+
+#[test]
+fn the_c_api_steps_the_cores_discrete_controller() {
+    use tsfuzzy_core::controller::ControllerParams;
+    use tsfuzzy_core::discrete::{DiscreteController, Integrator};
+    use tsfuzzy_core::{Controller, DeadZone, Inverse, Law, RuleBase};
+    let c = Cfg::new();
+    for (code, integrator) in [
+        (TSFUZZY_INTEGRATOR_EULER, Integrator::Euler),
+        (TSFUZZY_INTEGRATOR_RK4, Integrator::Rk4),
+    ] {
+        let cfg = c.raw(code);
+        let mut len = 0;
+        assert_eq!(
+            unsafe { tsfuzzy_storage_len(&cfg, &mut len) },
+            TsfuzzyStatus::Ok
+        );
+        let mut storage = vec![0.0; len];
+        let (mut ctl, s) = init(&cfg, &mut storage);
+        assert_eq!(s, TsfuzzyStatus::Ok);
+        let (mut n, mut r) = (0, 0);
+        assert_eq!(
+            unsafe { tsfuzzy_dims(&mut ctl, &mut n, &mut r) },
+            TsfuzzyStatus::Ok
+        );
+        assert_eq!((n, r), (2, 2));
+
+        let dc = DiscreteController::new(
+            Controller::new(
+                RuleBase::new(2, &[0], &c.peaks, &[2]).unwrap(),
+                ControllerParams {
+                    a_d: &c.a_d,
+                    p1: &c.p1,
+                    model: DeadZone::new(1.0, 0.2, -0.2).unwrap(),
+                    law: Law::Paper,
+                    inverse: Inverse::Exact,
+                    gamma_a: &c.gamma,
+                    gamma_b: &c.gamma,
+                    b_min: &c.b_min,
+                    adapt: true,
+                },
+            )
+            .unwrap(),
+            integrator,
+        );
+        let mut theta = [c.zhat0.as_slice(), &c.a_hat0, &c.b_hat0].concat();
+        let (mut h, mut scratch) = ([0.0; 2], vec![0.0; integrator.scratch_len(8, 2)]);
+        for k in 0..50 {
+            let z = [0.5 - 0.02 * k as f64, 0.2];
+            let want = dc.step(&z, 0.01, &mut theta, &mut h, &mut scratch).unwrap();
+            let mut out = TsfuzzyOutput::default();
+            let s = unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), 0.01, &mut out) };
+            assert_eq!(s, TsfuzzyStatus::Ok);
+            assert_eq!((out.u, out.v, out.s), (want.u, want.v, want.s));
+            assert_eq!(out.projected as usize, want.projected);
+        }
+        let (mut zh, mut a, mut b, mut hh) = ([0.0; 2], [0.0; 4], [0.0; 2], [0.0; 2]);
+        let s = unsafe {
+            tsfuzzy_estimates(
+                &mut ctl,
+                zh.as_mut_ptr(),
+                a.as_mut_ptr(),
+                b.as_mut_ptr(),
+                hh.as_mut_ptr(),
+            )
+        };
+        assert_eq!(s, TsfuzzyStatus::Ok);
+        assert_eq!([zh.as_slice(), &a, &b].concat(), theta);
+        assert_eq!(hh, h);
+        assert!((hh.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn estimates_save_and_restore_and_bad_ones_are_refused() {
+    let c = Cfg::new();
+    let cfg = c.raw(TSFUZZY_INTEGRATOR_EULER);
+    let mut storage = vec![0.0; 200];
+    let (mut ctl, _) = init(&cfg, &mut storage);
+    let z = [0.4, 0.1];
+    let mut out = TsfuzzyOutput::default();
+    unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), 0.01, &mut out) };
+    // save, step on, restore: the next step repeats
+    let (mut zh, mut a, mut b) = ([0.0; 2], [0.0; 4], [0.0; 2]);
+    unsafe {
+        tsfuzzy_estimates(
+            &mut ctl,
+            zh.as_mut_ptr(),
+            a.as_mut_ptr(),
+            b.as_mut_ptr(),
+            null_mut(),
+        )
+    };
+    let mut first = TsfuzzyOutput::default();
+    unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), 0.01, &mut first) };
+    let s = unsafe { tsfuzzy_set_estimates(&mut ctl, zh.as_ptr(), a.as_ptr(), b.as_ptr()) };
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    let mut again = TsfuzzyOutput::default();
+    unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), 0.01, &mut again) };
+    assert_eq!(first, again);
+    // b_hat inside the band: refused, nothing changes
+    let low = [0.05, 2.0];
+    let s = unsafe { tsfuzzy_set_estimates(&mut ctl, zh.as_ptr(), a.as_ptr(), low.as_ptr()) };
+    assert_eq!(s, TsfuzzyStatus::BadValue);
+    assert!(message(&ctl).contains("b_min"), "{}", message(&ctl));
+    let nan = [f64::NAN, 0.0];
+    let s = unsafe { tsfuzzy_set_estimates(&mut ctl, nan.as_ptr(), a.as_ptr(), b.as_ptr()) };
+    assert_eq!(s, TsfuzzyStatus::BadValue);
+    let s = unsafe { tsfuzzy_set_estimates(&mut ctl, null(), a.as_ptr(), b.as_ptr()) };
+    assert_eq!(s, TsfuzzyStatus::NullPointer);
+    let mut b_now = [0.0; 2];
+    unsafe {
+        tsfuzzy_estimates(
+            &mut ctl,
+            null_mut(),
+            null_mut(),
+            b_now.as_mut_ptr(),
+            null_mut(),
+        )
+    };
+    assert!(b_now[0] >= 0.1 && b_now[1] >= 0.1);
+}
+
+#[test]
+fn invalid_configurations_get_codes_and_messages() {
+    let c = Cfg::new();
+    let mut storage = vec![0.0; 200];
+    let base = c.raw(TSFUZZY_INTEGRATOR_EULER);
+    let cases: Vec<(TsfuzzyConfig, TsfuzzyStatus, &str)> = vec![
+        (
+            TsfuzzyConfig { n: 0, ..base },
+            TsfuzzyStatus::BadDimension,
+            "n",
+        ),
+        (
+            TsfuzzyConfig { n: 17, ..base },
+            TsfuzzyStatus::BadDimension,
+            "n",
+        ),
+        (
+            TsfuzzyConfig {
+                premise_count: 3,
+                ..base
+            },
+            TsfuzzyStatus::BadDimension,
+            "premise_count",
+        ),
+        (
+            TsfuzzyConfig { law: 7, ..base },
+            TsfuzzyStatus::BadValue,
+            "law",
+        ),
+        (
+            TsfuzzyConfig {
+                integrator: 9,
+                ..base
+            },
+            TsfuzzyStatus::BadValue,
+            "integrator",
+        ),
+        (
+            TsfuzzyConfig {
+                deadzone_m: -1.0,
+                ..base
+            },
+            TsfuzzyStatus::BadValue,
+            "slope",
+        ),
+        (
+            TsfuzzyConfig {
+                smooth_width: f64::NAN,
+                ..base
+            },
+            TsfuzzyStatus::BadValue,
+            "width",
+        ),
+        (
+            TsfuzzyConfig { p1: null(), ..base },
+            TsfuzzyStatus::NullPointer,
+            "p1",
+        ),
+        (
+            TsfuzzyConfig {
+                counts: null(),
+                ..base
+            },
+            TsfuzzyStatus::NullPointer,
+            "counts",
+        ),
+    ];
+    for (cfg, want, key) in cases {
+        let (ctl, s) = init(&cfg, &mut storage);
+        assert_eq!(s, want, "{key}");
+        let msg = message(&ctl);
+        assert!(msg.contains(key), "{key}: {msg}");
+        // a failed init leaves a controller that refuses to step
+        let mut ctl = ctl;
+        let z = [0.0; 2];
+        assert_eq!(
+            unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), 0.01, null_mut()) },
+            TsfuzzyStatus::NotInitialized
+        );
+    }
+    // values the core checks: unordered peaks, b_hat0 in the band, NaN
+    let mut bad = Cfg::new();
+    bad.peaks = [1.0, -1.0];
+    let (ctl, s) = init(&bad.raw(0), &mut storage);
+    assert_eq!(s, TsfuzzyStatus::BadValue);
+    assert!(message(&ctl).contains("peaks"));
+    let mut bad = Cfg::new();
+    bad.b_hat0 = [0.01, 2.0];
+    assert_eq!(init(&bad.raw(0), &mut storage).1, TsfuzzyStatus::BadValue);
+    let mut bad = Cfg::new();
+    bad.a_hat0[2] = f64::INFINITY;
+    assert_eq!(init(&bad.raw(0), &mut storage).1, TsfuzzyStatus::BadValue);
+    let mut bad = Cfg::new();
+    bad.gamma[1] = -1.0;
+    assert_eq!(init(&bad.raw(0), &mut storage).1, TsfuzzyStatus::BadValue);
+    // storage too small, or none
+    let (ctl, s) = init(&base, &mut storage[..5]);
+    assert_eq!(s, TsfuzzyStatus::StorageTooSmall);
+    assert!(message(&ctl).contains("storage"));
+    let mut ctl = blank();
+    let s = unsafe { tsfuzzy_init(&mut ctl, &base, null_mut(), 100) };
+    assert_eq!(s, TsfuzzyStatus::NullPointer);
+    // null everything
+    assert_eq!(
+        unsafe { tsfuzzy_init(null_mut(), &base, storage.as_mut_ptr(), 200) },
+        TsfuzzyStatus::NullPointer
+    );
+    let mut ctl = blank();
+    assert_eq!(
+        unsafe { tsfuzzy_init(&mut ctl, null(), storage.as_mut_ptr(), 200) },
+        TsfuzzyStatus::NullPointer
+    );
+    assert_eq!(
+        unsafe { tsfuzzy_storage_len(null(), null_mut()) },
+        TsfuzzyStatus::NullPointer
+    );
+    assert_eq!(unsafe { tsfuzzy_error_message(null(), null_mut(), 0) }, 0);
+}
+
+#[test]
+fn steps_refuse_bad_input_and_the_wrong_float_type() {
+    let c = Cfg::new();
+    let cfg = c.raw(TSFUZZY_INTEGRATOR_RK4);
+    let mut storage = vec![0.0; 200];
+    let (mut ctl, s) = init(&cfg, &mut storage);
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    let z = [0.1, 0.2];
+    for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let s = unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), dt, null_mut()) };
+        assert_eq!(s, TsfuzzyStatus::BadValue, "dt = {dt}");
+        assert!(message(&ctl).contains("dt"));
+    }
+    assert_eq!(
+        unsafe { tsfuzzy_step(&mut ctl, null(), 0.01, null_mut()) },
+        TsfuzzyStatus::NullPointer
+    );
+    // a double controller is not a float one
+    let z32 = [0.1f32, 0.2];
+    assert_eq!(
+        unsafe { tsfuzzy_f32_step(&mut ctl, z32.as_ptr(), 0.01, null_mut()) },
+        TsfuzzyStatus::NotInitialized
+    );
+    let mut never = blank();
+    assert_eq!(
+        unsafe { tsfuzzy_step(&mut never, z.as_ptr(), 0.01, null_mut()) },
+        TsfuzzyStatus::NotInitialized
+    );
+    assert_eq!(
+        unsafe { tsfuzzy_dims(&mut never, null_mut(), null_mut()) },
+        TsfuzzyStatus::NotInitialized
+    );
+    // a short message buffer truncates, NUL-terminated, and reports the full length
+    let mut tiny = [1 as std::ffi::c_char; 4];
+    let len = unsafe { tsfuzzy_error_message(&ctl, tiny.as_mut_ptr(), tiny.len()) };
+    assert!(len > 3);
+    assert_eq!(tiny[3], 0);
+    let name = unsafe { CStr::from_ptr(tsfuzzy_status_name(4)) };
+    assert_eq!(name.to_str().unwrap(), "TSFUZZY_STATUS_STORAGE_TOO_SMALL");
+    let name = unsafe { CStr::from_ptr(tsfuzzy_status_name(-3)) };
+    assert_eq!(name.to_str().unwrap(), "unknown status");
+}
+
+#[test]
+fn f32_controller_follows_the_f64_one_and_rounds_its_checks() {
+    let c = Cfg::new();
+    let cfg = c.raw(TSFUZZY_INTEGRATOR_EULER);
+    let mut s64 = vec![0.0; 200];
+    let mut s32 = vec![0.0f32; 200];
+    let (mut c64, _) = init(&cfg, &mut s64);
+    let mut c32 = blank();
+    let s = unsafe { tsfuzzy_f32_init(&mut c32, &cfg, s32.as_mut_ptr(), s32.len()) };
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    for k in 0..100 {
+        let z = [0.5 * (0.1 * k as f64).cos(), 0.2];
+        let z32 = z.map(|v| v as f32);
+        let (mut o64, mut o32) = (TsfuzzyOutput::default(), TsfuzzyOutputF32::default());
+        unsafe {
+            tsfuzzy_step(&mut c64, z.as_ptr(), 0.01, &mut o64);
+            tsfuzzy_f32_step(&mut c32, z32.as_ptr(), 0.01, &mut o32);
+        }
+        assert!(
+            (f64::from(o32.u) - o64.u).abs() < 1e-4 * (1.0 + o64.u.abs()),
+            "step {k}: {} vs {}",
+            o32.u,
+            o64.u
+        );
+    }
+    // a bound that is positive in double but 0 in float is refused in float
+    let mut tiny = Cfg::new();
+    tiny.b_min = [1e-50, 1e-50];
+    let cfg = tiny.raw(0);
+    assert_eq!(init(&cfg, &mut s64).1, TsfuzzyStatus::Ok);
+    let mut c32 = blank();
+    let s = unsafe { tsfuzzy_f32_init(&mut c32, &cfg, s32.as_mut_ptr(), s32.len()) };
+    assert_eq!(s, TsfuzzyStatus::BadValue);
+    assert!(message(&c32).contains("b_min"), "{}", message(&c32));
+}
+
+#[test]
+fn design_helpers_give_the_papers_a_d_and_p1() {
+    let poles = [-5.0; 4];
+    let mut a_d = [0.0; 4];
+    assert_eq!(
+        unsafe { tsfuzzy_a_d_from_poles(4, poles.as_ptr(), null(), a_d.as_mut_ptr()) },
+        TsfuzzyStatus::Ok
+    );
+    // (s + 5)^4 = s^4 + 20 s^3 + 150 s^2 + 500 s + 625
+    assert_eq!(a_d, [-625.0, -500.0, -150.0, -20.0]);
+    let mut q = [0.0; 16];
+    for i in 0..4 {
+        q[i * 4 + i] = 0.01;
+    }
+    let mut p1 = [0.0; 4];
+    let mut work = vec![0.0; tsfuzzy_lyapunov_work_len(4)];
+    let s = unsafe {
+        tsfuzzy_lyapunov_p1(
+            4,
+            a_d.as_ptr(),
+            q.as_ptr(),
+            p1.as_mut_ptr(),
+            work.as_mut_ptr(),
+            work.len(),
+        )
+    };
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    // the spec's test vector (scheme §9)
+    for (g, w) in p1.iter().zip([8.0e-6, 1.6404e-3, 1.3024e-3, 3.1512e-4]) {
+        assert!((g - w).abs() < 1e-12, "{g} vs {w}");
+    }
+    // unstable poles, unpaired complex poles, short workspace
+    let bad = [1.0, -5.0, -5.0, -5.0];
+    unsafe { tsfuzzy_a_d_from_poles(4, bad.as_ptr(), null(), a_d.as_mut_ptr()) };
+    let s = unsafe {
+        tsfuzzy_lyapunov_p1(
+            4,
+            a_d.as_ptr(),
+            q.as_ptr(),
+            p1.as_mut_ptr(),
+            work.as_mut_ptr(),
+            work.len(),
+        )
+    };
+    assert_eq!(s, TsfuzzyStatus::DesignFailed);
+    let im = [1.0, 0.0, 0.0, 0.0];
+    assert_ne!(
+        unsafe { tsfuzzy_a_d_from_poles(4, poles.as_ptr(), im.as_ptr(), a_d.as_mut_ptr()) },
+        TsfuzzyStatus::Ok
+    );
+    let s = unsafe {
+        tsfuzzy_lyapunov_p1(
+            4,
+            a_d.as_ptr(),
+            q.as_ptr(),
+            p1.as_mut_ptr(),
+            work.as_mut_ptr(),
+            3,
+        )
+    };
+    assert_eq!(s, TsfuzzyStatus::StorageTooSmall);
+    assert_eq!(tsfuzzy_lyapunov_work_len(0), 0);
+}
