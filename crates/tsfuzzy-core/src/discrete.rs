@@ -100,10 +100,11 @@ impl<'a, T: Real> DiscreteController<'a, T> {
                 got: scratch.len(),
             });
         }
+        let Some((zh, a, b)) = split3(state, n, r * n) else {
+            return Err(length_error(len, state.len()));
+        };
         self.ctrl.weights(z, h);
         let (u, v, s) = {
-            let (zh, rest) = state.split_at(n);
-            let (a, b) = rest.split_at(r * n);
             let (u, v) = self.ctrl.command(z, h, a, b);
             (
                 u,
@@ -115,10 +116,12 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         let h_ro: &[T] = h;
         // F(theta; z_k, u_k): z and u held, h(z_k) held with them
         let f = |theta: &[T], d: &mut [T]| -> usize {
-            let (zh, rest) = theta.split_at(n);
-            let (a, b) = rest.split_at(r * n);
-            let (dz, drest) = d.split_at_mut(n);
-            let (da, db) = drest.split_at_mut(r * n);
+            // both have the checked length `len`; the `else` is unreachable
+            let (Some((zh, a, b)), Some((dz, da, db))) =
+                (split3(theta, n, r * n), split3_mut(d, n, r * n))
+            else {
+                return 0;
+            };
             ctrl.estimator_derivative(
                 z,
                 Estimates {
@@ -137,9 +140,15 @@ impl<'a, T: Real> DiscreteController<'a, T> {
             .1
         };
         let b_start = n + r * n;
-        let (work, rest) = scratch.split_at_mut(need - r);
-        let b_old = &mut rest[..r];
-        b_old.copy_from_slice(&state[b_start..]);
+        let Some((work, rest)) = scratch.split_at_mut_checked(need.saturating_sub(r)) else {
+            return Err(length_error(need, scratch.len()));
+        };
+        let (Some(b_old), Some(b_now)) = (rest.get_mut(..r), state.get(b_start..)) else {
+            return Err(length_error(need, scratch.len()));
+        };
+        for (o, b) in b_old.iter_mut().zip(b_now) {
+            *o = *b;
+        }
         let projected = match self.integrator {
             Integrator::Euler => {
                 let p = f(state, work);
@@ -174,6 +183,28 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         }
         Ok(DiscreteOutput { u, v, s, projected })
     }
+}
+
+fn length_error(expected: usize, got: usize) -> CoreError {
+    CoreError::Length {
+        what: "discrete controller state or scratch",
+        expected,
+        got,
+    }
+}
+
+/// `x` as `(first n, next rn, the rest)`, or `None` if it is too short.
+fn split3<T>(x: &[T], n: usize, rn: usize) -> Option<(&[T], &[T], &[T])> {
+    let (a, rest) = x.split_at_checked(n)?;
+    let (b, c) = rest.split_at_checked(rn)?;
+    Some((a, b, c))
+}
+
+/// [`split3`] for a mutable slice.
+fn split3_mut<T>(x: &mut [T], n: usize, rn: usize) -> Option<(&mut [T], &mut [T], &mut [T])> {
+    let (a, rest) = x.split_at_mut_checked(n)?;
+    let (b, c) = rest.split_at_mut_checked(rn)?;
+    Some((a, b, c))
 }
 
 #[cfg(test)]

@@ -44,11 +44,14 @@ pub fn z_hat_derivative<T: Real>(
         return;
     }
     // A_s z_hat: the shift, then the last row a_d . z_hat
-    dz_hat[..n - 1].copy_from_slice(&z_hat[1..n]);
+    // the chain of integrators: dz_hat_j = z_hat_{j+1}
+    for (d, zh) in dz_hat.iter_mut().zip(z_hat.iter().skip(1)).take(n - 1) {
+        *d = *zh;
+    }
     let mut last = crate::dot(a_d, z_hat);
     let mut corr = T::ZERO;
     let mut bsum = T::ZERO;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n)).zip(b_hat) {
+    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
         if *hi == T::ZERO {
             continue; // an idle rule adds nothing
         }
@@ -98,7 +101,7 @@ pub fn adaptive_laws<T: Real>(
     }
     // idle rules (h_i = 0) get g = 0: four multiplications are cheaper
     // than a branch and a memset
-    for ((dai, ga), hi) in da_hat.chunks_exact_mut(n).zip(gamma_a).zip(h) {
+    for ((dai, ga), hi) in da_hat.chunks_exact_mut(n.max(1)).zip(gamma_a).zip(h) {
         let g = *ga * *hi * s;
         for (d, &zj) in dai.iter_mut().zip(z) {
             *d = g * zj;

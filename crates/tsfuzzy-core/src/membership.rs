@@ -18,28 +18,25 @@ use crate::real::Real;
 /// Returns 0 for a `k` out of range or fewer than two peaks (never panics).
 #[inline]
 pub fn triangular_partition<T: Real>(peaks: &[T], k: usize, v: T) -> T {
-    let last = match peaks.len() {
-        0 | 1 => return T::ZERO,
-        len => len - 1,
-    };
+    if peaks.len() < 2 {
+        return T::ZERO;
+    }
     let Some(&c) = peaks.get(k) else {
         return T::ZERO;
     };
     if v <= c {
-        if k == 0 {
-            return T::ONE;
-        }
-        let l = peaks[k - 1];
+        let Some(&l) = k.checked_sub(1).and_then(|i| peaks.get(i)) else {
+            return T::ONE; // k = 0: the left shoulder
+        };
         if v <= l {
             T::ZERO
         } else {
             (v - l) / (c - l)
         }
     } else {
-        if k == last {
-            return T::ONE;
-        }
-        let r = peaks[k + 1];
+        let Some(&r) = peaks.get(k + 1) else {
+            return T::ONE; // k = K-1: the right shoulder
+        };
         if v >= r {
             T::ZERO
         } else {
@@ -56,19 +53,18 @@ pub fn triangular_partition<T: Real>(peaks: &[T], k: usize, v: T) -> T {
 /// w_{k+1}`.
 #[inline]
 pub fn trapezoid_partition<T: Real>(peaks: &[T], half_widths: &[T], k: usize, v: T) -> T {
-    let last = match peaks.len() {
-        0 | 1 => return T::ZERO,
-        len => len - 1,
-    };
+    if peaks.len() < 2 {
+        return T::ZERO;
+    }
     let (Some(&c), Some(&w)) = (peaks.get(k), half_widths.get(k)) else {
         return T::ZERO;
     };
     let (lo, hi) = (c - w, c + w);
     if v < lo {
-        if k == 0 {
+        let Some(&pc) = k.checked_sub(1).and_then(|i| peaks.get(i)) else {
             return T::ONE;
-        }
-        let prev = peaks[k - 1] + half_widths.get(k - 1).copied().unwrap_or(T::ZERO);
+        };
+        let prev = pc + half_widths.get(k - 1).copied().unwrap_or(T::ZERO);
         if v <= prev {
             T::ZERO
         } else {
@@ -77,10 +73,10 @@ pub fn trapezoid_partition<T: Real>(peaks: &[T], half_widths: &[T], k: usize, v:
     } else if v <= hi {
         T::ONE
     } else {
-        if k == last {
+        let Some(&nc) = peaks.get(k + 1) else {
             return T::ONE;
-        }
-        let next = peaks[k + 1] - half_widths.get(k + 1).copied().unwrap_or(T::ZERO);
+        };
+        let next = nc - half_widths.get(k + 1).copied().unwrap_or(T::ZERO);
         if v >= next {
             T::ZERO
         } else {

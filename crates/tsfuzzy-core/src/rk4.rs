@@ -26,6 +26,12 @@ pub struct Rk4<'w, T = f64> {
 impl<'w, T: Real> Rk4<'w, T> {
     /// Binds `work` (at least [`workspace_len`]`(dim)` numbers).
     pub fn new(work: &'w mut [T], dim: usize) -> Result<Self, CoreError> {
+        if dim == 0 {
+            return Err(CoreError::Dimension {
+                what: "RK4 dimension",
+                got: 0,
+            });
+        }
         if work.len() < workspace_len(dim) {
             return Err(CoreError::Length {
                 what: "RK4 workspace",
@@ -33,11 +39,20 @@ impl<'w, T: Real> Rk4<'w, T> {
                 got: work.len(),
             });
         }
-        let (k1, rest) = work.split_at_mut(dim);
-        let (k2, rest) = rest.split_at_mut(dim);
-        let (k3, rest) = rest.split_at_mut(dim);
-        let (k4, rest) = rest.split_at_mut(dim);
-        let stage = &mut rest[..dim];
+        let mut parts = work.chunks_exact_mut(dim);
+        let (Some(k1), Some(k2), Some(k3), Some(k4), Some(stage)) = (
+            parts.next(),
+            parts.next(),
+            parts.next(),
+            parts.next(),
+            parts.next(),
+        ) else {
+            return Err(CoreError::Length {
+                what: "RK4 workspace",
+                expected: workspace_len(dim),
+                got: 0,
+            });
+        };
         Ok(Rk4 {
             k1,
             k2,
@@ -70,9 +85,15 @@ impl<'w, T: Real> Rk4<'w, T> {
         }
         f(t + h, self.stage, self.k4);
         let sixth = h / T::lit(6.0);
-        for (i, yi) in y.iter_mut().enumerate().take(self.k1.len()) {
-            let two = T::lit(2.0);
-            *yi += sixth * (self.k1[i] + two * self.k2[i] + two * self.k3[i] + self.k4[i]);
+        let two = T::lit(2.0);
+        let ks = self
+            .k1
+            .iter()
+            .zip(self.k2.iter())
+            .zip(self.k3.iter())
+            .zip(self.k4.iter());
+        for (yi, (((k1, k2), k3), k4)) in y.iter_mut().zip(ks) {
+            *yi += sixth * (*k1 + two * *k2 + two * *k3 + *k4);
         }
     }
 }

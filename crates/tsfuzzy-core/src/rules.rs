@@ -191,18 +191,27 @@ impl<'a, T: Real> RuleBase<'a, T> {
     /// Grade of set `set` of premise `p` (whose peaks start at `start`).
     #[inline]
     fn grade(&self, p: usize, start: usize, set: usize, v: T) -> T {
-        let k = self.counts[p];
-        let peaks = &self.peaks[start..start + k];
+        let k = self.counts.get(p).copied().unwrap_or(0);
+        let end = start.saturating_add(k);
+        let Some(peaks) = self.peaks.get(start..end) else {
+            return T::NAN; // cannot happen for a checked base
+        };
         match self.shape(p) {
             Shape::Triangle => triangular_partition(peaks, set, v),
             shape => shape.grade(
                 peaks,
-                self.widths.get(start..start + k).unwrap_or(&[]),
-                self.slopes.get(start..start + k).unwrap_or(&[]),
+                self.widths.get(start..end).unwrap_or(&[]),
+                self.slopes.get(start..end).unwrap_or(&[]),
                 set,
                 v,
             ),
         }
+    }
+
+    /// The premise count, bounded by every array `new` checked against it.
+    #[inline]
+    fn np(&self) -> usize {
+        self.premises.len().min(self.counts.len()).min(MAX_STATES)
     }
 
     /// Number of rules `R` (the product of the partition sizes).
@@ -223,8 +232,8 @@ impl<'a, T: Real> RuleBase<'a, T> {
     /// The peaks of premise `p`'s partition.
     pub fn partition(&self, p: usize) -> Option<&'a [T]> {
         let k = *self.counts.get(p)?;
-        let start: usize = self.counts[..p].iter().sum();
-        self.peaks.get(start..start + k)
+        let start: usize = self.counts.iter().take(p).sum();
+        self.peaks.get(start..start.checked_add(k)?)
     }
 
     /// The set (0-based) that rule `rule` uses for premise `p`: the rule
@@ -234,8 +243,8 @@ impl<'a, T: Real> RuleBase<'a, T> {
         if rule >= self.rules || p >= self.premises.len() {
             return None;
         }
-        let below: usize = self.counts[p + 1..].iter().product();
-        Some((rule / below) % self.counts[p])
+        let below: usize = self.counts.iter().skip(p + 1).product();
+        rule.checked_div(below)?.checked_rem(*self.counts.get(p)?)
     }
 
     /// The centre of rule `rule`: each premise variable at its set's peak,
@@ -251,8 +260,11 @@ impl<'a, T: Real> RuleBase<'a, T> {
             let (Some(set), Some(part)) = (self.set_of(rule, p), self.partition(p)) else {
                 continue;
             };
-            if let Some(slot) = out.get_mut(self.premises[p]) {
-                *slot = part[set];
+            if let (Some(slot), Some(&c)) = (
+                self.premises.get(p).and_then(|&i| out.get_mut(i)),
+                part.get(set),
+            ) {
+                *slot = c;
             }
         }
         Ok(())
@@ -273,7 +285,9 @@ impl<'a, T: Real> RuleBase<'a, T> {
     /// [`RuleBase::weights`], also returning, on the sparse path, the `2^p`
     /// rule indices that may be non-zero (`None` otherwise).
     fn weights_sparse(&self, z: &[T], w: &mut [T]) -> (T, Option<[usize; 1 << SPARSE_PREMISES]>) {
-        let np = self.premises.len();
+        // (bounded by what `new` checked, so the optimizer can drop the
+        // bounds checks below: no panic is reachable from a step)
+        let np = self.np();
         if self.shapes.iter().any(|s| !s.is_partition()) {
             // every set may be non-zero: the direct walk
             return (self.weights_per_rule(z, w), None);
@@ -281,10 +295,12 @@ impl<'a, T: Real> RuleBase<'a, T> {
         let mut lo = [0usize; MAX_STATES];
         let mut g_lo = [T::ZERO; MAX_STATES];
         let mut g_hi = [T::ZERO; MAX_STATES];
-        let mut start = 0;
+        let mut start = 0usize;
         for p in 0..np {
             let k = self.counts[p];
-            let part = &self.peaks[start..start + k];
+            let Some(part) = self.peaks.get(start..start.saturating_add(k)) else {
+                return (self.weights_per_rule(z, w), None);
+            };
             let part_start = start;
             start += k;
             let v = match z.get(self.premises[p]) {
@@ -295,7 +311,7 @@ impl<'a, T: Real> RuleBase<'a, T> {
             let j = part
                 .partition_point(|c| *c <= v)
                 .saturating_sub(1)
-                .min(k - 2);
+                .min(k.saturating_sub(2));
             lo[p] = j;
             g_lo[p] = self.grade(p, part_start, j, v);
             g_hi[p] = self.grade(p, part_start, j + 1, v);
@@ -308,7 +324,7 @@ impl<'a, T: Real> RuleBase<'a, T> {
             w.iter_mut().take(self.rules).for_each(|x| *x = T::ZERO);
             let mut sum = T::ZERO;
             let mut live = [usize::MAX; 1 << SPARSE_PREMISES];
-            for combo in 0..(1usize << np) {
+            for (combo, slot) in live.iter_mut().enumerate().take(1usize << np) {
                 let mut index = 0;
                 let mut prod = T::ONE;
                 for p in 0..np {
@@ -320,7 +336,7 @@ impl<'a, T: Real> RuleBase<'a, T> {
                 if let Some(wi) = w.get_mut(index) {
                     *wi = prod;
                 }
-                live[combo] = index;
+                *slot = index;
                 sum += prod;
             }
             return (sum, Some(live));
@@ -359,7 +375,7 @@ impl<'a, T: Real> RuleBase<'a, T> {
     /// every rule. Used for non-numbers (NaN propagates) and as the
     /// reference in tests.
     pub fn weights_per_rule(&self, z: &[T], w: &mut [T]) -> T {
-        let np = self.premises.len();
+        let np = self.np();
         let mut grades = [T::ZERO; MAX_STATES];
         let mut sum = T::ZERO;
         for (rule, wi) in w.iter_mut().take(self.rules).enumerate() {
@@ -368,14 +384,14 @@ impl<'a, T: Real> RuleBase<'a, T> {
             let mut end = self.peaks.len();
             for p in (0..np).rev() {
                 let k = self.counts[p];
-                let start = end - k;
+                let start = end.saturating_sub(k);
                 let v = z.get(self.premises[p]).copied().unwrap_or(T::NAN);
-                grades[p] = self.grade(p, start, rem % k, v);
-                rem /= k;
+                grades[p] = self.grade(p, start, rem.checked_rem(k).unwrap_or(0), v);
+                rem = rem.checked_div(k).unwrap_or(0);
                 end = start;
             }
             let mut prod = grades[0];
-            for g in &grades[1..np] {
+            for g in grades.iter().take(np).skip(1) {
                 prod *= *g;
             }
             *wi = prod;

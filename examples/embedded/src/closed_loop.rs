@@ -1,0 +1,147 @@
+// The paper's loop in f32, no_std and allocation-free: the controller of
+// `paper.rs` rounded to f32, stepped once per millisecond around an f32
+// model of the flexible joint (normal form, RK4, the actuator dead-zone).
+// The microcontroller program (main.rs) runs it; the workspace test
+// crates/tsfuzzy/tests/embedded_example.rs runs the very same code on the
+// host and checks that it converges and matches the simulator.
+
+use tsfuzzy_core::controller::ControllerParams;
+use tsfuzzy_core::discrete::{DiscreteController, DiscreteOutput, Integrator};
+use tsfuzzy_core::membership::Shape;
+use tsfuzzy_core::real::convert_slice;
+use tsfuzzy_core::{Controller, CoreError, DeadZone, Inverse, Law, RuleBase};
+
+use super::paper;
+
+/// The estimator state length `n + R n + R`.
+pub const THETA: usize = paper::N + paper::R * paper::N + paper::R;
+/// Scratch of the estimator step (enough for RK4: `5 theta + R`).
+pub const SCRATCH: usize = 5 * THETA + paper::R;
+
+/// The choices a scenario makes besides its numbers. [`Variant::PAPER`]
+/// is the paper's; the program passes it through `black_box`, so that
+/// every law, inverse, integrator and shape is linked in (and covered by
+/// the no-panic link check).
+#[derive(Clone, Copy, Debug)]
+pub struct Variant {
+    /// The control law.
+    pub law: Law,
+    /// The dead-zone inverse.
+    pub inverse: Inverse<f32>,
+    /// The estimator step.
+    pub integrator: Integrator,
+    /// The premises' set shapes (widths and slopes 1 where used).
+    pub shapes: [Shape; 2],
+}
+
+impl Variant {
+    /// The paper's choices (scheme section 9).
+    pub const PAPER: Variant = Variant {
+        law: Law::Paper,
+        inverse: Inverse::Exact,
+        integrator: Integrator::Euler,
+        shapes: [Shape::Triangle; 2],
+    };
+}
+
+/// One controller sample: what the program measures the cost of.
+pub type StepFn = fn(
+    &DiscreteController<'_, f32>,
+    &[f32],
+    &mut [f32],
+    &mut [f32],
+    &mut [f32],
+) -> Result<DiscreteOutput<f32>, CoreError>;
+
+/// The normal form of eq. 16 in f32: a chain of integrators ending in
+/// `z4' = a(z) + b Phi`.
+fn plant(c: &[f32; 6], z: &[f32; 4], phi: f32) -> [f32; 4] {
+    let (g, ki, kj, b) = (c[0], c[1], c[2], c[3]);
+    let (s, co) = (libm::sinf(z[0]), libm::cosf(z[0]));
+    let a = g * s * (z[1] * z[1] - kj) - z[2] * (ki + kj + g * co);
+    [z[1], z[2], z[3], a + b * phi]
+}
+
+fn rk4(c: &[f32; 6], z: &mut [f32; 4], phi: f32, h: f32) {
+    let add = |z: &[f32; 4], k: &[f32; 4], s: f32| {
+        let mut out = *z;
+        for (o, k) in out.iter_mut().zip(k) {
+            *o += s * k;
+        }
+        out
+    };
+    let k1 = plant(c, z, phi);
+    let k2 = plant(c, &add(z, &k1, 0.5 * h), phi);
+    let k3 = plant(c, &add(z, &k2, 0.5 * h), phi);
+    let k4 = plant(c, &add(z, &k3, h), phi);
+    let ks = k1.iter().zip(&k2).zip(&k3).zip(&k4);
+    for (zi, (((a, b), c), d)) in z.iter_mut().zip(ks) {
+        *zi += h / 6.0 * (a + 2.0 * b + 2.0 * c + d);
+    }
+}
+
+/// Runs `samples` samples of the loop, each controller step through
+/// `step`; returns the final `z` and the last command.
+pub fn run(samples: u32, variant: Variant, step: StepFn) -> Result<([f32; 4], f32), CoreError> {
+    // the configuration in f32 (flash constants rounded at start-up)
+    let mut peaks = [0.0f32; 6];
+    let (mut a_d, mut p1) = ([0.0f32; paper::N], [0.0f32; paper::N]);
+    let (mut gamma_a, mut gamma_b, mut b_min) =
+        ([0.0f32; paper::R], [0.0f32; paper::R], [0.0f32; paper::R]);
+    convert_slice(&paper::PEAKS, &mut peaks);
+    convert_slice(&paper::A_D, &mut a_d);
+    convert_slice(&paper::P1, &mut p1);
+    convert_slice(&paper::GAMMA_A, &mut gamma_a);
+    convert_slice(&paper::GAMMA_B, &mut gamma_b);
+    convert_slice(&paper::B_MIN, &mut b_min);
+    let (m, br, bl) = paper::DEADZONE;
+    let model = DeadZone::new(m as f32, br as f32, bl as f32)?;
+    let ones = [1.0f32; 6];
+    let rules = RuleBase::with_shapes(
+        paper::N,
+        &paper::PREMISES,
+        &peaks,
+        &paper::COUNTS,
+        &variant.shapes,
+        &ones,
+        &ones,
+    )?;
+    let ctrl = Controller::new(
+        rules,
+        ControllerParams {
+            a_d: &a_d,
+            p1: &p1,
+            model,
+            law: variant.law,
+            inverse: variant.inverse,
+            gamma_a: &gamma_a,
+            gamma_b: &gamma_b,
+            b_min: &b_min,
+            adapt: true,
+        },
+    )?;
+    let dc = DiscreteController::new(ctrl, variant.integrator);
+
+    // the controller's state: theta = (z_hat, a_hat, b_hat), weights, scratch
+    let mut theta = [0.0f32; THETA];
+    convert_slice(&paper::ZHAT0, &mut theta[..paper::N]);
+    convert_slice(
+        &paper::A_HAT0,
+        &mut theta[paper::N..paper::N + paper::R * paper::N],
+    );
+    convert_slice(&paper::B_HAT0, &mut theta[paper::N + paper::R * paper::N..]);
+    let (mut h, mut scratch) = ([0.0f32; paper::R], [0.0f32; SCRATCH]);
+
+    // the plant
+    let (mgl, i, j, k) = paper::PLANT;
+    let c = [mgl / i, k / i, k / j, k / (i * j), 0.0, 0.0].map(|x| x as f32);
+    let mut z = paper::Z0.map(|x| x as f32);
+    let dt = paper::PERIOD as f32;
+    let mut u = 0.0;
+    for _ in 0..samples {
+        u = step(&dc, &z, &mut theta, &mut h, &mut scratch)?.u;
+        let phi = model.output(u);
+        rk4(&c, &mut z, phi, dt);
+    }
+    Ok((z, u))
+}
