@@ -13,6 +13,7 @@
 use crate::controller::{Controller, Estimates, EstimatesMut};
 use crate::error::CoreError;
 use crate::real::Real;
+use crate::state::State;
 
 /// How the estimates advance over one sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -183,6 +184,45 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         }
         Ok(DiscreteOutput { u, v, s, projected })
     }
+
+    /// Checks that `state` belongs to this controller (its `n` and `R`)
+    /// and satisfies what [`Controller::check_estimates`] asks (every
+    /// `|b_hat_i| >= b_min_i`): call it before resuming from a saved or
+    /// deserialized state.
+    pub fn check_state<const L: usize>(&self, state: &State<T, L>) -> Result<(), CoreError> {
+        let dims = (self.ctrl.states(), self.ctrl.rules());
+        if state.dims() != dims {
+            return Err(CoreError::Value {
+                what: "state: n and R differ from the controller's",
+            });
+        }
+        self.ctrl.check_estimates(&state.estimates())
+    }
+
+    /// The initial state from `z_hat0`, `a_hat0`, `b_hat0`, checked by
+    /// [`DiscreteController::check_state`].
+    pub fn initial_state<const L: usize>(
+        &self,
+        z_hat: &[T],
+        a_hat: &[T],
+        b_hat: &[T],
+    ) -> Result<State<T, L>, CoreError> {
+        let s = State::new(z_hat, a_hat, b_hat)?;
+        self.check_state(&s)?;
+        Ok(s)
+    }
+
+    /// [`DiscreteController::step`] on a [`State`].
+    pub fn step_state<const L: usize>(
+        &self,
+        z: &[T],
+        dt: T,
+        state: &mut State<T, L>,
+        h: &mut [T],
+        scratch: &mut [T],
+    ) -> Result<DiscreteOutput<T>, CoreError> {
+        self.step(z, dt, state.theta_mut(), h, scratch)
+    }
 }
 
 fn length_error(expected: usize, got: usize) -> CoreError {
@@ -285,6 +325,44 @@ mod tests {
             assert!((th2[i] - th[i]).abs() < 1e-4 * (1.0 + th[i].abs()));
         }
         assert!(e.step(&z, dt, &mut th, &mut h, &mut [0.0; 3]).is_err());
+    }
+
+    #[test]
+    fn a_saved_state_resumes_the_same_trajectory() {
+        let c = ctrl();
+        let dc = DiscreteController::new(c, Integrator::Rk4);
+        let mut s: State<f64, 8> = dc
+            .initial_state(&[0.3, -0.1], &[1.0, 2.0, -1.0, 0.5], &[1.5, 2.5])
+            .unwrap();
+        let (mut h, mut scratch) = ([0.0; 2], [0.0; 42]);
+        let z = |k: usize| [0.5 - 0.01 * k as f64, 0.2];
+        for k in 0..10 {
+            dc.step_state(&z(k), 0.01, &mut s, &mut h, &mut scratch)
+                .unwrap();
+        }
+        let saved = s; // Copy
+        let mut first = [0.0; 10];
+        for (k, u) in first.iter_mut().enumerate() {
+            *u = dc
+                .step_state(&z(10 + k), 0.01, &mut s, &mut h, &mut scratch)
+                .unwrap()
+                .u;
+        }
+        let mut resumed = saved;
+        dc.check_state(&resumed).unwrap();
+        for (k, u) in first.iter().enumerate() {
+            let again = dc
+                .step_state(&z(10 + k), 0.01, &mut resumed, &mut h, &mut scratch)
+                .unwrap();
+            assert_eq!(again.u, *u);
+        }
+        assert_eq!(resumed, s);
+        // a state of another shape, or inside the band, is refused
+        let other: State<f64, 8> = State::new(&[0.0; 3], &[0.0; 3], &[1.0]).unwrap();
+        assert!(dc.check_state(&other).is_err());
+        assert!(dc
+            .initial_state::<8>(&[0.3, -0.1], &[1.0, 2.0, -1.0, 0.5], &[0.05, 2.5])
+            .is_err());
     }
 
     #[test]

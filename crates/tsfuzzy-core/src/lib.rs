@@ -19,6 +19,7 @@
 //! | [`rk4`] | §7 classic fixed-step Runge-Kutta 4 | |
 //! | [`linalg`] | small dense kernels (LU, Cholesky, Jacobi) | |
 //! | [`real`] | the float type: `f32` or `f64` | |
+//! | [`state`] | the estimator state as a `Copy` value (serde with the `serde` feature) | |
 //!
 //! The run-time pieces (membership to [`discrete`]) are generic over
 //! [`Real`] (`f32` and `f64`, one code path, the type parameter defaults
@@ -54,6 +55,7 @@ pub mod membership;
 pub mod real;
 pub mod rk4;
 pub mod rules;
+pub mod state;
 
 pub use complex::Complex;
 pub use control::Law;
