@@ -9,6 +9,8 @@ also checks, against the ELF's symbols, that the loop it emulates is the
 program's own. Instruction counts are exact for the emulated code; cycles
 on a real Cortex-M4F differ (wait states, multi-cycle loads, 14-cycle
 VDIV/VSQRT), which is why the program also reads the DWT cycle counter.
+It also reports the peak stack use (reset frame, loop, controller and plant)
+and, after running the whole 10 s at full speed, the final state.
 
 usage: count.py ELF [SAMPLES]
 """
@@ -55,10 +57,11 @@ uc.reg_write(UC_ARM_REG_SP, sp)
 # the emulator does not model CPACR: switch the FPU on as reset() does
 uc.reg_write(UC_ARM_REG_FPEXC, 0x4000_0000)
 
-counts, state = [], {"in": False, "ret": 0, "n": 0}
+counts, state = [], {"in": False, "ret": 0, "n": 0, "low": sp}
 
 
 def hook(uc, address, size, _):
+    state["low"] = min(state["low"], uc.reg_read(UC_ARM_REG_SP))
     if not state["in"]:
         if address == step:
             state.update({"in": True, "ret": uc.reg_read(UC_ARM_REG_LR) & ~1, "n": 0})
@@ -91,7 +94,8 @@ run(count=200_000_000)
 if len(counts) < samples or word(4) != len(counts):
     sys.exit(f"emulation stopped after {len(counts)} steps (program counted {word(4)})")
 print(f"{elf}: {len(counts)} controller steps, instructions per step: "
-      f"min {min(counts)}, median {statistics.median(counts):.0f}, max {max(counts)}")
+      f"min {min(counts)}, median {statistics.median(counts):.0f}, max {max(counts)}; "
+      f"peak stack {sp - state['low']} bytes")
 
 # the rest of the 10 s at full speed, until the program sets its done flag
 uc.hook_del(code)
