@@ -121,6 +121,11 @@ int main(int argc, char **argv) {
     uint32_t integrator = (argc > 2 && strcmp(argv[2], "rk4") == 0) ? TSFUZZY_INTEGRATOR_RK4
                                                                     : TSFUZZY_INTEGRATOR_EULER;
     int single = argc > 3 && strcmp(argv[3], "f32") == 0;
+    if (sample_every < 1 || (argc > 2 && strcmp(argv[2], "rk4") != 0 && strcmp(argv[2], "euler") != 0) ||
+        (argc > 3 && !single && strcmp(argv[3], "f64") != 0) || argc > 4) {
+        fprintf(stderr, "usage: %s [SAMPLE_EVERY >= 1 [euler|rk4 [f64|f32]]]\n", argv[0]);
+        return 2;
+    }
     const double h = 0.001, duration = 10.0;
     const long steps = 10000; /* duration / h */
     const double dz_m = 1.0, dz_br = 0.75, dz_bl = -0.75;

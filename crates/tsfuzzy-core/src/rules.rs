@@ -59,7 +59,17 @@ impl<'a, T: Real> RuleBase<'a, T> {
                 got: counts.len(),
             });
         }
-        let total: usize = counts.iter().sum();
+        if counts.iter().any(|&k| k < 2) {
+            return Err(CoreError::Value {
+                what: "every partition needs at least two peaks",
+            });
+        }
+        let total = counts
+            .iter()
+            .try_fold(0usize, |acc, &k| acc.checked_add(k))
+            .ok_or(CoreError::Value {
+                what: "too many peaks",
+            })?;
         if total != peaks.len() {
             return Err(CoreError::Length {
                 what: "peaks",
@@ -68,7 +78,7 @@ impl<'a, T: Real> RuleBase<'a, T> {
             });
         }
         for (i, &p) in premises.iter().enumerate() {
-            if p >= n || premises[..i].contains(&p) {
+            if p >= n || premises.iter().take(i).any(|&q| q == p) {
                 return Err(CoreError::Value {
                     what: "premises must be distinct state indices below n",
                 });
@@ -77,12 +87,8 @@ impl<'a, T: Real> RuleBase<'a, T> {
         let mut rules = 1usize;
         let mut start = 0;
         for &k in counts {
-            if k < 2 {
-                return Err(CoreError::Value {
-                    what: "every partition needs at least two peaks",
-                });
-            }
-            let part = &peaks[start..start + k];
+            // start + k <= total = peaks.len(), checked above
+            let part = peaks.get(start..start + k).unwrap_or(&[]);
             if part.iter().any(|c| !c.is_finite()) || part.windows(2).any(|w| w[0] >= w[1]) {
                 return Err(CoreError::Value {
                     what: "peaks must be finite and strictly increasing",
@@ -93,9 +99,12 @@ impl<'a, T: Real> RuleBase<'a, T> {
                 what: "too many rules",
             })?;
         }
+        // stride[p] = product of the sizes after p (each <= rules: no overflow)
         let mut stride = [1usize; MAX_STATES];
-        for p in (0..premises.len().saturating_sub(1)).rev() {
-            stride[p] = stride[p + 1] * counts[p + 1];
+        let mut below = 1usize;
+        for (s, &k) in stride.iter_mut().zip(counts).rev() {
+            *s = below;
+            below = below.saturating_mul(k);
         }
         Ok(RuleBase {
             premises,
@@ -145,14 +154,18 @@ impl<'a, T: Real> RuleBase<'a, T> {
             }
         }
         let mut start = 0;
-        for (p, &k) in counts.iter().enumerate() {
-            let c = &peaks[start..start + k];
+        for (&k, &shape) in counts.iter().zip(shapes) {
+            // start + k <= peaks.len(): RuleBase::new checked the counts
+            let c = peaks.get(start..start + k).unwrap_or(&[]);
             let w = widths.get(start..start + k).unwrap_or(&[]);
-            match shapes[p] {
+            let b = slopes.get(start..start + k).unwrap_or(&[]);
+            match shape {
                 Shape::Triangle => {}
                 Shape::Trapezoid => {
                     if w.iter().any(|x| !(x.is_finite() && *x >= T::ZERO))
-                        || (0..k - 1).any(|j| !(c[j] + w[j] < c[j + 1] - w[j + 1]))
+                        || c.windows(2)
+                            .zip(w.windows(2))
+                            .any(|(c, w)| !(c[0] + w[0] < c[1] - w[1]))
                     {
                         return Err(CoreError::Value {
                             what: "trapezoid half-widths must be >= 0 and leave a slope between neighbouring tops",
@@ -165,11 +178,7 @@ impl<'a, T: Real> RuleBase<'a, T> {
                             what: "Gaussian and bell widths must be finite and > 0",
                         });
                     }
-                    if shapes[p] == Shape::Bell
-                        && slopes[start..start + k]
-                            .iter()
-                            .any(|x| !(x.is_finite() && *x > T::ZERO))
-                    {
+                    if shape == Shape::Bell && b.iter().any(|x| !(x.is_finite() && *x > T::ZERO)) {
                         return Err(CoreError::Value {
                             what: "bell slopes must be finite and > 0",
                         });
@@ -471,6 +480,9 @@ mod tests {
         assert!(RuleBase::new(4, &[0, 1], &[0.0, 0.0, 1.0, 2.0], &[2, 2]).is_err());
         assert!(RuleBase::new(4, &[0], &[1.0], &[1]).is_err());
         assert!(RuleBase::<f64>::new(4, &[], &[], &[]).is_err());
+        // counts whose sum wraps around to the number of peaks: an error, not a panic
+        assert!(RuleBase::new(2, &[0, 1], &[0.0, 1.0], &[usize::MAX, 3]).is_err());
+        assert!(RuleBase::new(2, &[0, 1], &[0.0, 1.0], &[usize::MAX, 1]).is_err());
     }
 
     proptest! {

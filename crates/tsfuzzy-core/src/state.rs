@@ -18,6 +18,11 @@ pub const fn state_len(n: usize, rules: usize) -> usize {
     n + rules * n + rules
 }
 
+/// [`state_len`], or `None` where it overflows.
+pub fn checked_state_len(n: usize, rules: usize) -> Option<usize> {
+    n.checked_add(rules.checked_mul(n)?)?.checked_add(rules)
+}
+
 /// The estimates of a controller with `n` states and `r` rules, stored in
 /// the first [`state_len`]`(n, r)` of `L` numbers.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,7 +50,8 @@ impl<T: Real, const L: usize> State<T, L> {
                 got: a_hat.len(),
             });
         }
-        let len = state_len(n, r);
+        // the three slices exist, so their total length fits a usize
+        let len = z_hat.len() + a_hat.len() + b_hat.len();
         if len > L {
             return Err(CoreError::Length {
                 what: "state capacity L",
@@ -100,7 +106,7 @@ impl<T: Real, const L: usize> State<T, L> {
 
 #[cfg(feature = "serde")]
 mod serde_impl {
-    use super::{state_len, State};
+    use super::{checked_state_len, State};
     use crate::real::Real;
     use core::fmt;
     use core::marker::PhantomData;
@@ -197,7 +203,7 @@ mod serde_impl {
                 theta: [T; L],
                 len: usize,
             ) -> Result<State<T, L>, E> {
-                if n == 0 || r == 0 || n.checked_mul(r).is_none() || state_len(n, r) != len {
+                if n == 0 || r == 0 || checked_state_len(n, r) != Some(len) {
                     return Err(E::custom(format_args!(
                         "theta has {len} numbers; n = {n} and r = {r} need n + r n + r"
                     )));
@@ -235,6 +241,8 @@ mod tests {
         );
         assert!(State::<f32, 12>::new(&[], &[], &[1.0]).is_err());
         assert_eq!(state_len(4, 9), 49);
+        assert_eq!(checked_state_len(4, 9), Some(49));
+        assert_eq!(checked_state_len(2, usize::MAX / 2), None);
     }
 
     #[cfg(feature = "serde")]
@@ -257,6 +265,7 @@ mod tests {
             r#"{"n":0,"r":2,"theta":[]}"#,
             r#"{"n":2,"theta":[1,2,3,4,5,6,7,8]}"#,
             r#"{"n":2,"r":2,"theta":[1,2,3,4,5,6,7,8],"x":1}"#,
+            r#"{"n":2,"r":9223372036854775807,"theta":[1,2,3,4,5,6,7,8]}"#,
         ] {
             assert!(
                 serde_json::from_str::<State<f32, 16>>(bad).is_err(),

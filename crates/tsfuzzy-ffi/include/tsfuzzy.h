@@ -24,8 +24,9 @@
 // Size of [`TsfuzzyController`] in 64-bit words.
 #define TSFUZZY_CONTROLLER_WORDS 64
 
-// What a call did. 0 is success; every other value is an error and leaves
-// the controller as it was.
+// What a call did. 0 is success; every other value is an error. A failed
+// step or `set_estimates` leaves the controller as it was; a failed init
+// leaves it uninitialized (it refuses to step) and its storage unspecified.
 typedef enum TsfuzzyStatus {
   // Success.
   TSFUZZY_STATUS_OK = 0,
@@ -98,7 +99,9 @@ typedef struct TsfuzzyConfig {
 
 // A controller: caller-allocated, fixed size, filled by [`tsfuzzy_init`]
 // or [`tsfuzzy_f32_init`]. Its contents are private; it refers to the
-// storage array given at initialization, which must outlive it.
+// storage array given at initialization, which must outlive it (a copy of
+// the struct refers to the same storage). Zero it (`= {0}`) or
+// initialize it before any other call reads it.
 typedef struct TsfuzzyController {
   // Private.
   uint64_t words[TSFUZZY_CONTROLLER_WORDS];

@@ -13,7 +13,7 @@
 //! - **Error codes, never a crash.** Every function checks its pointers
 //!   and the configuration (the same checks as a scenario's controller and
 //!   estimator sections: finite values, `b_min > 0`, `|b_hat0| >= b_min`,
-//!   ordered peaks, ...) and returns a [`TsfuzzyStatus`];
+//!   ordered peaks, a Hurwitz `a_d`, ...) and returns a [`TsfuzzyStatus`];
 //!   [`tsfuzzy_error_message`] says what was wrong. No function panics
 //!   across the boundary (each is also wrapped in `catch_unwind`).
 //! - **f64 and f32.** `tsfuzzy_*` computes in `double`, `tsfuzzy_f32_*` in
@@ -23,21 +23,23 @@
 //!   [`tsfuzzy_lyapunov_p1`] give `a_d` and `p1` from poles and `Q` (scheme
 //!   §4), with caller-provided workspace.
 //!
-//! Pointers passed in must point to arrays of the documented lengths; that
-//! is the one thing C cannot let us check.
+//! Pointers passed in must point to arrays of the documented lengths, and
+//! the configuration's arrays must not overlap the storage: that is what C
+//! cannot let us check.
 #![deny(unsafe_op_in_unsafe_fn)]
 #![warn(missing_docs)]
 
 use core::ffi::c_char;
-use core::mem::{align_of, size_of};
+use core::mem::{align_of, size_of, MaybeUninit};
 use core::panic::AssertUnwindSafe;
 use tsfuzzy_core::controller::{ControllerParams, Estimates};
 use tsfuzzy_core::discrete::{DiscreteController, Integrator};
 use tsfuzzy_core::real::Real;
 use tsfuzzy_core::{Complex, Controller, CoreError, DeadZone, Inverse, Law, RuleBase, MAX_STATES};
 
-/// What a call did. 0 is success; every other value is an error and leaves
-/// the controller as it was.
+/// What a call did. 0 is success; every other value is an error. A failed
+/// step or `set_estimates` leaves the controller as it was; a failed init
+/// leaves it uninitialized (it refuses to step) and its storage unspecified.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TsfuzzyStatus {
@@ -156,12 +158,28 @@ pub struct TsfuzzyOutputF32 {
 
 /// A controller: caller-allocated, fixed size, filled by [`tsfuzzy_init`]
 /// or [`tsfuzzy_f32_init`]. Its contents are private; it refers to the
-/// storage array given at initialization, which must outlive it.
+/// storage array given at initialization, which must outlive it (a copy of
+/// the struct refers to the same storage). Zero it (`= {0}`) or
+/// initialize it before any other call reads it.
 #[repr(C)]
-#[derive(Clone, Copy)]
 pub struct TsfuzzyController {
     /// Private.
-    pub words: [u64; TSFUZZY_CONTROLLER_WORDS],
+    pub words: [MaybeUninit<u64>; TSFUZZY_CONTROLLER_WORDS],
+}
+
+impl TsfuzzyController {
+    /// A zeroed, not yet initialized controller (for Rust callers).
+    pub const fn zeroed() -> Self {
+        TsfuzzyController {
+            words: [MaybeUninit::new(0); TSFUZZY_CONTROLLER_WORDS],
+        }
+    }
+}
+
+impl Default for TsfuzzyController {
+    fn default() -> Self {
+        Self::zeroed()
+    }
 }
 
 const MAGIC_F64: u64 = 0x7473_667a_7a79_3634; // "tsfzzy64"
@@ -310,14 +328,18 @@ unsafe fn sizes(
     let counts = unsafe { slice(cfg.counts, cfg.premise_count) };
     let mut r = 1usize;
     let mut peaks = 0usize;
+    let too_many = (
+        TsfuzzyStatus::BadDimension,
+        CoreError::Value {
+            what: "too many rules",
+        },
+    );
     for &k in counts {
-        r = r.checked_mul(k as usize).ok_or((
-            TsfuzzyStatus::BadDimension,
-            CoreError::Value {
-                what: "too many rules",
-            },
-        ))?;
-        peaks += k as usize;
+        if k < 2 {
+            return Err(bad("counts: every partition needs at least two peaks"));
+        }
+        r = r.checked_mul(k as usize).ok_or(too_many)?;
+        peaks = peaks.checked_add(k as usize).ok_or(too_many)?;
     }
     if r > 1 << 20 {
         return Err((
@@ -486,8 +508,9 @@ unsafe fn init<T: Magic>(
     }
     // SAFETY: non-null; a TsfuzzyController is plain words.
     let words = unsafe { &mut (*ctl).words };
-    words[0] = 0; // not initialized until the end
-    let fail = |words: &mut [u64; TSFUZZY_CONTROLLER_WORDS], (s, e): (TsfuzzyStatus, CoreError)| {
+    words[0] = MaybeUninit::new(0); // not initialized until the end
+    let fail = |words: &mut [MaybeUninit<u64>; TSFUZZY_CONTROLLER_WORDS],
+                (s, e): (TsfuzzyStatus, CoreError)| {
         // keep the reason for tsfuzzy_error_message; not usable for steps
         let inner = Inner::<T> {
             magic: T::FAILED,
@@ -575,6 +598,11 @@ unsafe fn init<T: Magic>(
             )
         }
     };
+    // SAFETY: non-null (checked above), `n` values by contract.
+    let a_d = unsafe { slice(cfg.a_d, n) };
+    if a_d.iter().all(|x| x.is_finite()) && !tsfuzzy_core::companion::is_hurwitz(a_d) {
+        return fail(words, (TsfuzzyStatus::DesignFailed, CoreError::NotHurwitz));
+    }
     let inverse = if cfg.smooth_width == 0.0 {
         Inverse::Exact
     } else {
@@ -608,6 +636,14 @@ unsafe fn init<T: Magic>(
         fill(&mut th[n..n + r * n], slice(cfg.a_hat0, r * n));
         fill(&mut th[n + r * n..], slice(cfg.b_hat0, r));
     }
+    // the weights and the scratch start at zero
+    st[layout.h..layout.total]
+        .iter_mut()
+        .for_each(|x| *x = T::ZERO);
+    if theta_not_finite(&st[layout.theta..layout.h]) {
+        return fail(words, bad("zhat0, a_hat0 and b_hat0 must be finite"));
+    }
+    // `st` is not used below: `inner.with` makes its own view of storage
     let mut inner = Inner::<T> {
         magic: T::MAGIC,
         n,
@@ -646,9 +682,6 @@ unsafe fn init<T: Magic>(
     if let Err(e) = checked {
         return fail(words, (status_of(&e), e));
     }
-    if theta_not_finite(&st[layout.theta..layout.h]) {
-        return fail(words, bad("zhat0, a_hat0 and b_hat0 must be finite"));
-    }
     inner.last_status = TsfuzzyStatus::Ok;
     // SAFETY: size and alignment asserted at compile time.
     unsafe { core::ptr::write(words.as_mut_ptr().cast::<Inner<T>>(), inner) };
@@ -667,8 +700,9 @@ unsafe fn inner<'a, T: Magic>(ctl: *mut TsfuzzyController) -> Option<&'a mut Inn
     if ctl.is_null() {
         return None;
     }
-    // SAFETY: non-null; reading a plain word.
-    let magic = unsafe { (*ctl).words[0] };
+    // SAFETY: non-null; the first word is always written (by init, or by
+    // the caller zeroing the struct, as the header asks).
+    let magic = unsafe { (*ctl).words[0].assume_init() };
     if magic != T::MAGIC {
         return None;
     }
@@ -703,6 +737,12 @@ unsafe fn step<T: Magic>(
     let n = c.n;
     // SAFETY: `z` points to `n` values by contract.
     let z = unsafe { slice(z, n) };
+    if z.iter().any(|x| !x.is_finite()) {
+        c.last_error = Some(CoreError::Value {
+            what: "z must be finite",
+        });
+        return TsfuzzyStatus::BadValue;
+    }
     // SAFETY: `c` came from init.
     let r = unsafe {
         c.with(|dc, theta, h, scratch| {
@@ -1067,7 +1107,8 @@ pub unsafe extern "C" fn tsfuzzy_error_message(
         }
         // SAFETY: non-null, plain words.
         let words = unsafe { &(*ctl).words };
-        let magic = words[0];
+        // SAFETY: as in `inner`: the first word is always written.
+        let magic = unsafe { words[0].assume_init() };
         let err = match magic {
             // SAFETY: init (or its failure path) wrote an Inner<f64> here.
             MAGIC_F64 | FAILED_F64 => unsafe { (*words.as_ptr().cast::<Inner<f64>>()).last_error },

@@ -61,9 +61,30 @@ impl Cfg {
 }
 
 fn blank() -> TsfuzzyController {
-    TsfuzzyController {
-        words: [0; TSFUZZY_CONTROLLER_WORDS],
-    }
+    TsfuzzyController::zeroed()
+}
+
+/// The estimates and weights of a double controller, as one vector.
+fn snapshot(ctl: &mut TsfuzzyController) -> Vec<f64> {
+    let (mut zh, mut a, mut b, mut h) = ([0.0; 2], [0.0; 4], [0.0; 2], [0.0; 2]);
+    let s = unsafe {
+        tsfuzzy_estimates(
+            ctl,
+            zh.as_mut_ptr(),
+            a.as_mut_ptr(),
+            b.as_mut_ptr(),
+            h.as_mut_ptr(),
+        )
+    };
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    [zh.as_slice(), &a, &b, &h].concat()
+}
+
+fn step_ok(ctl: &mut TsfuzzyController, z: &[f64; 2]) -> TsfuzzyOutput {
+    let mut out = TsfuzzyOutput::default();
+    let s = unsafe { tsfuzzy_step(ctl, z.as_ptr(), 0.01, &mut out) };
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    out
 }
 
 fn message(ctl: &TsfuzzyController) -> String {
@@ -158,30 +179,24 @@ fn the_c_api_steps_the_cores_discrete_controller() {
 fn estimates_save_and_restore_and_bad_ones_are_refused() {
     let c = Cfg::new();
     let cfg = c.raw(TSFUZZY_INTEGRATOR_EULER);
-    let mut storage = vec![0.0; 200];
-    let (mut ctl, _) = init(&cfg, &mut storage);
+    let mut storage = vec![f64::NAN; 200]; // old contents must not leak out
+    let (mut ctl, s) = init(&cfg, &mut storage);
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    // before any step the weights read back as zero
+    assert!(snapshot(&mut ctl)[8..].iter().all(|h| *h == 0.0));
     let z = [0.4, 0.1];
-    let mut out = TsfuzzyOutput::default();
-    unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), 0.01, &mut out) };
+    step_ok(&mut ctl, &z);
     // save, step on, restore: the next step repeats
-    let (mut zh, mut a, mut b) = ([0.0; 2], [0.0; 4], [0.0; 2]);
-    unsafe {
-        tsfuzzy_estimates(
-            &mut ctl,
-            zh.as_mut_ptr(),
-            a.as_mut_ptr(),
-            b.as_mut_ptr(),
-            null_mut(),
-        )
-    };
-    let mut first = TsfuzzyOutput::default();
-    unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), 0.01, &mut first) };
+    let saved = snapshot(&mut ctl);
+    let (zh, a, b) = (&saved[..2], &saved[2..6], &saved[6..8]);
+    let first = step_ok(&mut ctl, &z);
     let s = unsafe { tsfuzzy_set_estimates(&mut ctl, zh.as_ptr(), a.as_ptr(), b.as_ptr()) };
     assert_eq!(s, TsfuzzyStatus::Ok);
-    let mut again = TsfuzzyOutput::default();
-    unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), 0.01, &mut again) };
+    let again = step_ok(&mut ctl, &z);
+    assert_ne!(first.u, 0.0);
     assert_eq!(first, again);
-    // b_hat inside the band: refused, nothing changes
+    let before = snapshot(&mut ctl);
+    // b_hat inside the band, a NaN, a NULL: refused, and nothing changes
     let low = [0.05, 2.0];
     let s = unsafe { tsfuzzy_set_estimates(&mut ctl, zh.as_ptr(), a.as_ptr(), low.as_ptr()) };
     assert_eq!(s, TsfuzzyStatus::BadValue);
@@ -191,17 +206,7 @@ fn estimates_save_and_restore_and_bad_ones_are_refused() {
     assert_eq!(s, TsfuzzyStatus::BadValue);
     let s = unsafe { tsfuzzy_set_estimates(&mut ctl, null(), a.as_ptr(), b.as_ptr()) };
     assert_eq!(s, TsfuzzyStatus::NullPointer);
-    let mut b_now = [0.0; 2];
-    unsafe {
-        tsfuzzy_estimates(
-            &mut ctl,
-            null_mut(),
-            null_mut(),
-            b_now.as_mut_ptr(),
-            null_mut(),
-        )
-    };
-    assert!(b_now[0] >= 0.1 && b_now[1] >= 0.1);
+    assert_eq!(snapshot(&mut ctl), before);
 }
 
 #[test]
@@ -321,6 +326,36 @@ fn invalid_configurations_get_codes_and_messages() {
         TsfuzzyStatus::NullPointer
     );
     assert_eq!(unsafe { tsfuzzy_error_message(null(), null_mut(), 0) }, 0);
+    // partitions of fewer than two sets, and an unstable a_d
+    let mut one_set = Cfg::new();
+    one_set.counts = [1];
+    let cfg = one_set.raw(0);
+    let mut len = 0;
+    assert_eq!(
+        unsafe { tsfuzzy_storage_len(&cfg, &mut len) },
+        TsfuzzyStatus::BadValue
+    );
+    assert_eq!(init(&cfg, &mut storage).1, TsfuzzyStatus::BadValue);
+    let mut unstable = Cfg::new();
+    unstable.a_d = [4.0, -4.0];
+    let (ctl, s) = init(&unstable.raw(0), &mut storage);
+    assert_eq!(s, TsfuzzyStatus::DesignFailed);
+    assert!(message(&ctl).contains("Hurwitz"), "{}", message(&ctl));
+    // re-initializing a live controller with a bad configuration leaves it
+    // uninitialized, not half-configured; a good one makes it usable again
+    let (mut live, s) = init(&base, &mut storage);
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    let bad = TsfuzzyConfig { law: 9, ..base };
+    let s = unsafe { tsfuzzy_init(&mut live, &bad, storage.as_mut_ptr(), storage.len()) };
+    assert_eq!(s, TsfuzzyStatus::BadValue);
+    let z = [0.0; 2];
+    assert_eq!(
+        unsafe { tsfuzzy_step(&mut live, z.as_ptr(), 0.01, null_mut()) },
+        TsfuzzyStatus::NotInitialized
+    );
+    let s = unsafe { tsfuzzy_init(&mut live, &base, storage.as_mut_ptr(), storage.len()) };
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    step_ok(&mut live, &[0.1, 0.1]);
 }
 
 #[test]
@@ -331,11 +366,24 @@ fn steps_refuse_bad_input_and_the_wrong_float_type() {
     let (mut ctl, s) = init(&cfg, &mut storage);
     assert_eq!(s, TsfuzzyStatus::Ok);
     let z = [0.1, 0.2];
+    step_ok(&mut ctl, &z);
+    let before = snapshot(&mut ctl);
     for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let s = unsafe { tsfuzzy_step(&mut ctl, z.as_ptr(), dt, null_mut()) };
         assert_eq!(s, TsfuzzyStatus::BadValue, "dt = {dt}");
         assert!(message(&ctl).contains("dt"));
     }
+    // a measurement that is not a number never reaches the estimates
+    for bad in [[f64::NAN, 0.2], [0.1, f64::INFINITY]] {
+        let s = unsafe { tsfuzzy_step(&mut ctl, bad.as_ptr(), 0.01, null_mut()) };
+        assert_eq!(s, TsfuzzyStatus::BadValue);
+        assert!(
+            message(&ctl).contains("z must be finite"),
+            "{}",
+            message(&ctl)
+        );
+    }
+    assert_eq!(snapshot(&mut ctl), before);
     assert_eq!(
         unsafe { tsfuzzy_step(&mut ctl, null(), 0.01, null_mut()) },
         TsfuzzyStatus::NullPointer
@@ -379,11 +427,11 @@ fn f32_controller_follows_the_f64_one_and_rounds_its_checks() {
     for k in 0..100 {
         let z = [0.5 * (0.1 * k as f64).cos(), 0.2];
         let z32 = z.map(|v| v as f32);
-        let (mut o64, mut o32) = (TsfuzzyOutput::default(), TsfuzzyOutputF32::default());
-        unsafe {
-            tsfuzzy_step(&mut c64, z.as_ptr(), 0.01, &mut o64);
-            tsfuzzy_f32_step(&mut c32, z32.as_ptr(), 0.01, &mut o32);
-        }
+        let o64 = step_ok(&mut c64, &z);
+        let mut o32 = TsfuzzyOutputF32::default();
+        let s = unsafe { tsfuzzy_f32_step(&mut c32, z32.as_ptr(), 0.01, &mut o32) };
+        assert_eq!(s, TsfuzzyStatus::Ok);
+        assert!(o32.u != 0.0 && o32.u.is_finite());
         assert!(
             (f64::from(o32.u) - o64.u).abs() < 1e-4 * (1.0 + o64.u.abs()),
             "step {k}: {} vs {}",

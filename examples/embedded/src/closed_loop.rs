@@ -83,25 +83,30 @@ fn rk4(c: &[f32; 6], z: &mut [f32; 4], phi: f32, h: f32) {
 /// Runs `samples` samples of the loop, each controller step through
 /// `step`; returns the final `z` and the last command.
 pub fn run(samples: u32, variant: Variant, step: StepFn) -> Result<([f32; 4], f32), CoreError> {
-    // the configuration in f32 (flash constants rounded at start-up)
+    // the configuration in f32 (flash constants rounded at start-up); every
+    // number goes through black_box, so that the set-up checks are compiled
+    // for values the optimizer cannot see (and the no-panic link check
+    // covers them)
+    use core::hint::black_box as opaque;
     let mut peaks = [0.0f32; 6];
     let (mut a_d, mut p1) = ([0.0f32; paper::N], [0.0f32; paper::N]);
     let (mut gamma_a, mut gamma_b, mut b_min) =
         ([0.0f32; paper::R], [0.0f32; paper::R], [0.0f32; paper::R]);
-    convert_slice(&paper::PEAKS, &mut peaks);
-    convert_slice(&paper::A_D, &mut a_d);
-    convert_slice(&paper::P1, &mut p1);
-    convert_slice(&paper::GAMMA_A, &mut gamma_a);
-    convert_slice(&paper::GAMMA_B, &mut gamma_b);
-    convert_slice(&paper::B_MIN, &mut b_min);
-    let (m, br, bl) = paper::DEADZONE;
+    convert_slice(&opaque(paper::PEAKS), &mut peaks);
+    convert_slice(&opaque(paper::A_D), &mut a_d);
+    convert_slice(&opaque(paper::P1), &mut p1);
+    convert_slice(&opaque(paper::GAMMA_A), &mut gamma_a);
+    convert_slice(&opaque(paper::GAMMA_B), &mut gamma_b);
+    convert_slice(&opaque(paper::B_MIN), &mut b_min);
+    let (premises, counts) = (opaque(paper::PREMISES), opaque(paper::COUNTS));
+    let (m, br, bl) = opaque(paper::DEADZONE);
     let model = DeadZone::new(m as f32, br as f32, bl as f32)?;
     let ones = [1.0f32; 6];
     let rules = RuleBase::with_shapes(
-        paper::N,
-        &paper::PREMISES,
+        opaque(paper::N),
+        &premises,
         &peaks,
-        &paper::COUNTS,
+        &counts,
         &variant.shapes,
         &ones,
         &ones,
@@ -124,12 +129,18 @@ pub fn run(samples: u32, variant: Variant, step: StepFn) -> Result<([f32; 4], f3
 
     // the controller's state: theta = (z_hat, a_hat, b_hat), weights, scratch
     let mut theta = [0.0f32; THETA];
-    convert_slice(&paper::ZHAT0, &mut theta[..paper::N]);
-    convert_slice(
-        &paper::A_HAT0,
-        &mut theta[paper::N..paper::N + paper::R * paper::N],
-    );
-    convert_slice(&paper::B_HAT0, &mut theta[paper::N + paper::R * paper::N..]);
+    {
+        let (zh, rest) = theta.split_at_mut(paper::N);
+        let (a, b) = rest.split_at_mut(paper::R * paper::N);
+        convert_slice(&opaque(paper::ZHAT0), zh);
+        convert_slice(&opaque(paper::A_HAT0), a);
+        convert_slice(&opaque(paper::B_HAT0), b);
+        dc.controller().check_estimates(&tsfuzzy_core::Estimates {
+            z_hat: zh,
+            a_hat: a,
+            b_hat: b,
+        })?;
+    }
     let (mut h, mut scratch) = ([0.0f32; paper::R], [0.0f32; SCRATCH]);
 
     // the plant
