@@ -83,3 +83,58 @@ fn rule_weights(bencher: divan::Bencher) {
     let mut h = [0.0; 9];
     bencher.bench_local(|| divan::black_box(ctrl.weights(divan::black_box(&z), &mut h)));
 }
+
+/// One sample of the shipped discrete controller (`DiscreteController::step`:
+/// weights, law, inverse, and the Euler estimator step) in f64 and f32: the
+/// same generic code in both types.
+#[divan::bench(types = [f64, f32])]
+fn discrete_step<T: tsfuzzy_core::Real>(bencher: divan::Bencher) {
+    use tsfuzzy_core::discrete::{DiscreteController, Integrator};
+    use tsfuzzy_core::real::convert_slice;
+    let conv = |x: &[f64]| -> Vec<T> {
+        let mut v = vec![T::ZERO; x.len()];
+        convert_slice(x, &mut v);
+        v
+    };
+    let (peaks, a_d, p1) = (conv(&PEAKS), conv(&A_D), conv(&P1));
+    let (ga, gb, bmin) = (
+        conv(&[
+            75.5, 750.5, 503.0169, 75.5, 750.5, 503.0169, 75.5, 750.5, 1503.0169,
+        ]),
+        conv(&[1000.5; 9]),
+        conv(&[0.0051; 9]),
+    );
+    let ctrl = Controller::new(
+        RuleBase::new(4, &[0, 1], &peaks, &[3, 3]).unwrap(),
+        ControllerParams {
+            a_d: &a_d,
+            p1: &p1,
+            model: DeadZone::new(T::ONE, T::lit(0.75), T::lit(-0.75)).unwrap(),
+            law: Law::Paper,
+            inverse: Inverse::Exact,
+            gamma_a: &ga,
+            gamma_b: &gb,
+            b_min: &bmin,
+            adapt: true,
+        },
+    )
+    .unwrap();
+    let dc = DiscreteController::new(ctrl, Integrator::Euler);
+    let (zhat, a, b) = estimates();
+    let mut theta0 = [T::ZERO; 49];
+    convert_slice(&[zhat.as_slice(), &a, &b].concat(), &mut theta0);
+    let z = conv(&[PI / 5.0, PI / 5.0, PI / 5.0, 0.0]);
+    let (mut h, mut scratch) = (vec![T::ZERO; 9], vec![T::ZERO; 49 + 9]);
+    bencher.bench_local(|| {
+        // from the same theta each time: the estimates do not drift
+        let mut theta = theta0;
+        let out = dc.step(
+            divan::black_box(&z),
+            T::lit(1e-3),
+            &mut theta,
+            &mut h,
+            &mut scratch,
+        );
+        divan::black_box((out, theta))
+    });
+}
