@@ -174,6 +174,15 @@ impl<'a, T: Real> Controller<'a, T> {
                 });
             }
         }
+        // the certainty-equivalence law divides by sum_i h_i b_hat_i: the
+        // projection keeps it >= min b_min only if all b_hat_i share a sign
+        let positive = e.b_hat.iter().any(|b| *b > T::ZERO);
+        let negative = e.b_hat.iter().any(|b| *b < T::ZERO);
+        if self.p.law == Law::CertaintyEquivalence && positive && negative {
+            return Err(CoreError::Value {
+                what: "with the certainty-equivalence law every b_hat_i must have the same sign",
+            });
+        }
         Ok(())
     }
 

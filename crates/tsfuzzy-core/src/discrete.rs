@@ -366,6 +366,33 @@ mod tests {
     }
 
     #[test]
+    fn the_certainty_equivalence_law_needs_b_hat_of_one_sign() {
+        let paper = ctrl();
+        let ce = Controller::new(
+            *paper.rule_base(),
+            ControllerParams {
+                law: Law::CertaintyEquivalence,
+                ..*paper.params()
+            },
+        )
+        .unwrap();
+        let (zh, a) = ([0.0; 2], [0.0; 4]);
+        for (b, paper_ok, ce_ok) in [
+            ([1.5, 2.5], true, true),
+            ([-1.5, -2.5], true, true),
+            ([-1.5, 2.5], true, false),
+        ] {
+            let e = Estimates {
+                z_hat: &zh,
+                a_hat: &a,
+                b_hat: &b,
+            };
+            assert_eq!(paper.check_estimates(&e).is_ok(), paper_ok, "{b:?}");
+            assert_eq!(ce.check_estimates(&e).is_ok(), ce_ok, "{b:?}");
+        }
+    }
+
+    #[test]
     fn a_long_step_never_carries_b_hat_across_the_band() {
         let c = ctrl();
         // b_hat just above b_min = 0.1, a huge step that would cross zero

@@ -972,6 +972,15 @@ impl Setup {
                     );
                 }
             }
+            let mixed = b_hat0.iter().any(|b| *b > 0.0) && b_hat0.iter().any(|b| *b < 0.0);
+            if law == Law::CertaintyEquivalence && mixed {
+                c.bad(
+                    "estimator.b_hat0",
+                    "with law = \"certainty-equivalence\" every b_hat0 must have the same sign: \
+                     the law divides by sum_i h_i b_hat_i, which the projection keeps away from \
+                     zero only when no two gains have opposite signs",
+                );
+            }
         }
 
         if smooth_fill.is_some() {

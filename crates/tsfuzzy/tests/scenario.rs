@@ -251,6 +251,16 @@ fn values_are_checked_against_the_scheme() {
         "estimator.b_hat0[0]",
         "below b_min",
     );
+    // the certainty-equivalence law divides by sum_i h_i b_hat_i: mixed signs refused
+    let ce = t.replace("law = \"paper\"", "law = \"certainty-equivalence\"");
+    assert_error(
+        &ce.replace("b_hat0 = [1.9,", "b_hat0 = [-1.9,"),
+        "estimator.b_hat0",
+        "same sign",
+    );
+    // (the paper's law divides by each b_hat_i on its own: mixed signs are fine)
+    let mixed = Scenario::from_toml(&t.replace("b_hat0 = [1.9,", "b_hat0 = [-1.9,")).unwrap();
+    assert!(Setup::new(&mixed).is_ok());
     assert_error(
         &t.replace("b_min = [0.0051,", "b_min = [0.0,"),
         "estimator.b_min[0]",
