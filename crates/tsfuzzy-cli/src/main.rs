@@ -107,6 +107,33 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// Write the scenario's controller (design solved here, in f64) as
+    /// source for the target: Rust constants for a no_std crate, or a C
+    /// header for the C API. Exit 0 written, 2 invalid scenario or a
+    /// feature the target lacks.
+    Export {
+        /// The scenario TOML file; without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Target language.
+        #[arg(long, value_enum)]
+        lang: Lang,
+        /// Output file [default: standard output]; written through a
+        /// temporary name, so a failed export leaves an old file alone.
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// C only: prefix of every name [default: from the scenario name].
+        #[arg(long)]
+        prefix: Option<String>,
+    },
+}
+
+/// Languages of `tsfuzzy export`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Lang {
+    /// `pub const` items for a no_std Rust crate.
+    Rust,
+    /// A header of `static const` arrays and a `TsfuzzyConfig` for the C API.
+    C,
 }
 
 #[derive(Debug, Subcommand)]
@@ -448,6 +475,60 @@ fn check_cmd(scenario: Option<&Path>, format: Format) -> ExitCode {
     }
 }
 
+fn export_cmd(
+    scenario: Option<&Path>,
+    lang: Lang,
+    out: Option<&Path>,
+    prefix: Option<&str>,
+) -> ExitCode {
+    let setup = match load(scenario).and_then(|sc| Setup::new(&sc)) {
+        Ok(s) => s,
+        Err(e) => return report(&RunError::Scenario(e)),
+    };
+    let text = match lang {
+        Lang::Rust => Ok(tsfuzzy::export::rust_module(&setup)),
+        Lang::C => {
+            let prefix = prefix.map_or_else(
+                || tsfuzzy::export::c_prefix(&setup.scenario.name),
+                String::from,
+            );
+            if prefix.is_empty()
+                || !prefix
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_')
+                || prefix.starts_with(|c: char| c.is_ascii_digit())
+            {
+                eprintln!("error: --prefix: `{prefix}` is not a C identifier (letters, digits, _; not starting with a digit)");
+                return ExitCode::from(EXIT_INVALID);
+            }
+            tsfuzzy::export::c_header(&setup, &prefix)
+        }
+    };
+    let text = match text {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_INVALID);
+        }
+    };
+    let Some(out) = out else {
+        print!("{text}");
+        return ExitCode::SUCCESS;
+    };
+    let tmp = out.with_extension("tsfuzzy-tmp");
+    match std::fs::write(&tmp, &text).and_then(|()| std::fs::rename(&tmp, out)) {
+        Ok(()) => {
+            eprintln!("wrote {}", out.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            eprintln!("error: writing {}: {e}", out.display());
+            ExitCode::FAILURE
+        }
+    }
+}
+
 fn report(e: &RunError) -> ExitCode {
     eprintln!("error: {e}");
     match e {
@@ -481,6 +562,12 @@ fn main() -> ExitCode {
         } => run_cmd(scenario.as_deref(), out.as_deref(), quiet, force, plot)
             .unwrap_or_else(|e| report(&e)),
         Command::Check { scenario, format } => check_cmd(scenario.as_deref(), format),
+        Command::Export {
+            scenario,
+            lang,
+            out,
+            prefix,
+        } => export_cmd(scenario.as_deref(), lang, out.as_deref(), prefix.as_deref()),
         Command::Plot { run_dir, out } => {
             let out = out.unwrap_or_else(|| run_dir.join("figures"));
             match tsfuzzy::plot_run(&run_dir, &out) {

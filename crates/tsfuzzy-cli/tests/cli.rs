@@ -386,3 +386,68 @@ fn a_killed_sweep_resumes_to_the_same_rows() {
         resumed
     );
 }
+
+#[test]
+fn export_writes_rust_and_c_and_refuses_what_the_target_lacks() {
+    let dir = temp_dir("export");
+    let rust = run_in(&dir, &["export", "--lang", "rust"]);
+    assert!(rust.status.success(), "{rust:?}");
+    let text = String::from_utf8(rust.stdout).unwrap();
+    assert!(text.contains("pub const P1: [f64; 4] ="), "{text}");
+    assert!(text.contains("pub const LAW: tsfuzzy_core::Law = tsfuzzy_core::Law::Paper;"));
+
+    let c = run_in(&dir, &["export", "--lang", "c", "--out", "paper.h"]);
+    assert!(c.status.success(), "{c:?}");
+    let header = std::fs::read_to_string(dir.join("paper.h")).unwrap();
+    assert!(header.contains("static inline TsfuzzyConfig chen_yu_config(void)"));
+    assert!(header.contains("#define CHEN_YU_R 9"));
+    let named = run_in(&dir, &["export", "--lang", "c", "--prefix", "arm"]);
+    assert!(String::from_utf8_lossy(&named.stdout).contains("arm_config(void)"));
+
+    // not a C identifier: exit 2, the flag named, the old file kept
+    let bad = run_in(
+        &dir,
+        &[
+            "export", "--lang", "c", "--prefix", "9x", "--out", "paper.h",
+        ],
+    );
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--prefix"));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("paper.h")).unwrap(),
+        header
+    );
+
+    // Gaussian sets have no C API: exit 2 naming the key
+    let paper = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/chen-yu.toml"
+    ))
+    .unwrap();
+    let gauss = paper.replace(
+        "premises = [1, 2]",
+        "premises = [1, 2]\nshapes = [\"gaussian\", \"gaussian\"]\nwidths = [[1.0, 1.0, 1.0], [1.0, 1.0, 1.0]]",
+    );
+    std::fs::write(dir.join("gauss.toml"), gauss).unwrap();
+    let g = run_in(&dir, &["export", "gauss.toml", "--lang", "c"]);
+    assert_eq!(g.status.code(), Some(2), "{g:?}");
+    assert!(String::from_utf8_lossy(&g.stderr).contains("fuzzy.shapes"));
+    let g = run_in(&dir, &["export", "gauss.toml", "--lang", "rust"]);
+    assert!(g.status.success());
+
+    // an invalid scenario: exit 2; an unwritable output: exit 1
+    std::fs::write(
+        dir.join("bad.toml"),
+        paper.replace("b_min = [0.0051,", "b_min = [0.0,"),
+    )
+    .unwrap();
+    let b = run_in(&dir, &["export", "bad.toml", "--lang", "rust"]);
+    assert_eq!(b.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&b.stderr).contains("estimator.b_min"));
+    let w = run_in(
+        &dir,
+        &["export", "--lang", "rust", "--out", "no/such/dir/p.rs"],
+    );
+    assert_eq!(w.status.code(), Some(1));
+    let _ = std::fs::remove_dir_all(&dir);
+}

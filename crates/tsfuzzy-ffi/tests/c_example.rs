@@ -30,8 +30,8 @@ fn static_lib() -> PathBuf {
     panic!("libtsfuzzy_ffi.a not found next to {}", exe.display());
 }
 
-/// Compiles the C example once per test process; `None` without a compiler.
-fn build() -> Option<PathBuf> {
+/// The C compiler, or `None` (and a note) when there is none.
+fn compiler() -> Option<String> {
     let cc = std::env::var("CC").unwrap_or_else(|_| "gcc".into());
     if Command::new(&cc).arg("--version").output().is_err() {
         assert!(
@@ -41,9 +41,15 @@ fn build() -> Option<PathBuf> {
         eprintln!("skipping: no C compiler `{cc}` (set CC)");
         return None;
     }
-    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("flexible_joint");
+    Some(cc)
+}
+
+/// Compiles `examples/c/<source>` against the static library into
+/// `<target tmp>/<exe>`, with `include` on the include path.
+fn compile(cc: &str, source: &str, exe: &str, include: &Path) -> PathBuf {
+    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(exe);
     let r = root();
-    let status = Command::new(&cc)
+    let status = Command::new(cc)
         .args([
             "-O2",
             "-std=c99",
@@ -53,15 +59,17 @@ fn build() -> Option<PathBuf> {
             "-pedantic",
         ])
         .arg("-I")
+        .arg(include)
+        .arg("-I")
         .arg(r.join("crates/tsfuzzy-ffi/include"))
-        .arg(r.join("examples/c/flexible_joint.c"))
+        .arg(r.join("examples/c").join(source))
         .arg(static_lib())
         .args(["-lm", "-lpthread", "-ldl", "-o"])
         .arg(&out)
         .status()
         .expect("run the C compiler");
-    assert!(status.success(), "the C example does not compile");
-    Some(out)
+    assert!(status.success(), "examples/c/{source} does not compile");
+    out
 }
 
 /// The `final` line of the C program: `[t, x1..x4, z1..z4]`.
@@ -98,7 +106,8 @@ fn rust_final_z(sample_every: u32, integrator: IntegratorSpec, precision: Precis
 
 #[test]
 fn the_c_loop_ends_where_the_rust_discrete_run_ends() {
-    let Some(exe) = build() else { return };
+    let Some(cc) = compiler() else { return };
+    let exe = compile(&cc, "flexible_joint.c", "flexible_joint", &root());
     for (every, integ, prec, args) in [
         (
             1,
@@ -133,4 +142,48 @@ fn the_c_loop_ends_where_the_rust_discrete_run_ends() {
         // and the loop did converge (the paper's regulation)
         assert!(z.iter().map(|v| v * v).sum::<f64>().sqrt() < 1e-2);
     }
+}
+
+/// `tsfuzzy export --lang c` gives a header from which the C API builds the
+/// same controller as the simulator's: one step from the same `z` gives the
+/// same `u`, `v` and `b_hat`, to the bit (C reads the shortest round-trip
+/// decimals back exactly).
+#[test]
+fn an_exported_c_header_configures_the_same_controller() {
+    use tsfuzzy::core::discrete::{DiscreteController, Integrator};
+    let Some(cc) = compiler() else { return };
+    let setup = Setup::new(&Scenario::paper()).expect("paper");
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("export");
+    std::fs::create_dir_all(&dir).unwrap();
+    let header = tsfuzzy::export::c_header(&setup, "chen_yu").expect("exportable");
+    std::fs::write(dir.join("chen_yu.h"), header).unwrap();
+    let exe = compile(&cc, "exported_config.c", "exported_config", &dir);
+    let z = [0.3, -0.2, 0.5, 1.5];
+    let args: Vec<String> = z.iter().map(|v| format!("{v:?}")).collect();
+    let out = Command::new(&exe).args(&args).output().expect("run");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let nums: Vec<f64> = text
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert_eq!(nums.len(), 2 + setup.r, "{text}");
+
+    let dc = DiscreteController::new(setup.controller().unwrap(), Integrator::Euler);
+    let mut theta = [
+        setup.zhat0.clone(),
+        setup.a_hat0.clone(),
+        setup.b_hat0.clone(),
+    ]
+    .concat();
+    let (mut h, mut scratch) = (vec![0.0; setup.r], vec![0.0; theta.len() + setup.r]);
+    let o = dc
+        .step(&z, setup.step, &mut theta, &mut h, &mut scratch)
+        .unwrap();
+    assert_eq!((nums[0], nums[1]), (o.u, o.v), "{text}");
+    assert_eq!(&nums[2..], &theta[theta.len() - setup.r..], "{text}");
 }

@@ -20,6 +20,7 @@ pub mod compare;
 pub mod controller_data;
 pub mod design;
 pub mod error;
+pub mod export;
 pub mod expr;
 pub mod metrics;
 pub mod output;

@@ -4,9 +4,12 @@
 //! same source, converges and ends where the simulator's f32 discrete run
 //! ends (up to the example's f32 plant model).
 
-#[allow(dead_code)]
+#[allow(dead_code, clippy::approx_constant)]
 mod paper {
     include!("../../../examples/embedded/src/paper.rs");
+}
+mod plant {
+    include!("../../../examples/embedded/src/plant.rs");
 }
 #[allow(dead_code)]
 mod closed_loop {
@@ -18,30 +21,47 @@ use tsfuzzy::scenario::{ControlMode, IntegratorSpec, Precision};
 use tsfuzzy::{run, Scenario, Setup};
 
 #[test]
-fn the_examples_constants_are_the_paper_scenarios_set_up() {
+fn the_examples_constants_are_the_paper_scenarios_export_and_plant() {
     let s = Setup::new(&Scenario::paper()).unwrap();
+    // paper.rs is `tsfuzzy export --lang rust` of the paper scenario, as committed
+    let committed = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/embedded/src/paper.rs"
+    ))
+    .unwrap();
+    assert!(
+        committed == tsfuzzy::export::rust_module(&s),
+        "examples/embedded/src/paper.rs is stale: run `cargo run --release -- export \
+         scenarios/chen-yu.toml --lang rust --out examples/embedded/src/paper.rs`"
+    );
+    // and the exported numbers, read back as Rust, are the set-up's, bit for bit
     assert_eq!((s.n, s.r), (paper::N, paper::R));
     assert_eq!(s.premises, paper::PREMISES);
     assert_eq!(s.counts, paper::COUNTS);
     assert_eq!(s.peaks, paper::PEAKS);
     assert_eq!(s.design.a_d, paper::A_D);
     assert_eq!(s.design.p1, paper::P1);
-    assert_eq!((s.model.m, s.model.br, s.model.bl), paper::DEADZONE);
-    assert_eq!((s.truth.m, s.truth.br, s.truth.bl), paper::DEADZONE);
+    assert_eq!((s.model.m, s.model.br, s.model.bl), paper::MODEL);
     assert_eq!(s.gamma_a, paper::GAMMA_A);
     assert_eq!(s.gamma_b, paper::GAMMA_B);
     assert_eq!(s.b_min, paper::B_MIN);
     assert_eq!(s.zhat0, paper::ZHAT0);
     assert_eq!(s.a_hat0, paper::A_HAT0);
     assert_eq!(s.b_hat0, paper::B_HAT0);
-    assert_eq!(s.z0, paper::Z0);
-    assert_eq!(s.step, paper::PERIOD);
+    assert_eq!(s.law, paper::LAW);
+    assert_eq!(s.inverse, paper::INVERSE);
+    assert_eq!(s.shapes, paper::SHAPES);
+    assert_eq!(s.adapt, paper::ADAPT);
+    // the hand-written plant side
+    assert_eq!((s.truth.m, s.truth.br, s.truth.bl), plant::ACTUATOR);
+    assert_eq!(s.z0, plant::Z0);
+    assert_eq!(s.step, plant::STEP);
     let p = &Scenario::paper().plant.params;
     for (key, want) in [
-        ("MgL", paper::PLANT.0),
-        ("I", paper::PLANT.1),
-        ("J", paper::PLANT.2),
-        ("k", paper::PLANT.3),
+        ("MgL", plant::PLANT.0),
+        ("I", plant::PLANT.1),
+        ("J", plant::PLANT.2),
+        ("k", plant::PLANT.3),
     ] {
         assert_eq!(p.get(key).copied(), Some(want), "{key}");
     }
@@ -50,7 +70,7 @@ fn the_examples_constants_are_the_paper_scenarios_set_up() {
 #[test]
 fn the_examples_f32_loop_converges_like_the_simulators_f32_run() {
     let (z, _u) = closed_loop::run(10_000, closed_loop::Variant::PAPER, |dc, z, th, h, sc| {
-        dc.step(z, 0.001, th, h, sc)
+        dc.step(z, paper::SAMPLE_PERIOD as f32, th, h, sc)
     })
     .unwrap();
     eprintln!(

@@ -1,6 +1,7 @@
 // The paper's loop in f32, no_std and allocation-free: the controller of
-// `paper.rs` rounded to f32, stepped once per millisecond around an f32
-// model of the flexible joint (normal form, RK4, the actuator dead-zone).
+// `paper.rs` (exported from the scenario) rounded to f32, stepped once per
+// sample around an f32 model of the flexible joint of `plant.rs` (normal
+// form, RK4, the actuator dead-zone).
 // The microcontroller program (main.rs) runs it; the workspace test
 // crates/tsfuzzy/tests/embedded_example.rs runs the very same code on the
 // host and checks that it converges and matches the simulator.
@@ -11,7 +12,7 @@ use tsfuzzy_core::membership::Shape;
 use tsfuzzy_core::real::convert_slice;
 use tsfuzzy_core::{Controller, CoreError, DeadZone, Inverse, Law, RuleBase};
 
-use super::paper;
+use super::{paper, plant};
 
 /// The estimator state length `n + R n + R`.
 pub const THETA: usize = paper::N + paper::R * paper::N + paper::R;
@@ -35,12 +36,17 @@ pub struct Variant {
 }
 
 impl Variant {
-    /// The paper's choices (scheme section 9).
+    /// The exported scenario's choices (the paper's: scheme section 9).
     pub const PAPER: Variant = Variant {
-        law: Law::Paper,
-        inverse: Inverse::Exact,
-        integrator: Integrator::Euler,
-        shapes: [Shape::Triangle; 2],
+        law: paper::LAW,
+        inverse: match paper::INVERSE {
+            Inverse::Exact => Inverse::Exact,
+            Inverse::Smooth { width } => Inverse::Smooth {
+                width: width as f32,
+            },
+        },
+        integrator: paper::INTEGRATOR,
+        shapes: paper::SHAPES,
     };
 }
 
@@ -99,17 +105,28 @@ pub fn run(samples: u32, variant: Variant, step: StepFn) -> Result<([f32; 4], f3
     convert_slice(&opaque(paper::GAMMA_B), &mut gamma_b);
     convert_slice(&opaque(paper::B_MIN), &mut b_min);
     let (premises, counts) = (opaque(paper::PREMISES), opaque(paper::COUNTS));
-    let (m, br, bl) = opaque(paper::DEADZONE);
+    let (m, br, bl) = opaque(paper::MODEL);
     let model = DeadZone::new(m as f32, br as f32, bl as f32)?;
-    let ones = [1.0f32; 6];
+    let (mut widths, mut slopes) = ([0.0f32; 6], [0.0f32; 6]);
+    convert_slice(&opaque(paper::WIDTHS), &mut widths);
+    convert_slice(&opaque(paper::SLOPES), &mut slopes);
+    // widths and slopes of 1 for the shapes a variant may switch to
+    for (w, s) in widths.iter_mut().zip(&mut slopes) {
+        if *w == 0.0 {
+            *w = 1.0;
+        }
+        if *s == 0.0 {
+            *s = 1.0;
+        }
+    }
     let rules = RuleBase::with_shapes(
         opaque(paper::N),
         &premises,
         &peaks,
         &counts,
         &variant.shapes,
-        &ones,
-        &ones,
+        &widths,
+        &slopes,
     )?;
     let ctrl = Controller::new(
         rules,
@@ -122,7 +139,7 @@ pub fn run(samples: u32, variant: Variant, step: StepFn) -> Result<([f32; 4], f3
             gamma_a: &gamma_a,
             gamma_b: &gamma_b,
             b_min: &b_min,
-            adapt: true,
+            adapt: opaque(paper::ADAPT),
         },
     )?;
     let dc = DiscreteController::new(ctrl, variant.integrator);
@@ -144,15 +161,21 @@ pub fn run(samples: u32, variant: Variant, step: StepFn) -> Result<([f32; 4], f3
     let (mut h, mut scratch) = ([0.0f32; paper::R], [0.0f32; SCRATCH]);
 
     // the plant
-    let (mgl, i, j, k) = paper::PLANT;
+    let (mgl, i, j, k) = plant::PLANT;
     let c = [mgl / i, k / i, k / j, k / (i * j), 0.0, 0.0].map(|x| x as f32);
-    let mut z = paper::Z0.map(|x| x as f32);
-    let dt = paper::PERIOD as f32;
+    let (am, abr, abl) = plant::ACTUATOR;
+    let actuator = DeadZone::new(am as f32, abr as f32, abl as f32)?;
+    let mut z = plant::Z0.map(|x| x as f32);
+    let h_plant = plant::STEP as f32;
+    // plant steps per sample (1 for the paper: 1 kHz, h = 1 ms)
+    let per_sample = libm::round(paper::SAMPLE_PERIOD / plant::STEP).max(1.0) as u32;
     let mut u = 0.0;
     for _ in 0..samples {
         u = step(&dc, &z, &mut theta, &mut h, &mut scratch)?.u;
-        let phi = model.output(u);
-        rk4(&c, &mut z, phi, dt);
+        let phi = actuator.output(u);
+        for _ in 0..per_sample {
+            rk4(&c, &mut z, phi, h_plant);
+        }
     }
     Ok((z, u))
 }

@@ -13,9 +13,14 @@ use tsfuzzy_core::CoreError;
 
 #[path = "closed_loop.rs"]
 mod closed_loop;
+/// The controller, generated: `tsfuzzy export scenarios/chen-yu.toml --lang
+/// rust --out examples/embedded/src/paper.rs`.
 #[path = "paper.rs"]
-#[allow(dead_code)]
+#[rustfmt::skip]
+#[allow(dead_code, clippy::approx_constant)]
 mod paper;
+#[path = "plant.rs"]
+mod plant;
 
 /// `[z1, z2, z3, z4 (f32 bits), samples run, max cycles per step, status,
 /// done]`; in a NOLOAD section, written before it is read.
@@ -45,7 +50,7 @@ pub fn tsfuzzy_control_step(
     scratch: &mut [f32],
 ) -> Result<DiscreteOutput<f32>, CoreError> {
     let t0 = cycles();
-    let out = dc.step(z, 0.001, theta, h, scratch);
+    let out = dc.step(z, paper::SAMPLE_PERIOD as f32, theta, h, scratch);
     let spent = cycles().wrapping_sub(t0);
     RESULTS[5].fetch_max(spent, Ordering::Relaxed);
     RESULTS[4].fetch_add(1, Ordering::Relaxed);
