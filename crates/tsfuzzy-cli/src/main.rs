@@ -109,8 +109,8 @@ enum Command {
     },
     /// Write the scenario's controller (design solved here, in f64) as
     /// source for the target: Rust constants for a no_std crate, or a C
-    /// header for the C API. Exit 0 written, 2 invalid scenario or a
-    /// feature the target lacks.
+    /// header for the C API. Exit 0 written, 2 invalid scenario or flag or
+    /// a feature the target lacks, 1 the output cannot be written.
     Export {
         /// The scenario TOML file; without it, the built-in paper scenario.
         scenario: Option<PathBuf>,
@@ -485,8 +485,12 @@ fn export_cmd(
         Ok(s) => s,
         Err(e) => return report(&RunError::Scenario(e)),
     };
+    if prefix.is_some() && lang != Lang::C {
+        eprintln!("error: --prefix: only used with --lang c");
+        return ExitCode::from(EXIT_INVALID);
+    }
     let text = match lang {
-        Lang::Rust => Ok(tsfuzzy::export::rust_module(&setup)),
+        Lang::Rust => tsfuzzy::export::rust_module(&setup),
         Lang::C => {
             let prefix = prefix.map_or_else(
                 || tsfuzzy::export::c_prefix(&setup.scenario.name),
@@ -515,7 +519,10 @@ fn export_cmd(
         print!("{text}");
         return ExitCode::SUCCESS;
     };
-    let tmp = out.with_extension("tsfuzzy-tmp");
+    // a temporary name of our own next to the output, renamed into place
+    let mut tmp_name = out.file_name().unwrap_or_default().to_os_string();
+    tmp_name.push(format!(".{}.tsfuzzy-tmp", std::process::id()));
+    let tmp = out.with_file_name(tmp_name);
     match std::fs::write(&tmp, &text).and_then(|()| std::fs::rename(&tmp, out)) {
         Ok(()) => {
             eprintln!("wrote {}", out.display());

@@ -449,5 +449,22 @@ fn export_writes_rust_and_c_and_refuses_what_the_target_lacks() {
         &["export", "--lang", "rust", "--out", "no/such/dir/p.rs"],
     );
     assert_eq!(w.status.code(), Some(1));
+    // --prefix is for C only; a tracking scenario cannot be exported
+    let p = run_in(&dir, &["export", "--lang", "rust", "--prefix", "x"]);
+    assert_eq!(p.status.code(), Some(2));
+    let pend = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/inverted-pendulum.toml"
+    );
+    let t = run_in(&dir, &["export", pend, "--lang", "c"]);
+    assert_eq!(t.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&t.stderr).contains("reference"));
+    // nothing but the outputs is left behind
+    let mut left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["bad.toml", "gauss.toml", "paper.h"]);
     let _ = std::fs::remove_dir_all(&dir);
 }

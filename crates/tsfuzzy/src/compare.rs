@@ -35,7 +35,9 @@ pub const VARIANTS: [&str; 8] = [
 /// 4. `smooth-inverse`: `inverse = "smooth"` with the scenario's width (0.01
 ///    if none);
 /// 5. `certainty-equivalence`: the other control law (named `paper-law`
-///    when the base already uses certainty equivalence);
+///    when the base already uses certainty equivalence); left out when the
+///    base's `b_hat0` have mixed signs, which that law cannot take (it
+///    divides by `sum_i h_i b_hat_i`);
 /// 6. `linear-feedback`: `controller.kind = "linear-feedback"`;
 /// 7. `feedback-linearization`: `controller.kind = "feedback-linearization"`
 ///    with the controller's dead-zone model set to the actuator's, so that
@@ -75,6 +77,9 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
     named("smooth-inverse", &mut v);
     out.push(("smooth-inverse".into(), v));
 
+    // the certainty-equivalence law needs the b_hat_i of one sign
+    let mixed_signs = Setup::new(base)
+        .is_ok_and(|s| s.b_hat0.iter().any(|b| *b > 0.0) && s.b_hat0.iter().any(|b| *b < 0.0));
     let mut v = base.clone();
     let label = match base.controller.law {
         LawSpec::Paper => {
@@ -87,7 +92,9 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
         }
     };
     named(label, &mut v);
-    out.push((label.into(), v));
+    if !(mixed_signs && v.controller.law == LawSpec::CertaintyEquivalence) {
+        out.push((label.into(), v));
+    }
 
     let mut v = base.clone();
     v.controller.kind = ControllerKind::LinearFeedback;

@@ -121,3 +121,24 @@ fn compare_writes_eight_reproducible_rows() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `b_hat0` of mixed signs are fine for the paper's law but not for the
+/// certainty-equivalence law: that variant is left out and every other one
+/// still sets up.
+#[test]
+fn mixed_sign_gains_leave_out_the_certainty_equivalence_variant() {
+    let mut base = Scenario::paper();
+    let text = base
+        .to_toml()
+        .unwrap()
+        .replace("b_hat0 = [1.9,", "b_hat0 = [-1.9,");
+    base = Scenario::from_toml(&text).unwrap();
+    let vs = variants(&base);
+    let names: Vec<&str> = vs.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(vs.len(), 7, "{names:?}");
+    assert!(!names.contains(&"certainty-equivalence"));
+    for (name, sc) in &vs {
+        assert!(Setup::new(sc).is_ok(), "{name}");
+    }
+    assert_eq!(variants(&Scenario::paper()).len(), 8);
+}

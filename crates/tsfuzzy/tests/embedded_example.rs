@@ -30,7 +30,7 @@ fn the_examples_constants_are_the_paper_scenarios_export_and_plant() {
     ))
     .unwrap();
     assert!(
-        committed == tsfuzzy::export::rust_module(&s),
+        committed == tsfuzzy::export::rust_module(&s).unwrap(),
         "examples/embedded/src/paper.rs is stale: run `cargo run --release -- export \
          scenarios/chen-yu.toml --lang rust --out examples/embedded/src/paper.rs`"
     );

@@ -110,14 +110,27 @@ pub fn run(samples: u32, variant: Variant, step: StepFn) -> Result<([f32; 4], f3
     let (mut widths, mut slopes) = ([0.0f32; 6], [0.0f32; 6]);
     convert_slice(&opaque(paper::WIDTHS), &mut widths);
     convert_slice(&opaque(paper::SLOPES), &mut slopes);
-    // widths and slopes of 1 for the shapes a variant may switch to
-    for (w, s) in widths.iter_mut().zip(&mut slopes) {
-        if *w == 0.0 {
-            *w = 1.0;
+    // where the exported shape takes no width (triangles) or no slope (all
+    // but bells), put 1 there, so that a variant that switches shape is
+    // still a valid rule base; the exported shape's own numbers stay
+    let mut start = 0;
+    for (shape, k) in paper::SHAPES.iter().zip(paper::COUNTS) {
+        let range = start..start + k;
+        if *shape == Shape::Triangle {
+            widths
+                .get_mut(range.clone())
+                .into_iter()
+                .flatten()
+                .for_each(|w| *w = 1.0);
         }
-        if *s == 0.0 {
-            *s = 1.0;
+        if *shape != Shape::Bell {
+            slopes
+                .get_mut(range)
+                .into_iter()
+                .flatten()
+                .for_each(|s| *s = 1.0);
         }
+        start += k;
     }
     let rules = RuleBase::with_shapes(
         opaque(paper::N),
@@ -166,9 +179,10 @@ pub fn run(samples: u32, variant: Variant, step: StepFn) -> Result<([f32; 4], f3
     let (am, abr, abl) = plant::ACTUATOR;
     let actuator = DeadZone::new(am as f32, abr as f32, abl as f32)?;
     let mut z = plant::Z0.map(|x| x as f32);
-    let h_plant = plant::STEP as f32;
-    // plant steps per sample (1 for the paper: 1 kHz, h = 1 ms)
+    // plant steps per sample (1 for the paper: 1 kHz, h = 1 ms), of a
+    // length that makes them add up to the sample period exactly
     let per_sample = libm::round(paper::SAMPLE_PERIOD / plant::STEP).max(1.0) as u32;
+    let h_plant = (paper::SAMPLE_PERIOD / f64::from(per_sample)) as f32;
     let mut u = 0.0;
     for _ in 0..samples {
         u = step(&dc, &z, &mut theta, &mut h, &mut scratch)?.u;
