@@ -84,6 +84,41 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         h: &mut [T],
         scratch: &mut [T],
     ) -> Result<DiscreteOutput<T>, CoreError> {
+        self.step_with(z, None, dt, state, h, scratch)
+    }
+
+    /// [`DiscreteController::step`] tracking a reference: `u_k` from the
+    /// tracking law ([`Controller::command_tracking`]) with `yd = [y_d,
+    /// y_d', ..., y_d^(n)]` at `t_k` (`n + 1` values); the estimator step is
+    /// the same (it does not see the reference).
+    pub fn step_tracking(
+        &self,
+        z: &[T],
+        yd: &[T],
+        dt: T,
+        state: &mut [T],
+        h: &mut [T],
+        scratch: &mut [T],
+    ) -> Result<DiscreteOutput<T>, CoreError> {
+        if yd.len() != self.ctrl.states() + 1 {
+            return Err(CoreError::Length {
+                what: "reference yd (n + 1: y_d and its n derivatives)",
+                expected: self.ctrl.states() + 1,
+                got: yd.len(),
+            });
+        }
+        self.step_with(z, Some(yd), dt, state, h, scratch)
+    }
+
+    fn step_with(
+        &self,
+        z: &[T],
+        yd: Option<&[T]>,
+        dt: T,
+        state: &mut [T],
+        h: &mut [T],
+        scratch: &mut [T],
+    ) -> Result<DiscreteOutput<T>, CoreError> {
         let (n, r) = (self.ctrl.states(), self.ctrl.rules());
         let len = self.state_len();
         if state.len() != len || h.len() != r || z.len() != n {
@@ -106,7 +141,10 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         };
         self.ctrl.weights(z, h);
         let (u, v, s) = {
-            let (u, v) = self.ctrl.command(z, h, a, b);
+            let (u, v) = match yd {
+                None => self.ctrl.command(z, h, a, b),
+                Some(yd) => self.ctrl.command_tracking(z, h, a, b, yd),
+            };
             (
                 u,
                 v,

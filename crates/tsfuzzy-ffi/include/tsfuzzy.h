@@ -198,6 +198,28 @@ enum TsfuzzyStatus tsfuzzy_f32_step(struct TsfuzzyController *ctl,
                                     float dt,
                                     struct TsfuzzyOutputF32 *out);
 
+// [`tsfuzzy_step`] tracking a reference: `u` from the tracking law with
+// `yd = [y_d, y_d', ..., y_d^(n)]` at this sample (`n + 1` values); the
+// estimator step is the same.
+//
+// # Safety
+// As [`tsfuzzy_step`]; `yd` holds `n + 1` doubles.
+enum TsfuzzyStatus tsfuzzy_step_tracking(struct TsfuzzyController *ctl,
+                                         const double *z,
+                                         const double *yd,
+                                         double dt,
+                                         struct TsfuzzyOutput *out);
+
+// [`tsfuzzy_step_tracking`] for a controller from [`tsfuzzy_f32_init`].
+//
+// # Safety
+// As [`tsfuzzy_step_tracking`], with `z` and `yd` of floats.
+enum TsfuzzyStatus tsfuzzy_f32_step_tracking(struct TsfuzzyController *ctl,
+                                             const float *z,
+                                             const float *yd,
+                                             float dt,
+                                             struct TsfuzzyOutputF32 *out);
+
 // Copies the estimates into `z_hat` (`n`), `a_hat` (`R x n`), `b_hat`
 // (`R`) and the last sample's normalized weights into `h` (`R`); any of
 // them may be NULL. Together with [`tsfuzzy_set_estimates`] this saves

@@ -717,6 +717,7 @@ unsafe fn inner<'a, T: Magic>(ctl: *mut TsfuzzyController) -> Option<&'a mut Inn
 unsafe fn step<T: Magic>(
     ctl: *mut TsfuzzyController,
     z: *const T,
+    yd: Option<*const T>,
     dt: T,
     out: &mut (T, T, T, u32),
 ) -> TsfuzzyStatus {
@@ -743,13 +744,30 @@ unsafe fn step<T: Magic>(
         });
         return TsfuzzyStatus::BadValue;
     }
+    let yd = match yd {
+        None => None,
+        Some(p) if p.is_null() => {
+            c.last_error = Some(CoreError::Value { what: "yd is NULL" });
+            return TsfuzzyStatus::NullPointer;
+        }
+        // SAFETY: `yd` points to `n + 1` values by contract.
+        Some(p) => Some(unsafe { slice(p, n + 1) }),
+    };
+    if yd.is_some_and(|yd| yd.iter().any(|x| !x.is_finite())) {
+        c.last_error = Some(CoreError::Value {
+            what: "yd must be finite",
+        });
+        return TsfuzzyStatus::BadValue;
+    }
     // SAFETY: `c` came from init.
     let r = unsafe {
         c.with(|dc, theta, h, scratch| {
-            // a failed step must leave theta as it was: step a copy? No:
-            // DiscreteController::step checks every length before it
-            // writes, so an error leaves theta untouched.
-            dc.step(z, dt, theta, h, scratch)
+            // DiscreteController checks every length before it writes, so
+            // an error leaves theta untouched
+            match yd {
+                None => dc.step(z, dt, theta, h, scratch),
+                Some(yd) => dc.step_tracking(z, yd, dt, theta, h, scratch),
+            }
         })
     };
     match r.and_then(|x| x) {
@@ -819,7 +837,7 @@ pub unsafe extern "C" fn tsfuzzy_step(
     guard(|| {
         let mut o = (0.0, 0.0, 0.0, 0);
         // SAFETY: forwarded.
-        let s = unsafe { step::<f64>(ctl, z, dt, &mut o) };
+        let s = unsafe { step::<f64>(ctl, z, None, dt, &mut o) };
         if s == TsfuzzyStatus::Ok && !out.is_null() {
             // SAFETY: non-null and valid by contract.
             unsafe {
@@ -849,7 +867,71 @@ pub unsafe extern "C" fn tsfuzzy_f32_step(
     guard(|| {
         let mut o = (0.0, 0.0, 0.0, 0);
         // SAFETY: forwarded.
-        let s = unsafe { step::<f32>(ctl, z, dt, &mut o) };
+        let s = unsafe { step::<f32>(ctl, z, None, dt, &mut o) };
+        if s == TsfuzzyStatus::Ok && !out.is_null() {
+            // SAFETY: non-null and valid by contract.
+            unsafe {
+                *out = TsfuzzyOutputF32 {
+                    u: o.0,
+                    v: o.1,
+                    s: o.2,
+                    projected: o.3,
+                }
+            };
+        }
+        s
+    })
+}
+
+/// [`tsfuzzy_step`] tracking a reference: `u` from the tracking law with
+/// `yd = [y_d, y_d', ..., y_d^(n)]` at this sample (`n + 1` values); the
+/// estimator step is the same.
+///
+/// # Safety
+/// As [`tsfuzzy_step`]; `yd` holds `n + 1` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_step_tracking(
+    ctl: *mut TsfuzzyController,
+    z: *const f64,
+    yd: *const f64,
+    dt: f64,
+    out: *mut TsfuzzyOutput,
+) -> TsfuzzyStatus {
+    guard(|| {
+        let mut o = (0.0, 0.0, 0.0, 0);
+        // SAFETY: forwarded.
+        let s = unsafe { step::<f64>(ctl, z, Some(yd), dt, &mut o) };
+        if s == TsfuzzyStatus::Ok && !out.is_null() {
+            // SAFETY: non-null and valid by contract.
+            unsafe {
+                *out = TsfuzzyOutput {
+                    u: o.0,
+                    v: o.1,
+                    s: o.2,
+                    projected: o.3,
+                }
+            };
+        }
+        s
+    })
+}
+
+/// [`tsfuzzy_step_tracking`] for a controller from [`tsfuzzy_f32_init`].
+///
+/// # Safety
+/// As [`tsfuzzy_step_tracking`], with `z` and `yd` of floats.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_f32_step_tracking(
+    ctl: *mut TsfuzzyController,
+    z: *const f32,
+    yd: *const f32,
+    dt: f32,
+    out: *mut TsfuzzyOutputF32,
+) -> TsfuzzyStatus {
+    guard(|| {
+        let mut o = (0.0, 0.0, 0.0, 0);
+        // SAFETY: forwarded.
+        let s = unsafe { step::<f32>(ctl, z, Some(yd), dt, &mut o) };
         if s == TsfuzzyStatus::Ok && !out.is_null() {
             // SAFETY: non-null and valid by contract.
             unsafe {

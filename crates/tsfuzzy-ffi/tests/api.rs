@@ -513,3 +513,58 @@ fn design_helpers_give_the_papers_a_d_and_p1() {
     assert_eq!(s, TsfuzzyStatus::StorageTooSmall);
     assert_eq!(tsfuzzy_lyapunov_work_len(0), 0);
 }
+
+#[test]
+fn the_tracking_step_is_the_cores_and_checks_its_reference() {
+    use tsfuzzy_core::controller::ControllerParams;
+    use tsfuzzy_core::discrete::{DiscreteController, Integrator};
+    use tsfuzzy_core::{Controller, DeadZone, Inverse, Law, RuleBase};
+    let c = Cfg::new();
+    let cfg = c.raw(TSFUZZY_INTEGRATOR_EULER);
+    let mut storage = vec![0.0; 200];
+    let (mut ctl, s) = init(&cfg, &mut storage);
+    assert_eq!(s, TsfuzzyStatus::Ok);
+    let dc = DiscreteController::new(
+        Controller::new(
+            RuleBase::new(2, &[0], &c.peaks, &[2]).unwrap(),
+            ControllerParams {
+                a_d: &c.a_d,
+                p1: &c.p1,
+                model: DeadZone::new(1.0, 0.2, -0.2).unwrap(),
+                law: Law::Paper,
+                inverse: Inverse::Exact,
+                gamma_a: &c.gamma,
+                gamma_b: &c.gamma,
+                b_min: &c.b_min,
+                adapt: true,
+            },
+        )
+        .unwrap(),
+        Integrator::Euler,
+    );
+    let mut theta = [c.zhat0.as_slice(), &c.a_hat0, &c.b_hat0].concat();
+    let (mut h, mut scratch) = ([0.0; 2], vec![0.0; 10]);
+    for k in 0..30 {
+        let t = 0.01 * k as f64;
+        let z = [0.4 * t.cos(), -0.1];
+        let yd = [0.1 * t.sin(), 0.1 * t.cos(), -0.1 * t.sin()];
+        let want = dc
+            .step_tracking(&z, &yd, 0.01, &mut theta, &mut h, &mut scratch)
+            .unwrap();
+        let mut out = TsfuzzyOutput::default();
+        let s = unsafe { tsfuzzy_step_tracking(&mut ctl, z.as_ptr(), yd.as_ptr(), 0.01, &mut out) };
+        assert_eq!(s, TsfuzzyStatus::Ok);
+        assert_eq!((out.u, out.v, out.s), (want.u, want.v, want.s));
+    }
+    assert_eq!(snapshot(&mut ctl)[..8], theta[..]);
+    // a NULL or non-finite reference is refused and changes nothing
+    let before = snapshot(&mut ctl);
+    let z = [0.1, 0.1];
+    let s = unsafe { tsfuzzy_step_tracking(&mut ctl, z.as_ptr(), null(), 0.01, null_mut()) };
+    assert_eq!(s, TsfuzzyStatus::NullPointer);
+    let bad = [0.0, f64::NAN, 0.0];
+    let s = unsafe { tsfuzzy_step_tracking(&mut ctl, z.as_ptr(), bad.as_ptr(), 0.01, null_mut()) };
+    assert_eq!(s, TsfuzzyStatus::BadValue);
+    assert!(message(&ctl).contains("yd"));
+    assert_eq!(snapshot(&mut ctl), before);
+}

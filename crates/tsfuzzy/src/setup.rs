@@ -989,19 +989,13 @@ impl Setup {
         if !c.issues.is_empty() {
             return Err(ScenarioError::Invalid { issues: c.issues });
         }
-        if sc.simulation.control == ControlMode::Discrete {
-            if sc.reference.is_some() {
-                c.bad(
-                    "reference",
-                    "tracking is not available with control = \"discrete\" yet; use \"sampled\"",
-                );
-            }
-            if sc.controller.kind != ControllerKind::AdaptiveFuzzy {
-                c.bad(
-                    "controller.kind",
-                    "control = \"discrete\" runs the adaptive-fuzzy controller only",
-                );
-            }
+        if sc.simulation.control == ControlMode::Discrete
+            && sc.controller.kind != ControllerKind::AdaptiveFuzzy
+        {
+            c.bad(
+                "controller.kind",
+                "control = \"discrete\" runs the adaptive-fuzzy controller only",
+            );
         }
         // [reference]
         let reference = match &sc.reference {

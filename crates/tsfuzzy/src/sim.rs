@@ -199,6 +199,7 @@ pub struct ClosedLoop<'s> {
 struct Single {
     data: ControllerData<f32>,
     z: Vec<f32>,
+    yd: Vec<f32>,
     theta: Vec<f32>,
     h: Vec<f32>,
     scratch: Vec<f32>,
@@ -212,6 +213,7 @@ impl Single {
         let len = n + r * n + r;
         Ok(Single {
             z: vec![0.0; n],
+            yd: Vec::with_capacity(n + 1),
             theta: data.theta0.clone(),
             h: vec![0.0; r],
             scratch: vec![0.0; tsfuzzy_core::discrete::Integrator::Rk4.scratch_len(len, r)],
@@ -222,9 +224,11 @@ impl Single {
     /// One sample of the `f32` controller from the measured `z`; `theta`
     /// (the simulated estimator state, which holds `f32` values exactly)
     /// is advanced in place. Returns `(u, v)` widened to `f64`.
+    #[allow(clippy::too_many_arguments)]
     fn sample(
         &mut self,
         z: &[f64],
+        yd: Option<&[f64]>,
         dt: f64,
         integrator: tsfuzzy_core::discrete::Integrator,
         theta: &mut [f64],
@@ -233,17 +237,20 @@ impl Single {
         for (d, s) in self.z.iter_mut().zip(z) {
             *d = *s as f32;
         }
+        if let Some(yd) = yd {
+            self.yd.clear();
+            self.yd.extend(yd.iter().map(|v| *v as f32));
+        }
         for (d, s) in self.theta.iter_mut().zip(theta.iter()) {
             *d = *s as f32;
         }
         let out = self.data.controller().and_then(|c| {
-            tsfuzzy_core::discrete::DiscreteController::new(c, integrator).step(
-                &self.z,
-                dt as f32,
-                &mut self.theta,
-                &mut self.h,
-                &mut self.scratch,
-            )
+            let dc = tsfuzzy_core::discrete::DiscreteController::new(c, integrator);
+            let (z, th, h, sc) = (&self.z, &mut self.theta, &mut self.h, &mut self.scratch);
+            match yd {
+                None => dc.step(z, dt as f32, th, h, sc),
+                Some(_) => dc.step_tracking(z, &self.yd, dt as f32, th, h, sc),
+            }
         });
         for (d, s) in theta.iter_mut().zip(&self.theta) {
             *d = f64::from(*s);
@@ -344,9 +351,15 @@ impl<'s> ClosedLoop<'s> {
             self.setup.plant.measure(&self.y[..nx], &mut self.z);
             self.theta_held.copy_from_slice(&self.y[nx..]);
             let dt = self.sample_every as f64 * self.setup.step;
+            // the reference at t_k, held with z_k
+            let yd = self.setup.reference.as_ref().map(|rf| {
+                rf.eval(self.k as f64 * self.setup.step, &mut self.yd);
+                &self.yd[..]
+            });
             if let Some(single) = &mut self.single {
                 (self.held_u, self.held_v) = single.sample(
                     &self.z,
+                    yd,
                     dt,
                     self.integrator,
                     &mut self.y[nx..],
@@ -355,13 +368,12 @@ impl<'s> ClosedLoop<'s> {
                 return;
             }
             let dc = tsfuzzy_core::discrete::DiscreteController::new(self.ctrl, self.integrator);
-            match dc.step(
-                &self.z,
-                dt,
-                &mut self.y[nx..],
-                &mut self.held_h,
-                &mut self.dscratch,
-            ) {
+            let (th, h, sc) = (&mut self.y[nx..], &mut self.held_h, &mut self.dscratch);
+            let out = match yd {
+                None => dc.step(&self.z, dt, th, h, sc),
+                Some(yd) => dc.step_tracking(&self.z, yd, dt, th, h, sc),
+            };
+            match out {
                 Ok(out) => (self.held_u, self.held_v) = (out.u, out.v),
                 Err(_) => (self.held_u, self.held_v) = (f64::NAN, f64::NAN),
             }

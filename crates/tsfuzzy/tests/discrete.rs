@@ -148,3 +148,50 @@ fn the_f32_controller_at_1_khz_converges_and_tracks_the_f64_one() {
     // and it is not zero: the f32 path really ran in f32
     assert!(rel.iter().all(|r| *r > 0.0));
 }
+
+/// Tracking in discrete mode: `u_k` from the tracking law with `y_d` at
+/// `t_k`. The inverted pendulum (20 s of (pi/30) sin t) at 1 kHz tracks as
+/// well as the idealized sampled loop, in f64 and in f32.
+#[test]
+fn the_discrete_controller_tracks_the_pendulums_reference() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/inverted-pendulum.toml"
+    ))
+    .unwrap();
+    let base = Scenario::from_toml(&text).unwrap();
+    let rms = |control: ControlMode, precision: Option<Precision>| {
+        let mut sc = base.clone();
+        sc.simulation.control = control;
+        sc.simulation.sample_period = Some(0.001);
+        if control == ControlMode::Discrete {
+            sc.simulation.estimator_integrator = Some(IntegratorSpec::Euler);
+            sc.simulation.controller_precision = precision;
+        }
+        let s = run(&Setup::new(&sc).unwrap(), &mut MemorySink::default()).unwrap();
+        assert!(!s.diverged, "{control:?} {precision:?}");
+        s.rms_ey_last_half.unwrap()
+    };
+    let sampled = rms(ControlMode::Sampled, None);
+    let discrete = rms(ControlMode::Discrete, Some(Precision::F64));
+    let single = rms(ControlMode::Discrete, Some(Precision::F32));
+    eprintln!(
+        "RMS e_y, last half: sampled {sampled:e}, discrete {discrete:e}, discrete f32 {single:e}"
+    );
+    // the bound of the continuous-time pendulum test (tests/plants.rs)
+    for r in [sampled, discrete, single] {
+        assert!(r < 2e-3, "RMS tracking error {r}");
+    }
+    // the shipped controller tracks like the idealized loop (7e-5 apart
+    // relatively when this was written), and in f32 like in f64 (2 % apart:
+    // near v = 0 the exact inverse jumps by br - bl, so rounding changes the
+    // chatter pattern, not the accuracy); both within 5 %
+    assert!(
+        (discrete - sampled).abs() < 0.05 * sampled,
+        "{discrete} vs {sampled}"
+    );
+    assert!(
+        (single - discrete).abs() < 0.05 * discrete,
+        "{single} vs {discrete}"
+    );
+}
