@@ -784,6 +784,40 @@ unsafe fn step<T: Magic>(
     }
 }
 
+/// One sample through [`step`], its outputs written to `out` (if non-NULL)
+/// as the C struct `O`.
+///
+/// # Safety
+/// The caller's contract of the public step functions.
+unsafe fn step_out<T: Magic, O: From<(T, T, T, u32)>>(
+    ctl: *mut TsfuzzyController,
+    z: *const T,
+    yd: Option<*const T>,
+    dt: T,
+    out: *mut O,
+) -> TsfuzzyStatus {
+    let mut o = (T::ZERO, T::ZERO, T::ZERO, 0);
+    // SAFETY: forwarded.
+    let s = unsafe { step::<T>(ctl, z, yd, dt, &mut o) };
+    if s == TsfuzzyStatus::Ok && !out.is_null() {
+        // SAFETY: non-null and valid by contract.
+        unsafe { out.write(O::from(o)) };
+    }
+    s
+}
+
+impl From<(f64, f64, f64, u32)> for TsfuzzyOutput {
+    fn from((u, v, s, projected): (f64, f64, f64, u32)) -> Self {
+        TsfuzzyOutput { u, v, s, projected }
+    }
+}
+
+impl From<(f32, f32, f32, u32)> for TsfuzzyOutputF32 {
+    fn from((u, v, s, projected): (f32, f32, f32, u32)) -> Self {
+        TsfuzzyOutputF32 { u, v, s, projected }
+    }
+}
+
 /// Initializes a `double` controller: checks `cfg` and copies it into
 /// `storage` (`storage_len` values, at least [`tsfuzzy_storage_len`]).
 /// On error `ctl` is left uninitialized and [`tsfuzzy_error_message`] says
@@ -834,23 +868,8 @@ pub unsafe extern "C" fn tsfuzzy_step(
     dt: f64,
     out: *mut TsfuzzyOutput,
 ) -> TsfuzzyStatus {
-    guard(|| {
-        let mut o = (0.0, 0.0, 0.0, 0);
-        // SAFETY: forwarded.
-        let s = unsafe { step::<f64>(ctl, z, None, dt, &mut o) };
-        if s == TsfuzzyStatus::Ok && !out.is_null() {
-            // SAFETY: non-null and valid by contract.
-            unsafe {
-                *out = TsfuzzyOutput {
-                    u: o.0,
-                    v: o.1,
-                    s: o.2,
-                    projected: o.3,
-                }
-            };
-        }
-        s
-    })
+    // SAFETY: forwarded.
+    guard(|| unsafe { step_out::<f64, _>(ctl, z, None, dt, out) })
 }
 
 /// [`tsfuzzy_step`] for a controller from [`tsfuzzy_f32_init`].
@@ -864,23 +883,8 @@ pub unsafe extern "C" fn tsfuzzy_f32_step(
     dt: f32,
     out: *mut TsfuzzyOutputF32,
 ) -> TsfuzzyStatus {
-    guard(|| {
-        let mut o = (0.0, 0.0, 0.0, 0);
-        // SAFETY: forwarded.
-        let s = unsafe { step::<f32>(ctl, z, None, dt, &mut o) };
-        if s == TsfuzzyStatus::Ok && !out.is_null() {
-            // SAFETY: non-null and valid by contract.
-            unsafe {
-                *out = TsfuzzyOutputF32 {
-                    u: o.0,
-                    v: o.1,
-                    s: o.2,
-                    projected: o.3,
-                }
-            };
-        }
-        s
-    })
+    // SAFETY: forwarded.
+    guard(|| unsafe { step_out::<f32, _>(ctl, z, None, dt, out) })
 }
 
 /// [`tsfuzzy_step`] tracking a reference: `u` from the tracking law with
@@ -897,23 +901,8 @@ pub unsafe extern "C" fn tsfuzzy_step_tracking(
     dt: f64,
     out: *mut TsfuzzyOutput,
 ) -> TsfuzzyStatus {
-    guard(|| {
-        let mut o = (0.0, 0.0, 0.0, 0);
-        // SAFETY: forwarded.
-        let s = unsafe { step::<f64>(ctl, z, Some(yd), dt, &mut o) };
-        if s == TsfuzzyStatus::Ok && !out.is_null() {
-            // SAFETY: non-null and valid by contract.
-            unsafe {
-                *out = TsfuzzyOutput {
-                    u: o.0,
-                    v: o.1,
-                    s: o.2,
-                    projected: o.3,
-                }
-            };
-        }
-        s
-    })
+    // SAFETY: forwarded.
+    guard(|| unsafe { step_out::<f64, _>(ctl, z, Some(yd), dt, out) })
 }
 
 /// [`tsfuzzy_step_tracking`] for a controller from [`tsfuzzy_f32_init`].
@@ -928,23 +917,8 @@ pub unsafe extern "C" fn tsfuzzy_f32_step_tracking(
     dt: f32,
     out: *mut TsfuzzyOutputF32,
 ) -> TsfuzzyStatus {
-    guard(|| {
-        let mut o = (0.0, 0.0, 0.0, 0);
-        // SAFETY: forwarded.
-        let s = unsafe { step::<f32>(ctl, z, Some(yd), dt, &mut o) };
-        if s == TsfuzzyStatus::Ok && !out.is_null() {
-            // SAFETY: non-null and valid by contract.
-            unsafe {
-                *out = TsfuzzyOutputF32 {
-                    u: o.0,
-                    v: o.1,
-                    s: o.2,
-                    projected: o.3,
-                }
-            };
-        }
-        s
-    })
+    // SAFETY: forwarded.
+    guard(|| unsafe { step_out::<f32, _>(ctl, z, Some(yd), dt, out) })
 }
 
 /// Copies (`get`) or sets (`!get`) the estimates and reads the weights.

@@ -4,6 +4,9 @@
 
 use std::ffi::CStr;
 use std::ptr::{null, null_mut};
+use tsfuzzy_core::controller::ControllerParams;
+use tsfuzzy_core::discrete::{DiscreteController, Integrator};
+use tsfuzzy_core::{Controller, DeadZone, Inverse, Law, RuleBase};
 use tsfuzzy_ffi::*;
 
 struct Cfg {
@@ -60,6 +63,29 @@ impl Cfg {
     }
 }
 
+/// The core's `DiscreteController` with the numbers of `c`: what the C
+/// API must reproduce.
+fn core_twin(c: &Cfg, integrator: Integrator) -> DiscreteController<'_> {
+    DiscreteController::new(
+        Controller::new(
+            RuleBase::new(2, &[0], &c.peaks, &[2]).unwrap(),
+            ControllerParams {
+                a_d: &c.a_d,
+                p1: &c.p1,
+                model: DeadZone::new(1.0, 0.2, -0.2).unwrap(),
+                law: Law::Paper,
+                inverse: Inverse::Exact,
+                gamma_a: &c.gamma,
+                gamma_b: &c.gamma,
+                b_min: &c.b_min,
+                adapt: true,
+            },
+        )
+        .unwrap(),
+        integrator,
+    )
+}
+
 fn blank() -> TsfuzzyController {
     TsfuzzyController::zeroed()
 }
@@ -105,9 +131,6 @@ fn init(cfg: &TsfuzzyConfig, storage: &mut [f64]) -> (TsfuzzyController, Tsfuzzy
 
 #[test]
 fn the_c_api_steps_the_cores_discrete_controller() {
-    use tsfuzzy_core::controller::ControllerParams;
-    use tsfuzzy_core::discrete::{DiscreteController, Integrator};
-    use tsfuzzy_core::{Controller, DeadZone, Inverse, Law, RuleBase};
     let c = Cfg::new();
     for (code, integrator) in [
         (TSFUZZY_INTEGRATOR_EULER, Integrator::Euler),
@@ -129,24 +152,7 @@ fn the_c_api_steps_the_cores_discrete_controller() {
         );
         assert_eq!((n, r), (2, 2));
 
-        let dc = DiscreteController::new(
-            Controller::new(
-                RuleBase::new(2, &[0], &c.peaks, &[2]).unwrap(),
-                ControllerParams {
-                    a_d: &c.a_d,
-                    p1: &c.p1,
-                    model: DeadZone::new(1.0, 0.2, -0.2).unwrap(),
-                    law: Law::Paper,
-                    inverse: Inverse::Exact,
-                    gamma_a: &c.gamma,
-                    gamma_b: &c.gamma,
-                    b_min: &c.b_min,
-                    adapt: true,
-                },
-            )
-            .unwrap(),
-            integrator,
-        );
+        let dc = core_twin(&c, integrator);
         let mut theta = [c.zhat0.as_slice(), &c.a_hat0, &c.b_hat0].concat();
         let (mut h, mut scratch) = ([0.0; 2], vec![0.0; integrator.scratch_len(8, 2)]);
         for k in 0..50 {
@@ -516,32 +522,12 @@ fn design_helpers_give_the_papers_a_d_and_p1() {
 
 #[test]
 fn the_tracking_step_is_the_cores_and_checks_its_reference() {
-    use tsfuzzy_core::controller::ControllerParams;
-    use tsfuzzy_core::discrete::{DiscreteController, Integrator};
-    use tsfuzzy_core::{Controller, DeadZone, Inverse, Law, RuleBase};
     let c = Cfg::new();
     let cfg = c.raw(TSFUZZY_INTEGRATOR_EULER);
     let mut storage = vec![0.0; 200];
     let (mut ctl, s) = init(&cfg, &mut storage);
     assert_eq!(s, TsfuzzyStatus::Ok);
-    let dc = DiscreteController::new(
-        Controller::new(
-            RuleBase::new(2, &[0], &c.peaks, &[2]).unwrap(),
-            ControllerParams {
-                a_d: &c.a_d,
-                p1: &c.p1,
-                model: DeadZone::new(1.0, 0.2, -0.2).unwrap(),
-                law: Law::Paper,
-                inverse: Inverse::Exact,
-                gamma_a: &c.gamma,
-                gamma_b: &c.gamma,
-                b_min: &c.b_min,
-                adapt: true,
-            },
-        )
-        .unwrap(),
-        Integrator::Euler,
-    );
+    let dc = core_twin(&c, Integrator::Euler);
     let mut theta = [c.zhat0.as_slice(), &c.a_hat0, &c.b_hat0].concat();
     let (mut h, mut scratch) = ([0.0; 2], vec![0.0; 10]);
     for k in 0..30 {

@@ -18,7 +18,7 @@ fn the_committed_header_is_what_cbindgen_generates() {
         .write(&mut generated);
     let generated = String::from_utf8(generated).expect("utf-8");
     let path = dir.join("include/tsfuzzy.h");
-    if std::env::var_os("TSFUZZY_BLESS").is_some() {
+    if std::env::var("TSFUZZY_BLESS").is_ok_and(|v| !v.is_empty() && v != "0") {
         std::fs::write(&path, &generated).expect("write header");
         return;
     }
