@@ -921,57 +921,85 @@ pub unsafe extern "C" fn tsfuzzy_f32_step_tracking(
     guard(|| unsafe { step_out::<f32, _>(ctl, z, Some(yd), dt, out) })
 }
 
-/// Copies (`get`) or sets (`!get`) the estimates and reads the weights.
+/// Runs `f` over the controller's `theta` and weights, recording a failure
+/// as the last error.
 ///
 /// # Safety
-/// The caller's contract of the public wrappers.
-unsafe fn estimates<T: Magic>(
+/// `c` came from [`init`] and its storage is alive.
+unsafe fn with_theta<T: Magic>(
+    c: &mut Inner<T>,
+    f: impl FnOnce(DiscreteController<'_, T>, &mut [T], &[T]) -> Result<(), CoreError>,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    let res = unsafe { c.with(|dc, theta, h, _| f(dc, theta, h)) };
+    match res.and_then(|x| x) {
+        Ok(()) => TsfuzzyStatus::Ok,
+        Err(e) => {
+            c.last_error = Some(e);
+            status_of(&e)
+        }
+    }
+}
+
+/// Copies the estimates and the weights into the non-NULL arrays.
+///
+/// # Safety
+/// The caller's contract of [`tsfuzzy_estimates`].
+unsafe fn get_estimates<T: Magic>(
     ctl: *mut TsfuzzyController,
     z_hat: *mut T,
     a_hat: *mut T,
     b_hat: *mut T,
     h: *mut T,
-    get: bool,
 ) -> TsfuzzyStatus {
     // SAFETY: forwarded.
     let Some(c) = (unsafe { inner::<T>(ctl) }) else {
         return TsfuzzyStatus::NotInitialized;
     };
     let (n, r) = (c.n, c.r);
-    if !get && (z_hat.is_null() || a_hat.is_null() || b_hat.is_null()) {
+    let body = |_: DiscreteController<'_, T>, theta: &mut [T], hs: &[T]| {
+        let parts = [
+            (z_hat, &theta[..n]),
+            (a_hat, &theta[n..n + r * n]),
+            (b_hat, &theta[n + r * n..]),
+            (h, hs),
+        ];
+        for (p, src) in parts {
+            if !p.is_null() {
+                // SAFETY: `p` holds src.len() values by contract.
+                unsafe { core::ptr::copy_nonoverlapping(src.as_ptr(), p, src.len()) };
+            }
+        }
+        Ok(())
+    };
+    // SAFETY: c came from init.
+    unsafe { with_theta(c, body) }
+}
+
+/// Replaces the estimates after checking them; on error nothing changes.
+///
+/// # Safety
+/// The caller's contract of [`tsfuzzy_set_estimates`].
+unsafe fn set_estimates<T: Magic>(
+    ctl: *mut TsfuzzyController,
+    z_hat: *const T,
+    a_hat: *const T,
+    b_hat: *const T,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    let Some(c) = (unsafe { inner::<T>(ctl) }) else {
+        return TsfuzzyStatus::NotInitialized;
+    };
+    let (n, r) = (c.n, c.r);
+    if z_hat.is_null() || a_hat.is_null() || b_hat.is_null() {
         c.last_error = Some(CoreError::Value {
             what: "z_hat, a_hat and b_hat are all required",
         });
         return TsfuzzyStatus::NullPointer;
     }
-    let body = |dc: DiscreteController<'_, T>, theta: &mut [T], hs: &mut [T], _: &mut [T]| {
-        let parts: [(*mut T, core::ops::Range<usize>); 3] = [
-            (z_hat, 0..n),
-            (a_hat, n..n + r * n),
-            (b_hat, n + r * n..n + r * n + r),
-        ];
-        if get {
-            for (p, range) in parts {
-                if !p.is_null() {
-                    let src = &theta[range];
-                    // SAFETY: `p` holds range.len() values by contract.
-                    unsafe { core::ptr::copy_nonoverlapping(src.as_ptr(), p, src.len()) };
-                }
-            }
-            if !h.is_null() {
-                // SAFETY: `h` holds R values by contract.
-                unsafe { core::ptr::copy_nonoverlapping(hs.as_ptr(), h, r) };
-            }
-            return Ok(());
-        }
-        // SAFETY: each holds its documented length by contract.
-        let (zh, a, b) = unsafe {
-            (
-                slice(z_hat as *const T, n),
-                slice(a_hat as *const T, r * n),
-                slice(b_hat as *const T, r),
-            )
-        };
+    // SAFETY: non-null; each holds its documented length by contract.
+    let (zh, a, b) = unsafe { (slice(z_hat, n), slice(a_hat, r * n), slice(b_hat, r)) };
+    let body = |dc: DiscreteController<'_, T>, theta: &mut [T], _: &[T]| {
         if theta_not_finite(zh) || theta_not_finite(a) || theta_not_finite(b) {
             return Err(CoreError::Value {
                 what: "estimates must be finite",
@@ -982,20 +1010,13 @@ unsafe fn estimates<T: Magic>(
             a_hat: a,
             b_hat: b,
         })?;
-        theta[..n].copy_from_slice(zh);
-        theta[n..n + r * n].copy_from_slice(a);
-        theta[n + r * n..].copy_from_slice(b);
+        for (t, x) in theta.iter_mut().zip(zh.iter().chain(a).chain(b)) {
+            *t = *x;
+        }
         Ok(())
     };
     // SAFETY: c came from init.
-    let res = unsafe { c.with(body) };
-    match res.and_then(|x| x) {
-        Ok(()) => TsfuzzyStatus::Ok,
-        Err(e) => {
-            c.last_error = Some(e);
-            status_of(&e)
-        }
-    }
+    unsafe { with_theta(c, body) }
 }
 
 /// Copies the estimates into `z_hat` (`n`), `a_hat` (`R x n`), `b_hat`
@@ -1014,7 +1035,7 @@ pub unsafe extern "C" fn tsfuzzy_estimates(
     h: *mut f64,
 ) -> TsfuzzyStatus {
     // SAFETY: forwarded.
-    guard(|| unsafe { estimates::<f64>(ctl, z_hat, a_hat, b_hat, h, true) })
+    guard(|| unsafe { get_estimates::<f64>(ctl, z_hat, a_hat, b_hat, h) })
 }
 
 /// [`tsfuzzy_estimates`] for a `float` controller.
@@ -1030,7 +1051,7 @@ pub unsafe extern "C" fn tsfuzzy_f32_estimates(
     h: *mut f32,
 ) -> TsfuzzyStatus {
     // SAFETY: forwarded.
-    guard(|| unsafe { estimates::<f32>(ctl, z_hat, a_hat, b_hat, h, true) })
+    guard(|| unsafe { get_estimates::<f32>(ctl, z_hat, a_hat, b_hat, h) })
 }
 
 /// Replaces the estimates (all three required), checked first: finite and
@@ -1045,19 +1066,8 @@ pub unsafe extern "C" fn tsfuzzy_set_estimates(
     a_hat: *const f64,
     b_hat: *const f64,
 ) -> TsfuzzyStatus {
-    guard(|| {
-        // SAFETY: forwarded; the arrays are only read when setting.
-        unsafe {
-            estimates::<f64>(
-                ctl,
-                z_hat.cast_mut(),
-                a_hat.cast_mut(),
-                b_hat.cast_mut(),
-                core::ptr::null_mut(),
-                false,
-            )
-        }
-    })
+    // SAFETY: forwarded.
+    guard(|| unsafe { set_estimates::<f64>(ctl, z_hat, a_hat, b_hat) })
 }
 
 /// [`tsfuzzy_set_estimates`] for a `float` controller.
@@ -1071,19 +1081,8 @@ pub unsafe extern "C" fn tsfuzzy_f32_set_estimates(
     a_hat: *const f32,
     b_hat: *const f32,
 ) -> TsfuzzyStatus {
-    guard(|| {
-        // SAFETY: forwarded.
-        unsafe {
-            estimates::<f32>(
-                ctl,
-                z_hat.cast_mut(),
-                a_hat.cast_mut(),
-                b_hat.cast_mut(),
-                core::ptr::null_mut(),
-                false,
-            )
-        }
-    })
+    // SAFETY: forwarded.
+    guard(|| unsafe { set_estimates::<f32>(ctl, z_hat, a_hat, b_hat) })
 }
 
 /// The state dimension `n` and rule count `R` of an initialized

@@ -489,7 +489,8 @@ fn design_helpers_give_the_papers_a_d_and_p1() {
     }
     // unstable poles, unpaired complex poles, short workspace
     let bad = [1.0, -5.0, -5.0, -5.0];
-    unsafe { tsfuzzy_a_d_from_poles(4, bad.as_ptr(), null(), a_d.as_mut_ptr()) };
+    let s = unsafe { tsfuzzy_a_d_from_poles(4, bad.as_ptr(), null(), a_d.as_mut_ptr()) };
+    assert_eq!(s, TsfuzzyStatus::Ok); // a_d of an unstable polynomial
     let s = unsafe {
         tsfuzzy_lyapunov_p1(
             4,
