@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A straightforward NumPy implementation of the tsfuzzy closed loop.
 
-This is the loop as a Python user would write it from shared/spec/scheme.md:
+This is the loop as a Python user would write it from docs/scheme.md:
 NumPy arrays for the state and the rule consequents, a Python loop over the
 RK4 steps. It reads the same scenario TOML as `tsfuzzy run` and writes the
 same trajectory columns, so that the two can be compared number for number

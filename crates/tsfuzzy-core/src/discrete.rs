@@ -6,12 +6,14 @@
 //! projection applied at every evaluation of `F`.
 //!
 //! Storage is the caller's: the estimator state as one slice `[z_hat (n) |
-//! a_hat (R n) | b_hat (R)]` (copy it to save, copy it back to restore),
-//! the weights `h` (R) and a scratch slice; on a microcontroller these are
-//! plain arrays, e.g. `[0.0; 4 + 9 * 4 + 9]` for the paper's controller.
+//! a_hat (R n) | b_hat (R)]`, laid out by [`Layout`] (copy it to save, copy
+//! it back to restore), the weights `h` (R) and a scratch slice; on a
+//! microcontroller these are plain arrays, e.g. `[0.0; 4 + 9 * 4 + 9]` for
+//! the paper's controller.
 
 use crate::controller::{Controller, Estimates, EstimatesMut};
 use crate::error::CoreError;
+use crate::layout::Layout;
 use crate::real::Real;
 use crate::state::State;
 
@@ -69,8 +71,12 @@ impl<'a, T: Real> DiscreteController<'a, T> {
 
     /// Length of the estimator state `[z_hat | a_hat | b_hat]`.
     pub fn state_len(&self) -> usize {
-        let (n, r) = (self.ctrl.states(), self.ctrl.rules());
-        n + r * n + r
+        self.layout().len()
+    }
+
+    /// Where the estimates sit in the estimator state.
+    fn layout(&self) -> Layout {
+        Layout::new(self.ctrl.states(), self.ctrl.rules())
     }
 
     /// One sample: `u_k` from `theta_k` (in `state`) and `z_k`, then
@@ -120,7 +126,8 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         scratch: &mut [T],
     ) -> Result<DiscreteOutput<T>, CoreError> {
         let (n, r) = (self.ctrl.states(), self.ctrl.rules());
-        let len = self.state_len();
+        let layout = self.layout();
+        let len = layout.len();
         if state.len() != len || h.len() != r || z.len() != n {
             return Err(CoreError::Length {
                 what: "discrete controller state, weights or measurement",
@@ -136,7 +143,7 @@ impl<'a, T: Real> DiscreteController<'a, T> {
                 got: scratch.len(),
             });
         }
-        let Some((zh, a, b)) = split3(state, n, r * n) else {
+        let Some((zh, a, b)) = layout.split(state) else {
             return Err(length_error(len, state.len()));
         };
         self.ctrl.weights(z, h);
@@ -156,8 +163,7 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         // F(theta; z_k, u_k): z and u held, h(z_k) held with them
         let f = |theta: &[T], d: &mut [T]| -> usize {
             // both have the checked length `len`; the `else` is unreachable
-            let (Some((zh, a, b)), Some((dz, da, db))) =
-                (split3(theta, n, r * n), split3_mut(d, n, r * n))
+            let (Some((zh, a, b)), Some((dz, da, db))) = (layout.split(theta), layout.split_mut(d))
             else {
                 return 0;
             };
@@ -178,11 +184,10 @@ impl<'a, T: Real> DiscreteController<'a, T> {
             )
             .1
         };
-        let b_start = n + r * n;
         let Some((work, rest)) = scratch.split_at_mut_checked(need.saturating_sub(r)) else {
             return Err(length_error(need, scratch.len()));
         };
-        let (Some(b_old), Some(b_now)) = (rest.get_mut(..r), state.get(b_start..)) else {
+        let (Some(b_old), Some(b_now)) = (rest.get_mut(..r), state.get(layout.b_hat())) else {
             return Err(length_error(need, scratch.len()));
         };
         for (o, b) in b_old.iter_mut().zip(b_now) {
@@ -210,7 +215,10 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         // A finite step can carry b_hat_i from outside the band across it
         // (even through zero) before the projection sees it: the discrete
         // counterpart of eq. 11 stops it on the band's edge, on its side.
-        for ((b, old), bm) in state[b_start..]
+        // (`state` has the checked length: the default is never taken)
+        for ((b, old), bm) in state
+            .get_mut(layout.b_hat())
+            .unwrap_or_default()
             .iter_mut()
             .zip(b_old.iter())
             .zip(self.ctrl.params().b_min)
@@ -269,20 +277,6 @@ fn length_error(expected: usize, got: usize) -> CoreError {
         expected,
         got,
     }
-}
-
-/// `x` as `(first n, next rn, the rest)`, or `None` if it is too short.
-fn split3<T>(x: &[T], n: usize, rn: usize) -> Option<(&[T], &[T], &[T])> {
-    let (a, rest) = x.split_at_checked(n)?;
-    let (b, c) = rest.split_at_checked(rn)?;
-    Some((a, b, c))
-}
-
-/// [`split3`] for a mutable slice.
-fn split3_mut<T>(x: &mut [T], n: usize, rn: usize) -> Option<(&mut [T], &mut [T], &mut [T])> {
-    let (a, rest) = x.split_at_mut_checked(n)?;
-    let (b, c) = rest.split_at_mut_checked(rn)?;
-    Some((a, b, c))
 }
 
 #[cfg(test)]

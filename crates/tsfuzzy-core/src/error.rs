@@ -6,6 +6,7 @@ use core::fmt;
 
 /// What went wrong while setting up a piece of the scheme.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum CoreError {
     /// A slice has the wrong length: `what` expected `expected`, got `got`.
     Length {
@@ -69,3 +70,5 @@ impl fmt::Display for CoreError {
         }
     }
 }
+
+impl core::error::Error for CoreError {}

@@ -2,7 +2,7 @@
 //!
 //! The `#![no_std]`, allocation-free heart of tsfuzzy: every equation of the
 //! T-S fuzzy indirect adaptive control scheme with dead-zone compensation
-//! (Chen & Yu), as pinned down in `shared/spec/scheme.md`.
+//! (Chen & Yu), as pinned down in `docs/scheme.md`.
 //!
 //! One concept per module, in the order the scheme uses them:
 //!
@@ -19,6 +19,7 @@
 //! | [`rk4`] | §7 classic fixed-step Runge-Kutta 4 | |
 //! | [`linalg`] | small dense kernels (LU, Cholesky, Jacobi) | |
 //! | [`real`] | the float type: `f32` or `f64` | |
+//! | [`layout`] | §5 where `z_hat`, `a_hat`, `b_hat` sit in `theta` | |
 //! | [`state`] | the estimator state as a `Copy` value (serde with the `serde` feature) | |
 //!
 //! The run-time pieces (membership to [`discrete`]) are generic over
@@ -49,6 +50,7 @@ pub mod deadzone;
 pub mod discrete;
 pub mod error;
 pub mod estimator;
+pub mod layout;
 pub mod linalg;
 pub mod lyapunov;
 pub mod membership;
@@ -62,6 +64,7 @@ pub use control::Law;
 pub use controller::{ControlOutput, Controller, Estimates, EstimatesMut};
 pub use deadzone::{DeadZone, Inverse};
 pub use error::CoreError;
+pub use layout::Layout;
 pub use real::Real;
 pub use rules::RuleBase;
 

@@ -177,7 +177,7 @@ enum TsfuzzyStatus tsfuzzy_f32_init(struct TsfuzzyController *ctl,
                                     float *storage,
                                     size_t storage_len);
 
-// One sample of the discrete-time controller (issue 7): from the measured
+// One sample of the discrete-time controller (scheme §7): from the measured
 // `z` (`n` values) computes `u_k` with its breakdown into `*out`, then
 // advances the estimates over `dt > 0` seconds with `z` and `u` held.
 //

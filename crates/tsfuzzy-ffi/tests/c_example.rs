@@ -1,4 +1,4 @@
-//! Issue 7 point 4: `examples/c/flexible_joint.c` is compiled with gcc
+//! `examples/c/flexible_joint.c` is compiled with gcc
 //! against this crate's static library, run for 10 s of the paper
 //! scenario, and its final plant state compared with the Rust simulator's
 //! `control = "discrete"` run of the same scenario.
@@ -155,7 +155,7 @@ fn an_exported_c_header_configures_the_same_controller() {
     let setup = Setup::new(&Scenario::paper()).expect("paper");
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("export");
     std::fs::create_dir_all(&dir).unwrap();
-    let header = tsfuzzy::export::c_header(&setup, "chen_yu").expect("exportable");
+    let header = tsfuzzy_lab::export::c_header(&setup, "chen_yu").expect("exportable");
     std::fs::write(dir.join("chen_yu.h"), header).unwrap();
     let exe = compile(&cc, "exported_config.c", "exported_config", &dir);
     let z = [0.3, -0.2, 0.5, 1.5];
@@ -171,19 +171,19 @@ fn an_exported_c_header_configures_the_same_controller() {
         .split_whitespace()
         .filter_map(|w| w.parse().ok())
         .collect();
-    assert_eq!(nums.len(), 2 + setup.r, "{text}");
+    assert_eq!(nums.len(), 2 + setup.r(), "{text}");
 
     let dc = DiscreteController::new(setup.controller().unwrap(), Integrator::Euler);
     let mut theta = [
-        setup.zhat0.clone(),
-        setup.a_hat0.clone(),
-        setup.b_hat0.clone(),
+        setup.zhat0().to_vec(),
+        setup.a_hat0().to_vec(),
+        setup.b_hat0().to_vec(),
     ]
     .concat();
-    let (mut h, mut scratch) = (vec![0.0; setup.r], vec![0.0; theta.len() + setup.r]);
+    let (mut h, mut scratch) = (vec![0.0; setup.r()], vec![0.0; theta.len() + setup.r()]);
     let o = dc
-        .step(&z, setup.step, &mut theta, &mut h, &mut scratch)
+        .step(&z, setup.step(), &mut theta, &mut h, &mut scratch)
         .unwrap();
     assert_eq!((nums[0], nums[1]), (o.u, o.v), "{text}");
-    assert_eq!(&nums[2..], &theta[theta.len() - setup.r..], "{text}");
+    assert_eq!(&nums[2..], &theta[theta.len() - setup.r()..], "{text}");
 }

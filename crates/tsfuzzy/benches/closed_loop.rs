@@ -5,7 +5,7 @@
 
 use tsfuzzy::output::NullSink;
 use tsfuzzy::sim::ClosedLoop;
-use tsfuzzy::{run, run_to_dir, Scenario, Setup};
+use tsfuzzy::{run, Scenario, Setup};
 
 fn main() {
     divan::main();
@@ -35,7 +35,13 @@ fn paper_run_no_output(bencher: divan::Bencher) {
 #[divan::bench(sample_count = 30)]
 fn paper_run_with_csv(bencher: divan::Bencher) {
     let setup = paper_setup();
-    let dir = std::env::temp_dir().join(format!("tsfuzzy-bench-{}", std::process::id()));
-    bencher.bench_local(|| divan::black_box(run_to_dir(&setup, &dir).unwrap()));
-    let _ = std::fs::remove_dir_all(&dir);
+    // the trajectory as `tsfuzzy run` writes it (the run folder's renames
+    // are the tools' business and cost next to nothing)
+    let path = std::env::temp_dir().join(format!("tsfuzzy-bench-{}.csv", std::process::id()));
+    bencher.bench_local(|| {
+        let f = std::fs::File::create(&path).unwrap();
+        let mut sink = tsfuzzy::output::CsvSink::new(std::io::BufWriter::with_capacity(1 << 16, f));
+        divan::black_box(run(&setup, &mut sink).unwrap())
+    });
+    let _ = std::fs::remove_file(&path);
 }

@@ -59,38 +59,7 @@ fn conv<T: Real>(v: &[f64]) -> Vec<T> {
 impl<T: Real> ControllerData<T> {
     /// The set-up's controller, every number rounded to `T`.
     pub fn from_setup(setup: &Setup) -> Self {
-        let dz = |d: &DeadZone| DeadZone {
-            m: T::from_f64(d.m),
-            br: T::from_f64(d.br),
-            bl: T::from_f64(d.bl),
-        };
-        let mut theta0 = conv::<T>(&setup.zhat0);
-        theta0.extend(conv::<T>(&setup.a_hat0));
-        theta0.extend(conv::<T>(&setup.b_hat0));
-        ControllerData {
-            n: setup.n,
-            premises: setup.premises.clone(),
-            peaks: conv(&setup.peaks),
-            counts: setup.counts.clone(),
-            shapes: setup.shapes.clone(),
-            widths: conv(&setup.widths),
-            slopes: conv(&setup.slopes),
-            a_d: conv(&setup.design.a_d),
-            p1: conv(&setup.design.p1),
-            model: dz(&setup.model),
-            law: setup.law,
-            inverse: match setup.inverse {
-                Inverse::Exact => Inverse::Exact,
-                Inverse::Smooth { width } => Inverse::Smooth {
-                    width: T::from_f64(width),
-                },
-            },
-            gamma_a: conv(&setup.gamma_a),
-            gamma_b: conv(&setup.gamma_b),
-            b_min: conv(&setup.b_min),
-            adapt: setup.adapt,
-            theta0,
-        }
+        setup.controller_data().rounded()
     }
 
     /// The rule base over this storage.
@@ -126,6 +95,42 @@ impl<T: Real> ControllerData<T> {
     }
 }
 
+impl ControllerData<f64> {
+    /// This controller with every number rounded to `T` (the design is
+    /// solved once in `f64`; `f32` runs the same code on the rounding).
+    pub fn rounded<T: Real>(&self) -> ControllerData<T> {
+        let dz = |d: &DeadZone| DeadZone {
+            m: T::from_f64(d.m),
+            br: T::from_f64(d.br),
+            bl: T::from_f64(d.bl),
+        };
+        ControllerData {
+            n: self.n,
+            premises: self.premises.clone(),
+            peaks: conv(&self.peaks),
+            counts: self.counts.clone(),
+            shapes: self.shapes.clone(),
+            widths: conv(&self.widths),
+            slopes: conv(&self.slopes),
+            a_d: conv(&self.a_d),
+            p1: conv(&self.p1),
+            model: dz(&self.model),
+            law: self.law,
+            inverse: match self.inverse {
+                Inverse::Exact => Inverse::Exact,
+                Inverse::Smooth { width } => Inverse::Smooth {
+                    width: T::from_f64(width),
+                },
+            },
+            gamma_a: conv(&self.gamma_a),
+            gamma_b: conv(&self.gamma_b),
+            b_min: conv(&self.b_min),
+            adapt: self.adapt,
+            theta0: conv(&self.theta0),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -135,10 +140,13 @@ mod tests {
     fn f64_data_is_the_setup_and_f32_data_its_rounding() {
         let setup = Setup::new(&Scenario::paper()).unwrap();
         let d64 = ControllerData::<f64>::from_setup(&setup);
-        assert_eq!(d64.a_d, setup.design.a_d);
-        assert_eq!(d64.theta0.len(), setup.n + setup.r * setup.n + setup.r);
+        assert_eq!(d64.a_d, setup.design().a_d);
+        assert_eq!(
+            d64.theta0.len(),
+            setup.n() + setup.r() * setup.n() + setup.r()
+        );
         let d32 = ControllerData::<f32>::from_setup(&setup);
-        for (a, b) in d32.p1.iter().zip(&setup.design.p1) {
+        for (a, b) in d32.p1.iter().zip(&setup.design().p1) {
             assert_eq!(*a, *b as f32);
         }
         let c64 = d64.controller().unwrap();
@@ -146,7 +154,7 @@ mod tests {
         assert_eq!((c32.states(), c32.rules()), (c64.states(), c64.rules()));
         // the same weights, to f32 rounding
         let z = [0.3, -0.7, 0.1, 0.2];
-        let (mut h64, mut h32) = (vec![0.0; setup.r], vec![0.0f32; setup.r]);
+        let (mut h64, mut h32) = (vec![0.0; setup.r()], vec![0.0f32; setup.r()]);
         c64.weights(&z, &mut h64);
         c32.weights(&z.map(|x| x as f32), &mut h32);
         for (a, b) in h32.iter().zip(&h64) {

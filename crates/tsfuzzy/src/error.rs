@@ -36,14 +36,16 @@ impl fmt::Display for Issue {
 
 /// Why a scenario cannot be run.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("cannot read scenario {path}: {message}")]
+    #[error("cannot read scenario {path}: {source}")]
     Read {
         /// The path.
         path: String,
         /// The OS error.
-        message: String,
+        #[source]
+        source: std::io::Error,
     },
     /// TOML syntax, unknown key, wrong type or missing key.
     #[error("{}", list(issues))]
@@ -78,8 +80,10 @@ fn list(issues: &[Issue]) -> String {
     s
 }
 
-/// Why a run failed (other than the scenario being invalid).
+/// Why a run failed: the one error type of the simulation library (an
+/// invalid scenario, a row sink that failed, a core set-up step).
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RunError {
     /// The scenario is invalid.
     #[error(transparent)]
@@ -94,11 +98,26 @@ pub enum RunError {
     },
     /// A core set-up step failed (should have been caught by validation).
     #[error("set-up failed: {0}")]
-    Core(tsfuzzy_core::CoreError),
+    Core(#[source] tsfuzzy_core::CoreError),
+    /// The scenario has a value with no TOML form.
+    #[error("the scenario cannot be written as TOML: {0}")]
+    Toml(#[source] toml::ser::Error),
+}
+
+impl RunError {
+    /// Whether the scenario itself is invalid (parse or validation: exit
+    /// code 2 in the CLI), as opposed to a file that cannot be read or
+    /// written.
+    pub fn is_invalid_scenario(&self) -> bool {
+        matches!(
+            self,
+            RunError::Scenario(ScenarioError::Parse { .. } | ScenarioError::Invalid { .. })
+        )
+    }
 }
 
 /// 1-based line and column of byte offset `at` in `text`.
-pub(crate) fn line_col(text: &str, at: usize) -> (usize, usize) {
+pub fn line_col(text: &str, at: usize) -> (usize, usize) {
     let at = at.min(text.len());
     let before = &text[..at];
     let line = before.matches('\n').count() + 1;
@@ -134,7 +153,7 @@ pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
 
 /// Adds "did you mean" to serde's "unknown field `x`, expected one of `a`,
 /// `b`" and "unknown variant" messages.
-pub(crate) fn with_suggestion(message: &str) -> String {
+pub fn with_suggestion(message: &str) -> String {
     let ticked = |s: &str| -> Vec<String> {
         s.split('`')
             .enumerate()

@@ -1,12 +1,9 @@
-//! Outputs of a run (`shared/spec/scenario-format.md`): the trajectory
-//! sinks, the CSV columns, `summary.json`, and the run folder written
-//! through temporary names and renamed into place at the end.
+//! Where a run's recorded rows go: the [`RowSink`] trait, sinks that
+//! discard, keep or write rows as CSV, and the trajectory columns of the
+//! file format (`docs/format.md`). Files and folders are the tools'
+//! business (`tsfuzzy-lab`); nothing here touches the file system.
 
-use crate::error::RunError;
-use crate::sim::Summary;
-use std::fs;
-use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::io::{self, Write};
 
 /// Where recorded rows go. Rows are streamed: a sink sees each row once,
 /// in order, and must not keep the slice.
@@ -136,101 +133,6 @@ pub fn columns(n: usize, r: usize, physical: bool) -> Vec<String> {
         c.extend((1..=n).map(|j| format!("x{j}")));
     }
     c
-}
-
-/// File names inside a run folder.
-pub const TRAJECTORY: &str = "trajectory.csv";
-/// The summary file.
-pub const SUMMARY: &str = "summary.json";
-/// The scenario as run.
-pub const SCENARIO: &str = "scenario.toml";
-
-/// Whether `dir` holds a finished run (its `summary.json` exists).
-pub fn holds_finished_run(dir: &Path) -> bool {
-    dir.join(SUMMARY).is_file()
-}
-
-fn partial(dir: &Path, name: &str) -> PathBuf {
-    dir.join(format!(".{name}.partial"))
-}
-
-fn io_err(path: &Path) -> impl FnOnce(io::Error) -> RunError + '_ {
-    move |source| RunError::Io {
-        path: path.display().to_string(),
-        source,
-    }
-}
-
-/// A run folder being written: files go to hidden `.NAME.partial` names
-/// and are renamed into place by [`RunDir::commit`], `summary.json` last,
-/// so a folder with a `summary.json` always holds a finished run.
-#[derive(Debug)]
-pub struct RunDir {
-    dir: PathBuf,
-}
-
-impl RunDir {
-    /// Creates the folder (and parents).
-    pub fn create(dir: &Path) -> Result<RunDir, RunError> {
-        fs::create_dir_all(dir).map_err(io_err(dir))?;
-        Ok(RunDir {
-            dir: dir.to_path_buf(),
-        })
-    }
-
-    /// The folder.
-    pub fn path(&self) -> &Path {
-        &self.dir
-    }
-
-    /// A CSV sink writing the trajectory to its temporary name.
-    pub fn trajectory_sink(&self) -> Result<CsvSink<BufWriter<fs::File>>, RunError> {
-        let p = partial(&self.dir, TRAJECTORY);
-        let f = fs::File::create(&p).map_err(io_err(&p))?;
-        Ok(CsvSink::new(BufWriter::with_capacity(1 << 16, f)))
-    }
-
-    /// Writes the summary and the scenario, then renames all three files
-    /// into place: first the old `summary.json` (if any) goes, so that a
-    /// crash midway never pairs a new trajectory with an old summary; then
-    /// trajectory, scenario, and the new summary last.
-    pub fn commit(self, summary: &Summary, scenario_toml: &str) -> Result<(), RunError> {
-        let dir = self.dir.clone();
-        let result = self.commit_files(summary, scenario_toml);
-        if result.is_err() {
-            // leave no temporary files behind
-            RunDir { dir }.abandon();
-        }
-        result
-    }
-
-    fn commit_files(&self, summary: &Summary, scenario_toml: &str) -> Result<(), RunError> {
-        let sp = partial(&self.dir, SUMMARY);
-        let json = serde_json::to_string_pretty(summary).map_err(|e| RunError::Io {
-            path: sp.display().to_string(),
-            source: io::Error::other(e),
-        })?;
-        fs::write(&sp, json + "\n").map_err(io_err(&sp))?;
-        let cp = partial(&self.dir, SCENARIO);
-        fs::write(&cp, scenario_toml).map_err(io_err(&cp))?;
-        let old = self.dir.join(SUMMARY);
-        if old.exists() {
-            fs::remove_file(&old).map_err(io_err(&old))?;
-        }
-        for name in [TRAJECTORY, SCENARIO, SUMMARY] {
-            let from = partial(&self.dir, name);
-            let to = self.dir.join(name);
-            fs::rename(&from, &to).map_err(io_err(&to))?;
-        }
-        Ok(())
-    }
-
-    /// Removes the temporary files (after a failure).
-    pub fn abandon(self) {
-        for name in [TRAJECTORY, SCENARIO, SUMMARY] {
-            let _ = fs::remove_file(partial(&self.dir, name));
-        }
-    }
 }
 
 #[cfg(test)]

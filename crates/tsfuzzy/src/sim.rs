@@ -11,92 +11,12 @@ use crate::metrics::Metrics;
 use crate::output::{columns, RowSink};
 use crate::scenario::{ControlMode, ControllerKind, Precision};
 use crate::setup::Setup;
-use serde::{Deserialize, Serialize};
+pub use crate::summary::Summary;
 use std::time::Instant;
 use tsfuzzy_core::control::{feedback_linearization_law, linear_feedback_law, tracking_term};
 use tsfuzzy_core::dot;
 use tsfuzzy_core::rk4::{workspace_len, Rk4};
-use tsfuzzy_core::{Controller, Estimates, EstimatesMut};
-
-/// JSON has no NaN or infinity: serde_json writes them as `null`. These
-/// read `null` back as NaN, so that a diverged run's summary loads again.
-mod nan_null {
-    use serde::{Deserialize, Deserializer};
-
-    pub fn f64<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
-    }
-
-    pub fn vec<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-        Ok(Vec::<Option<f64>>::deserialize(d)?
-            .into_iter()
-            .map(|v| v.unwrap_or(f64::NAN))
-            .collect())
-    }
-}
-
-/// What `summary.json` holds (format spec, plus a few extras). Numbers that
-/// are not finite (a diverged run's last state) are written as `null`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Summary {
-    /// The scenario's name.
-    pub name: String,
-    /// Whether the run diverged.
-    pub diverged: bool,
-    /// Time of the step at which it diverged.
-    pub diverged_at: Option<f64>,
-    /// The state component that left the allowed range first.
-    pub diverged_component: Option<String>,
-    /// `z` at the last recorded row.
-    #[serde(deserialize_with = "nan_null::vec")]
-    pub final_z: Vec<f64>,
-    /// `e = z - z_hat` at the last recorded row.
-    #[serde(deserialize_with = "nan_null::vec")]
-    pub final_e: Vec<f64>,
-    /// Euclidean norm of `final_z`.
-    #[serde(deserialize_with = "nan_null::f64")]
-    pub final_z_norm: f64,
-    /// Largest `|u|` over recorded rows.
-    #[serde(deserialize_with = "nan_null::f64")]
-    pub max_abs_u: f64,
-    /// Integral of `|z1|` (trapezoid over recorded rows).
-    #[serde(deserialize_with = "nan_null::f64")]
-    pub iae_z1: f64,
-    /// Integral of `z1^2`.
-    #[serde(deserialize_with = "nan_null::f64")]
-    pub ise_z1: f64,
-    /// Total variation of `u` over recorded rows.
-    #[serde(deserialize_with = "nan_null::f64")]
-    pub total_variation_u: f64,
-    /// 2% settling time of `z1`, if it settled.
-    pub settling_time_z1: Option<f64>,
-    /// Integral of `|y - y_d|` (trapezoid), with a reference.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub iae_ey: Option<f64>,
-    /// Integral of `(y - y_d)^2`, with a reference.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ise_ey: Option<f64>,
-    /// RMS of `y - y_d` over the recorded rows of the second half of the
-    /// run, with a reference.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rms_ey_last_half: Option<f64>,
-    /// Last row of `P`.
-    pub p1: Vec<f64>,
-    /// Last row of `A_s`.
-    pub a_d: Vec<f64>,
-    /// `P`.
-    pub p: Vec<Vec<f64>>,
-    /// Eigenvalues of `A_s` as `[re, im]`.
-    pub a_s_eigenvalues: Vec<[f64; 2]>,
-    /// Steps taken.
-    pub steps: u64,
-    /// Rows recorded.
-    pub rows: u64,
-    /// Time of the last recorded row.
-    pub t_end: f64,
-    /// Wall-clock seconds of the run (set-up excluded).
-    pub wall_time_s: f64,
-}
+use tsfuzzy_core::{Controller, Estimates, EstimatesMut, Layout};
 
 /// The command `(u, v)` at `z` with weights `h`, by the set-up's controller
 /// kind: the fuzzy adaptive law (scheme §6), or one of the comparison
@@ -111,24 +31,24 @@ fn command(
     b_hat: &[f64],
     yd: Option<&[f64]>,
 ) -> (f64, f64) {
-    let m = &setup.model;
-    let a_d = &setup.design.a_d;
-    let v = match (setup.kind, yd) {
+    let m = &setup.model();
+    let a_d = &setup.design().a_d;
+    let v = match (setup.kind(), yd) {
         (ControllerKind::AdaptiveFuzzy, None) => return ctrl.command(z, h, a_hat, b_hat),
         (ControllerKind::AdaptiveFuzzy, Some(yd)) => {
             return ctrl.command_tracking(z, h, a_hat, b_hat, yd)
         }
         (ControllerKind::LinearFeedback, None) => {
-            let (a0, b0) = (&setup.origin_model.0, setup.origin_model.1);
+            let (a0, b0) = (&setup.origin_model().0, setup.origin_model().1);
             linear_feedback_law(a_d, a0, b0, m.m, z)
         }
         (ControllerKind::LinearFeedback, Some(yd)) => {
-            let (a0, b0) = (&setup.origin_model.0, setup.origin_model.1);
+            let (a0, b0) = (&setup.origin_model().0, setup.origin_model().1);
             (tracking_term(a_d, z, yd) - dot(a0, z)) / (m.m * b0)
         }
         (ControllerKind::FeedbackLinearization, yd) => {
             let (a, b) = setup
-                .plant
+                .plant()
                 .normal_form_affine(z)
                 .unwrap_or((f64::NAN, f64::NAN));
             match yd {
@@ -137,35 +57,37 @@ fn command(
             }
         }
     };
-    (m.inverse(setup.inverse, v), v)
+    (m.inverse(setup.inverse(), v), v)
 }
 
-/// `(x, z_hat, a_hat, b_hat)` of the simulated state.
+/// `(x, z_hat, a_hat, b_hat)` of the simulated state `[x | theta]`, with
+/// `theta` in the estimate layout ([`Layout`]).
 #[inline]
 fn split_state(y: &[f64], nx: usize, n: usize, r: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
+    let l = Layout::new(n, r);
     let (x, rest) = y.split_at(nx);
-    let (zhat, rest) = rest.split_at(n);
-    let (a_hat, b_hat) = rest.split_at(r * n);
+    let (zhat, rest) = rest.split_at(l.z_hat().len());
+    let (a_hat, b_hat) = rest.split_at(l.a_hat().len());
     (x, zhat, a_hat, b_hat)
 }
 
 /// Name of component `c` of the simulated state.
 fn component_name(setup: &Setup, c: usize) -> String {
-    let (nx, n, r) = (setup.plant.dim(), setup.n, setup.r);
-    let letter = if setup.plant.has_own_coordinates() {
+    let (nx, n, r) = (setup.plant().dim(), setup.n(), setup.r());
+    let letter = if setup.plant().has_own_coordinates() {
         "x"
     } else {
         "z"
     };
-    if c < nx {
-        format!("{letter}{}", c + 1)
-    } else if c < nx + n {
-        format!("zhat{}", c - nx + 1)
-    } else if c < nx + n + r * n {
-        let k = c - nx - n;
-        format!("a_hat_{}_{}", k / n + 1, k % n + 1)
-    } else {
-        format!("b_hat_{}", c - nx - n - r * n + 1)
+    let l = Layout::new(n, r);
+    match c.checked_sub(nx) {
+        None => format!("{letter}{}", c + 1),
+        Some(k) if l.z_hat().contains(&k) => format!("zhat{}", k + 1),
+        Some(k) if l.a_hat().contains(&k) => {
+            let k = k - l.a_hat().start;
+            format!("a_hat_{}_{}", k / n + 1, k % n + 1)
+        }
+        Some(k) => format!("b_hat_{}", k - l.b_hat().start + 1),
     }
 }
 
@@ -209,8 +131,8 @@ impl Single {
     fn new(setup: &Setup) -> Result<Single, RunError> {
         let data = ControllerData::<f32>::from_setup(setup);
         data.controller().map_err(RunError::Core)?;
-        let (n, r) = (setup.n, setup.r);
-        let len = n + r * n + r;
+        let (n, r) = (setup.n(), setup.r());
+        let len = setup.layout().len();
         Ok(Single {
             z: vec![0.0; n],
             yd: Vec::with_capacity(n + 1),
@@ -269,13 +191,13 @@ impl<'s> ClosedLoop<'s> {
     /// The loop at step 0, with the initial state of `setup`.
     pub fn new(setup: &'s Setup) -> Result<ClosedLoop<'s>, RunError> {
         let ctrl = setup.controller().map_err(RunError::Core)?;
-        let (n, r, nx) = (setup.n, setup.r, setup.plant.dim());
-        let dim = nx + n + r * n + r;
+        let (n, r, nx) = (setup.n(), setup.r(), setup.plant().dim());
+        let dim = nx + setup.layout().len();
         let mut y = Vec::with_capacity(dim);
-        y.extend_from_slice(&setup.x0);
-        y.extend_from_slice(&setup.zhat0);
-        y.extend_from_slice(&setup.a_hat0);
-        y.extend_from_slice(&setup.b_hat0);
+        y.extend_from_slice(setup.x0());
+        y.extend_from_slice(setup.zhat0());
+        y.extend_from_slice(setup.a_hat0());
+        y.extend_from_slice(setup.b_hat0());
         let mut cl = ClosedLoop {
             setup,
             ctrl,
@@ -286,19 +208,19 @@ impl<'s> ClosedLoop<'s> {
             h: vec![0.0; r],
             held_h: vec![0.0; r],
             yd: vec![0.0; n + 1],
-            theta_held: vec![0.0; n + r * n + r],
+            theta_held: vec![0.0; setup.layout().len()],
             dscratch: vec![
                 0.0;
-                tsfuzzy_core::discrete::Integrator::Rk4.scratch_len(n + r * n + r, r)
+                tsfuzzy_core::discrete::Integrator::Rk4
+                    .scratch_len(setup.layout().len(), r)
             ],
-            integrator: match setup.scenario.simulation.estimator_integrator {
-                Some(crate::scenario::IntegratorSpec::Rk4) => {
-                    tsfuzzy_core::discrete::Integrator::Rk4
-                }
-                _ => tsfuzzy_core::discrete::Integrator::Euler,
-            },
-            single: match setup.scenario.simulation.controller_precision {
-                Some(Precision::F32) if setup.control == ControlMode::Discrete => {
+            integrator: setup
+                .scenario()
+                .simulation
+                .estimator_integrator
+                .map_or(tsfuzzy_core::discrete::Integrator::Euler, Into::into),
+            single: match setup.scenario().simulation.controller_precision {
+                Some(Precision::F32) if setup.control() == ControlMode::Discrete => {
                     Some(Single::new(setup)?)
                 }
                 _ => None,
@@ -306,7 +228,7 @@ impl<'s> ClosedLoop<'s> {
             held_u: 0.0,
             held_v: 0.0,
             k: 0,
-            sample_every: setup.sample_every.unwrap_or(1).max(1),
+            sample_every: setup.sample_every().unwrap_or(1).max(1),
         };
         if cl.single.is_some() {
             // the f32 controller starts from theta_0 rounded to f32
@@ -325,7 +247,7 @@ impl<'s> ClosedLoop<'s> {
 
     /// `t_k = k h` (a product, not a running sum).
     pub fn time(&self) -> f64 {
-        self.k as f64 * self.setup.step
+        self.k as f64 * self.setup.step()
     }
 
     /// The simulated state `[plant | z_hat | a_hat | b_hat]`.
@@ -335,11 +257,11 @@ impl<'s> ClosedLoop<'s> {
 
     /// Whether `u` is held between samples (sampled or discrete control).
     fn sampled(&self) -> bool {
-        self.setup.control != ControlMode::Continuous
+        self.setup.control() != ControlMode::Continuous
     }
 
     fn discrete(&self) -> bool {
-        self.setup.control == ControlMode::Discrete
+        self.setup.control() == ControlMode::Discrete
     }
 
     /// At a sampling instant of sampled control, computes and holds the
@@ -348,12 +270,12 @@ impl<'s> ClosedLoop<'s> {
         if self.discrete() && self.k.is_multiple_of(self.sample_every) {
             // the shipped controller: u_k from theta_k, theta advanced to theta_{k+1}
             let nx = self.nx;
-            self.setup.plant.measure(&self.y[..nx], &mut self.z);
+            self.setup.plant().measure(&self.y[..nx], &mut self.z);
             self.theta_held.copy_from_slice(&self.y[nx..]);
-            let dt = self.sample_every as f64 * self.setup.step;
+            let dt = self.sample_every as f64 * self.setup.step();
             // the reference at t_k, held with z_k
-            let yd = self.setup.reference.as_ref().map(|rf| {
-                rf.eval(self.k as f64 * self.setup.step, &mut self.yd);
+            let yd = self.setup.reference().map(|rf| {
+                rf.eval(self.k as f64 * self.setup.step(), &mut self.yd);
                 &self.yd[..]
             });
             if let Some(single) = &mut self.single {
@@ -380,12 +302,12 @@ impl<'s> ClosedLoop<'s> {
             return;
         }
         if self.sampled() && self.k.is_multiple_of(self.sample_every) {
-            let (n, r) = (self.setup.n, self.setup.r);
+            let (n, r) = (self.setup.n(), self.setup.r());
             let (x, _, a_hat, b_hat) = split_state(&self.y, self.nx, n, r);
-            self.setup.plant.measure(x, &mut self.z);
+            self.setup.plant().measure(x, &mut self.z);
             self.ctrl.weights(&self.z, &mut self.held_h);
-            let yd = self.setup.reference.as_ref().map(|rf| {
-                rf.eval(self.k as f64 * self.setup.step, &mut self.yd);
+            let yd = self.setup.reference().map(|rf| {
+                rf.eval(self.k as f64 * self.setup.step(), &mut self.yd);
                 &self.yd[..]
             });
             (self.held_u, self.held_v) = command(
@@ -403,15 +325,15 @@ impl<'s> ClosedLoop<'s> {
     /// One RK4 step from `t_k` to `t_{k+1}` (scheme §7).
     pub fn advance(&mut self) {
         let setup = self.setup;
-        let plant = setup.plant.as_ref();
-        let (n, r, nx) = (setup.n, setup.r, self.nx);
-        let truth = setup.truth;
+        let plant = setup.plant();
+        let (n, r, nx) = (setup.n(), setup.r(), self.nx);
+        let truth = setup.truth();
         let ctrl = &self.ctrl;
         let sampled = self.sampled();
         let discrete = self.discrete();
         let held_u = self.held_u;
         let (z, h, yd_buf) = (&mut self.z, &mut self.h, &mut self.yd);
-        let reference = setup.reference.as_ref();
+        let reference = setup.reference();
         let mut rhs = |t: f64, ys: &[f64], dy: &mut [f64]| {
             let (x, zhat, a_hat, b_hat) = split_state(ys, nx, n, r);
             let (dx, drest) = dy.split_at_mut(nx);
@@ -455,10 +377,10 @@ impl<'s> ClosedLoop<'s> {
                 },
             );
         };
-        let t = self.k as f64 * setup.step;
+        let t = self.k as f64 * setup.step();
         let dim = self.y.len();
         if let Ok(mut rk) = Rk4::new(&mut self.work, dim) {
-            rk.step(&mut rhs, t, setup.step, &mut self.y);
+            rk.step(&mut rhs, t, setup.step(), &mut self.y);
         }
         self.k += 1;
         self.sample_if_due();
@@ -467,7 +389,7 @@ impl<'s> ClosedLoop<'s> {
     /// The first state component that is not finite or beyond the
     /// divergence limit (scheme §7).
     pub fn first_bad_component(&self) -> Option<usize> {
-        let limit = self.setup.divergence_limit;
+        let limit = self.setup.divergence_limit();
         let bad = |v: &f64| v.is_nan() || v.abs() > limit;
         // a branch-free scan first (it vectorizes); the position only when needed
         if self.y.iter().fold(false, |acc, v| acc | bad(v)) {
@@ -482,7 +404,7 @@ impl<'s> ClosedLoop<'s> {
     /// current state; sampled control reports the held values.
     pub fn fill_row(&mut self, row: &mut [f64]) -> (f64, f64) {
         let setup = self.setup;
-        let (n, r, nx) = (setup.n, setup.r, self.nx);
+        let (n, r, nx) = (setup.n(), setup.r(), self.nx);
         let (x, zhat, a_hat, b_hat) = split_state(&self.y, nx, n, r);
         // discrete control shows theta_k until the next sample
         let (zhat, a_hat, b_hat) = if self.discrete() {
@@ -491,12 +413,12 @@ impl<'s> ClosedLoop<'s> {
         } else {
             (zhat, a_hat, b_hat)
         };
-        setup.plant.measure(x, &mut self.z);
+        setup.plant().measure(x, &mut self.z);
         let t = self.time();
-        if let Some(rf) = &setup.reference {
+        if let Some(rf) = &setup.reference() {
             rf.eval(t, &mut self.yd);
         }
-        let yd = setup.reference.as_ref().map(|_| &self.yd[..]);
+        let yd = setup.reference().map(|_| &self.yd[..]);
         let (u, v) = if self.sampled() {
             self.h.copy_from_slice(&self.held_h);
             (self.held_u, self.held_v)
@@ -517,14 +439,14 @@ impl<'s> ClosedLoop<'s> {
         for (zj, zh) in self.z.iter().zip(zhat) {
             put(&[zj - zh]);
         }
-        put(&[u, setup.truth.output(u), v]);
+        put(&[u, setup.truth().output(u), v]);
         put(a_hat);
         put(b_hat);
         put(&self.h);
-        if setup.plant.has_own_coordinates() {
+        if setup.plant().has_own_coordinates() {
             put(x);
         }
-        if setup.reference.is_some() {
+        if setup.reference().is_some() {
             let y_d = self.yd[0];
             put(&[y_d, self.z[0] - y_d]);
         }
@@ -534,7 +456,7 @@ impl<'s> ClosedLoop<'s> {
 
 /// The planned end time `N h`.
 fn big_n_time(setup: &Setup) -> f64 {
-    setup.steps as f64 * setup.step
+    setup.steps() as f64 * setup.step()
 }
 
 /// Runs `setup` from its initial state, streaming rows to `sink`. A run
@@ -556,9 +478,9 @@ pub fn run_with_progress(
 ) -> Result<Summary, RunError> {
     let start = Instant::now();
     let mut cl = ClosedLoop::new(setup)?;
-    let n = setup.n;
-    let tracking = setup.reference.is_some();
-    let mut cols = columns(n, setup.r, setup.plant.has_own_coordinates());
+    let n = setup.n();
+    let tracking = setup.reference().is_some();
+    let mut cols = columns(n, setup.r(), setup.plant().has_own_coordinates());
     if tracking {
         cols.extend(["yd".to_string(), "ey".to_string()]);
     }
@@ -570,8 +492,8 @@ pub fn run_with_progress(
         source,
     };
     sink.begin(&cols).map_err(io)?;
-    let record_every = setup.record_every.max(1);
-    let big_n = setup.steps;
+    let record_every = setup.record_every().max(1);
+    let big_n = setup.steps();
     // a start beyond the limit stops at step 0
     let mut diverged: Option<usize> = cl.first_bad_component();
     loop {
@@ -600,10 +522,10 @@ pub fn run_with_progress(
     let t = cl.time();
     let final_z = row[1..1 + n].to_vec();
     let final_e = row[1 + 2 * n..1 + 3 * n].to_vec();
-    let d = &setup.design;
+    let d = &setup.design();
     let norm = final_z.iter().map(|v| v * v).sum::<f64>().sqrt();
     Ok(Summary {
-        name: setup.scenario.name.clone(),
+        name: setup.scenario().name.clone(),
         diverged: diverged.is_some(),
         diverged_at: diverged.map(|_| t),
         diverged_component: diverged.map(|c| component_name(setup, c)),

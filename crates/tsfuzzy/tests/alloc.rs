@@ -65,7 +65,7 @@ fn peak_during(f: impl FnOnce()) -> i64 {
 fn controller_step_and_rk4_loop_allocate_nothing() {
     let setup = Setup::new(&Scenario::paper()).unwrap();
     let ctrl = setup.controller().unwrap();
-    let mut h = vec![0.0; setup.r];
+    let mut h = vec![0.0; setup.r()];
     let z = [PI / 5.0, PI / 5.0, PI / 5.0, 0.0];
     let mut cl = ClosedLoop::new(&setup).unwrap();
     let mut row = vec![0.0; 70];
@@ -74,9 +74,9 @@ fn controller_step_and_rk4_loop_allocate_nothing() {
         let out = ctrl.step(
             &z,
             Estimates {
-                z_hat: &setup.zhat0,
-                a_hat: &setup.a_hat0,
-                b_hat: &setup.b_hat0,
+                z_hat: setup.zhat0(),
+                a_hat: setup.a_hat0(),
+                b_hat: setup.b_hat0(),
             },
             &mut h,
         );

@@ -36,11 +36,23 @@ fn paper_scenario_converges_and_stays_finite() {
         assert_eq!(*ti, (10 * i) as f64 * 0.001);
     }
     // e = z - zhat in every row, phi = Phi(u) of the actuator
+    let col = |name: &str| {
+        rows.columns
+            .iter()
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+    };
+    let (iu, iphi) = (col("u"), col("phi"));
     for r in &rows.rows {
-        for j in 0..4 {
-            assert_eq!(r[9 + j], r[1 + j] - r[5 + j]);
+        for j in 1..=4 {
+            let (e, z, zhat) = (
+                col(&format!("e{j}")),
+                col(&format!("z{j}")),
+                col(&format!("zhat{j}")),
+            );
+            assert_eq!(r[e], r[z] - r[zhat]);
         }
-        let u = r[13];
+        let u = r[iu];
         let phi = if u >= 0.75 {
             u - 0.75
         } else if u <= -0.75 {
@@ -48,7 +60,7 @@ fn paper_scenario_converges_and_stays_finite() {
         } else {
             0.0
         };
-        assert_eq!(r[14], phi);
+        assert_eq!(r[iphi], phi);
     }
     // the metrics agree with the recorded rows
     let u = rows.column("u").unwrap();
@@ -224,23 +236,4 @@ fn a_start_beyond_the_limit_diverges_at_step_0() {
     assert_eq!(s.diverged_at, Some(0.0));
     assert_eq!(rows.rows.len(), 1);
     assert_eq!(s.diverged_component.as_deref(), Some("a_hat_1_1"));
-}
-
-#[test]
-fn a_run_that_reaches_infinity_keeps_a_readable_summary() {
-    let mut sc = unstable();
-    sc.simulation.divergence_limit = f64::MAX;
-    let dir = std::env::temp_dir().join(format!("tsfuzzy-inf-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let s = tsfuzzy::run_to_dir(&Setup::new(&sc).unwrap(), &dir).unwrap();
-    assert!(s.diverged);
-    let data = tsfuzzy::rundata::RunData::load(&dir).expect("summary.json reads back");
-    assert!(data.summary.diverged);
-    assert!(data
-        .summary
-        .final_z
-        .iter()
-        .chain(&data.summary.final_e)
-        .any(|v| !v.is_finite()));
-    let _ = std::fs::remove_dir_all(&dir);
 }

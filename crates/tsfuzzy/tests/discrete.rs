@@ -54,40 +54,37 @@ fn a_hand_written_loop_around_the_shipped_type_gives_the_same_numbers() {
         let summary = run(&setup, &mut MemorySink::default()).unwrap();
 
         // the loop a user writes on the target: sample, step, hold u
-        let dc = DiscreteController::new(
-            setup.controller().unwrap(),
-            match integrator {
-                IntegratorSpec::Euler => Integrator::Euler,
-                IntegratorSpec::Rk4 => Integrator::Rk4,
-            },
-        );
+        let dc = DiscreteController::new(setup.controller().unwrap(), Integrator::from(integrator));
         let mut theta: Vec<f64> = [
-            setup.zhat0.clone(),
-            setup.a_hat0.clone(),
-            setup.b_hat0.clone(),
+            setup.zhat0().to_vec(),
+            setup.a_hat0().to_vec(),
+            setup.b_hat0().to_vec(),
         ]
         .concat();
-        let mut h = vec![0.0; setup.r];
-        let mut scratch = vec![0.0; 5 * theta.len() + setup.r];
-        let mut x = setup.x0.clone();
+        let mut h = vec![0.0; setup.r()];
+        let mut scratch = vec![0.0; 5 * theta.len() + setup.r()];
+        let mut x = setup.x0().to_vec();
         let mut work = vec![0.0; 20];
         let mut z = vec![0.0; 4];
         let mut u = 0.0;
-        for k in 0..setup.steps {
+        for k in 0..setup.steps() {
             if k % 2 == 0 {
-                setup.plant.measure(&x, &mut z);
+                setup.plant().measure(&x, &mut z);
                 u = dc
                     .step(&z, 0.002, &mut theta, &mut h, &mut scratch)
                     .unwrap()
                     .u;
             }
-            let phi = setup.truth.output(u);
-            let mut f = |_t: f64, xs: &[f64], dx: &mut [f64]| setup.plant.derivative(xs, phi, dx);
-            Rk4::new(&mut work, 4)
-                .unwrap()
-                .step(&mut f, k as f64 * setup.step, setup.step, &mut x);
+            let phi = setup.truth().output(u);
+            let mut f = |_t: f64, xs: &[f64], dx: &mut [f64]| setup.plant().derivative(xs, phi, dx);
+            Rk4::new(&mut work, 4).unwrap().step(
+                &mut f,
+                k as f64 * setup.step(),
+                setup.step(),
+                &mut x,
+            );
         }
-        setup.plant.measure(&x, &mut z);
+        setup.plant().measure(&x, &mut z);
         assert_eq!(z, summary.final_z, "{integrator:?}");
     }
 }
@@ -107,7 +104,7 @@ fn discrete_keys_are_checked() {
         .contains("simulation.sample_period"));
 }
 
-/// Issue 7 point 5: the paper scenario with the `f32` controller at 1 kHz
+/// The paper scenario with the `f32` controller at 1 kHz
 /// converges, and its trajectory stays close to the `f64` controller's.
 #[test]
 fn the_f32_controller_at_1_khz_converges_and_tracks_the_f64_one() {

@@ -126,9 +126,12 @@ fn the_inverted_pendulum_tracks_its_reference() {
     let setup = Setup::new(&s).unwrap();
     // the input gain depends on the state: the rules' b_i differ
     assert!(
-        setup.b_hat0.windows(2).any(|w| (w[0] - w[1]).abs() > 1e-3),
+        setup
+            .b_hat0()
+            .windows(2)
+            .any(|w| (w[0] - w[1]).abs() > 1e-3),
         "{:?}",
-        setup.b_hat0
+        setup.b_hat0()
     );
     let mut rows = MemorySink::default();
     let summary = run(&setup, &mut rows).unwrap();
@@ -138,11 +141,11 @@ fn the_inverted_pendulum_tracks_its_reference() {
     // the columns: the spec's, then yd and ey = z1 - yd
     let n = rows.columns.len();
     assert_eq!(&rows.columns[n - 2..], ["yd", "ey"]);
-    for r in &rows.rows {
-        let t = r[0];
-        let yd = std::f64::consts::PI / 30.0 * t.sin();
-        assert!((r[n - 2] - yd).abs() < 1e-15);
-        assert_eq!(r[n - 1], r[1] - r[n - 2]);
+    let [t, z1, yd, ey] = ["t", "z1", "yd", "ey"].map(|c| rows.column(c).unwrap());
+    for k in 0..t.len() {
+        let want = std::f64::consts::PI / 30.0 * t[k].sin();
+        assert!((yd[k] - want).abs() < 1e-15);
+        assert_eq!(ey[k], z1[k] - yd[k]);
     }
     assert!(summary.iae_ey.unwrap() > 0.0 && summary.ise_ey.unwrap() > 0.0);
 }
@@ -278,16 +281,6 @@ fn membership_shapes_per_premise() {
             "{shapes} {extra}: expected {key} in {err}"
         );
     }
-    // check warns where Gaussian weights can all vanish
-    let report = tsfuzzy::check::Report::from_toml(&shaped(
-        "[\"gaussian\", \"triangle\"]",
-        "widths = [[1.5, 1.5, 1.5], []]",
-    ));
-    assert!(report.valid);
-    assert!(report
-        .warnings
-        .iter()
-        .any(|w| w.key == "fuzzy.shapes[0]" && w.message.contains("underflow")));
 }
 
 #[test]
@@ -337,5 +330,5 @@ fn expression_plants_are_checked_against_the_schemes_assumptions() {
     // |z2| is differentiable enough: its slope at 0 is taken as 0, not NaN
     let ok = with_plant(&NORMAL_FORM.replace("+ k/(I*J)*u\"", "- 0.1*abs(z2)*z2 + k/(I*J)*u\""));
     let setup = Setup::new(&Scenario::from_toml(&ok).unwrap()).unwrap();
-    assert!(setup.a_hat0.iter().all(|v| v.is_finite()));
+    assert!(setup.a_hat0().iter().all(|v| v.is_finite()));
 }

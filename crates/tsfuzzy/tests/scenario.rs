@@ -42,11 +42,13 @@ fn the_paper_file_is_the_spec_scenario() {
     assert_eq!(s.estimator.zhat0, vec![PI / 3.0, PI / 3.0, PI / 3.0, 0.0]);
     assert_eq!(s.simulation.record_every, 10);
     let setup = Setup::new(&s).unwrap();
-    assert_eq!((setup.n, setup.r), (4, 9));
-    assert_eq!(setup.design.a_d, vec![-625.0, -500.0, -150.0, -20.0]);
-    assert_eq!(setup.steps, 10_000);
+    assert_eq!((setup.n(), setup.r()), (4, 9));
+    assert_eq!(setup.design().a_d, vec![-625.0, -500.0, -150.0, -20.0]);
+    assert_eq!(setup.steps(), 10_000);
     // linearized a_hat(0): rule 5 sits at the origin
-    assert!((setup.a_hat0[16] + 200.0).abs() < 1e-12 && (setup.a_hat0[18] + 85.0).abs() < 1e-12);
+    assert!(
+        (setup.a_hat0()[16] + 200.0).abs() < 1e-12 && (setup.a_hat0()[18] + 85.0).abs() < 1e-12
+    );
 }
 
 #[test]
@@ -76,14 +78,17 @@ fn written_scenario_reads_back_identically_with_defaults_filled() {
     assert_eq!(s.simulation.record_every, 1);
     assert_eq!(s.simulation.divergence_limit, 1e6);
     let setup = Setup::new(&s).unwrap();
-    assert_eq!(setup.scenario.controller.deadzone, Some(s.deadzone.model()));
-    let back = Scenario::from_toml(&setup.scenario.to_toml().unwrap()).unwrap();
-    assert_eq!(back, setup.scenario);
+    assert_eq!(
+        setup.scenario().controller.deadzone,
+        Some(s.deadzone.model())
+    );
+    let back = Scenario::from_toml(&setup.scenario().to_toml().unwrap()).unwrap();
+    assert_eq!(&back, setup.scenario());
     // the smooth inverse's width is filled in too
     let mut sm = s.clone();
     sm.controller.inverse = tsfuzzy::scenario::InverseSpec::Smooth;
     let st = Setup::new(&sm).unwrap();
-    assert_eq!(st.scenario.controller.smooth_width, Some(0.01));
+    assert_eq!(st.scenario().controller.smooth_width, Some(0.01));
 }
 
 #[test]
@@ -97,21 +102,21 @@ fn complex_pole_pairs_and_q_matrices() {
     ]);
     let setup = Setup::new(&s).unwrap();
     // (s^2 + 4 s + 5)(s^2 + 10 s + 25) = s^4 + 14 s^3 + 70 s^2 + 150 s + 125
-    assert_eq!(setup.design.a_d, vec![-125.0, -150.0, -70.0, -14.0]);
+    assert_eq!(setup.design().a_d, vec![-125.0, -150.0, -70.0, -14.0]);
     let text = paper_text().replace(
         "poles = [-5.0, -5.0, -5.0, -5.0]",
         "poles = [[-2, 1], [-2, -1], -5, -5]",
     );
     let s2 = Scenario::from_toml(&text).unwrap();
-    assert_eq!(Setup::new(&s2).unwrap().design.a_d, setup.design.a_d);
+    assert_eq!(Setup::new(&s2).unwrap().design().a_d, setup.design().a_d);
     let text = paper_text().replace(
         "Q = 0.01",
         "Q = [[0.01, 0, 0, 0], [0, 0.01, 0, 0], [0, 0, 0.01, 0], [0, 0, 0, 0.01]]",
     );
     let s3 = Scenario::from_toml(&text).unwrap();
     assert_eq!(
-        Setup::new(&s3).unwrap().design.p,
-        Setup::new(&Scenario::paper()).unwrap().design.p
+        Setup::new(&s3).unwrap().design().p,
+        Setup::new(&Scenario::paper()).unwrap().design().p
     );
 }
 
@@ -393,8 +398,11 @@ fn per_rule_lists_may_be_one_number() {
     let s = Scenario::from_toml(&t).unwrap();
     assert_eq!(s.estimator.gamma_b, Gains::All(1000.5));
     let a = Setup::new(&s).unwrap();
-    assert_eq!(a.gamma_b, vec![1000.5; 9]);
-    assert_eq!(a.gamma_b, Setup::new(&Scenario::paper()).unwrap().gamma_b);
+    assert_eq!(a.gamma_b(), vec![1000.5; 9]);
+    assert_eq!(
+        a.gamma_b(),
+        Setup::new(&Scenario::paper()).unwrap().gamma_b()
+    );
 }
 
 #[test]

@@ -81,34 +81,7 @@ impl ExpressionPlant {
                 format!("must name 1 to {MAX_STATES} states, got {n}"),
             ));
         }
-        let mut seen: Vec<&str> = Vec::new();
-        for (i, s) in states.iter().enumerate() {
-            let ok_name = s
-                .chars()
-                .next()
-                .is_some_and(|c| c.is_alphabetic() || c == '_')
-                && s.chars().all(|c| c.is_alphanumeric() || c == '_');
-            if !ok_name {
-                return Err(err(
-                    &format!("plant.states[{i}]"),
-                    format!("`{s}` is not a name (letters, digits, _)"),
-                ));
-            }
-            if seen.contains(&s.as_str())
-                || s == "u"
-                || s == "t"
-                || s == "pi"
-                || params.iter().any(|(p, _)| p == s)
-            {
-                return Err(err(
-                    &format!("plant.states[{i}]"),
-                    format!(
-                        "`{s}` is used twice (states, parameters, u, t and pi must all differ)"
-                    ),
-                ));
-            }
-            seen.push(s);
-        }
+        check_state_names(states, params)?;
         if derivatives.len() != n {
             return Err(err(
                 "plant.derivatives",
@@ -265,11 +238,47 @@ impl ExpressionPlant {
         }
         Ok(())
     }
+}
 
-    /// The normal form's last row `G(z, u)`.
-    pub fn last_row(&self) -> &Expr {
-        &self.g
+/// `plant.states`: names (letters, digits, `_`), each used once and none
+/// of them `u`, `t`, `pi` or a parameter.
+fn check_state_names(
+    states: &[String],
+    params: &[(String, f64)],
+) -> Result<(), Vec<ExpressionError>> {
+    let err = |key: &str, message: String| {
+        vec![ExpressionError {
+            key: key.to_string(),
+            message,
+        }]
+    };
+    let mut seen: Vec<&str> = Vec::new();
+    for (i, s) in states.iter().enumerate() {
+        let ok_name = s
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_alphabetic() || c == '_')
+            && s.chars().all(|c| c.is_alphanumeric() || c == '_');
+        if !ok_name {
+            return Err(err(
+                &format!("plant.states[{i}]"),
+                format!("`{s}` is not a name (letters, digits, _)"),
+            ));
+        }
+        if seen.contains(&s.as_str())
+            || s == "u"
+            || s == "t"
+            || s == "pi"
+            || params.iter().any(|(p, _)| p == s)
+        {
+            return Err(err(
+                &format!("plant.states[{i}]"),
+                format!("`{s}` is used twice (states, parameters, u, t and pi must all differ)"),
+            ));
+        }
+        seen.push(s);
     }
+    Ok(())
 }
 
 /// `[v..., u]` on the stack (no allocation per call).

@@ -1,4 +1,4 @@
-//! Scenario files (`shared/spec/scenario-format.md`): the TOML that
+//! Scenario files (`docs/format.md`, `docs/scenario.md`): the TOML that
 //! describes one closed-loop run completely.
 //!
 //! [`Scenario`] mirrors the file key for key; unknown keys are errors.
@@ -452,7 +452,7 @@ impl Scenario {
     pub fn from_path(path: &Path) -> Result<Scenario, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
             path: path.display().to_string(),
-            message: e.to_string(),
+            source: e,
         })?;
         Scenario::from_toml(&text)
     }
@@ -467,7 +467,7 @@ impl Scenario {
     }
 
     /// The scenario as TOML (an error only if a value has no TOML form).
-    pub fn to_toml(&self) -> Result<String, String> {
-        toml::to_string(self).map_err(|e| format!("the scenario cannot be written as TOML: {e}"))
+    pub fn to_toml(&self) -> Result<String, crate::RunError> {
+        toml::to_string(self).map_err(crate::RunError::Toml)
     }
 }

@@ -236,3 +236,35 @@ impl Gains {
         }
     }
 }
+
+// The scenario's names for the core's choices, converted in one place.
+
+impl From<super::ShapeSpec> for tsfuzzy_core::membership::Shape {
+    fn from(s: super::ShapeSpec) -> Self {
+        use super::ShapeSpec;
+        match s {
+            ShapeSpec::Triangle => Self::Triangle,
+            ShapeSpec::Trapezoid => Self::Trapezoid,
+            ShapeSpec::Gaussian => Self::Gaussian,
+            ShapeSpec::Bell => Self::Bell,
+        }
+    }
+}
+
+impl From<super::LawSpec> for tsfuzzy_core::Law {
+    fn from(l: super::LawSpec) -> Self {
+        match l {
+            super::LawSpec::Paper => Self::Paper,
+            super::LawSpec::CertaintyEquivalence => Self::CertaintyEquivalence,
+        }
+    }
+}
+
+impl From<super::IntegratorSpec> for tsfuzzy_core::discrete::Integrator {
+    fn from(i: super::IntegratorSpec) -> Self {
+        match i {
+            super::IntegratorSpec::Euler => Self::Euler,
+            super::IntegratorSpec::Rk4 => Self::Rk4,
+        }
+    }
+}

@@ -1,0 +1,156 @@
+//! The command line: every command, flag and value, as clap types.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// T-S fuzzy indirect adaptive control with actuator dead-zone
+/// compensation (Chen & Yu): simulate, check and report.
+#[derive(Debug, Parser)]
+#[command(name = "tsfuzzy", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one scenario and write trajectory.csv, summary.json and
+    /// scenario.toml.
+    Run {
+        /// The scenario TOML file; without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output folder [default: runs/<name>/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Overwrite a finished run already in the output folder.
+        #[arg(long)]
+        force: bool,
+        /// Also draw the figures into <out>/figures (SVG and PNG).
+        #[arg(long)]
+        plot: bool,
+    },
+    /// Draw the paper's figures (Figs. 4-14), the rule activation and the
+    /// dead-zone characteristic of a run folder, as SVG and PNG.
+    Plot {
+        /// A run folder written by `tsfuzzy run`.
+        run_dir: PathBuf,
+        /// Where to write the figures [default: RUN_DIR/figures].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+    },
+    /// Run the scenario's variants side by side: adaptive, fixed-model,
+    /// no-compensation, smooth-inverse, the other law, linear-feedback,
+    /// feedback-linearization, dead-zone-mismatch. Writes DIR/<variant>/,
+    /// DIR/compare.csv and overlay figures, and prints a markdown table.
+    Compare {
+        /// The scenario TOML file; without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output folder [default: runs/NAME-compare/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Also write DIR/report.html (table and overlays) and each
+        /// variant's own report.
+        #[arg(long)]
+        report: bool,
+        /// Overwrite finished runs already in the output folder.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Run a parameter grid or Monte Carlo sweep over a base scenario in
+    /// parallel: one sweep.csv row per run. `tsfuzzy sweep merge DIR...`
+    /// merges shards.
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        merge: Option<SweepCommand>,
+        /// The sweep TOML file.
+        file: Option<PathBuf>,
+        /// Output folder [default: runs/STEM-sweep/].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Run only the runs with index mod N = K (e.g. 0/4 ... 3/4).
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Continue a sweep already in the output folder.
+        #[arg(long)]
+        resume: bool,
+        /// Replace a sweep already in the output folder.
+        #[arg(long)]
+        force: bool,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar or summary.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Write RUN_DIR/report.html: scenario, design check, metrics and every
+    /// figure in one self-contained file.
+    Report {
+        /// A run folder written by `tsfuzzy run`.
+        run_dir: PathBuf,
+    },
+    /// Validate a scenario without running it and report the design: each
+    /// check, the eigenvalues of A_s, P, p1, the rules and their local
+    /// models, rho, effective gains and warnings. Exit 0 valid, 2 invalid.
+    Check {
+        /// The scenario TOML file; without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Write the scenario's controller (design solved here, in f64) as
+    /// source for the target: Rust constants for a no_std crate, or a C
+    /// header for the C API. Exit 0 written, 2 invalid scenario or flag or
+    /// a feature the target lacks, 1 the output cannot be written.
+    Export {
+        /// The scenario TOML file; without it, the built-in paper scenario.
+        scenario: Option<PathBuf>,
+        /// Target language.
+        #[arg(long, value_enum)]
+        lang: Lang,
+        /// Output file [default: standard output]; written through a
+        /// temporary name, so a failed export leaves an old file alone.
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// C only: prefix of every name [default: from the scenario name].
+        #[arg(long)]
+        prefix: Option<String>,
+    },
+}
+
+/// Languages of `tsfuzzy export`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Lang {
+    /// `pub const` items for a no_std Rust crate.
+    Rust,
+    /// A header of `static const` arrays and a `TsfuzzyConfig` for the C API.
+    C,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Merge the sweep.csv of shard folders into one, in run order; fails
+    /// on missing or duplicated runs.
+    Merge {
+        /// The shard folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder for the merged sweep.csv.
+        #[arg(long, short, default_value = "sweep-merged")]
+        out: PathBuf,
+    },
+}
+
+/// Report formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// Human-readable text.
+    Text,
+    /// One JSON object, for scripts.
+    Json,
+}

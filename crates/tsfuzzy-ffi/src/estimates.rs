@@ -1,0 +1,184 @@
+//! Getting and setting the estimates `[z_hat | a_hat | b_hat]` (scheme
+//! §5): saving and restoring a controller's state.
+
+use crate::boundary::{guard, slice, theta_not_finite};
+use crate::handle::{estimates_in, inner, Inner, Magic};
+use crate::message::status_of;
+use crate::types::{TsfuzzyController, TsfuzzyStatus};
+use tsfuzzy_core::controller::Estimates;
+use tsfuzzy_core::discrete::DiscreteController;
+use tsfuzzy_core::CoreError;
+
+#[cfg(doc)]
+use crate::{init::init, tsfuzzy_init};
+
+/// Runs `f` over the controller's `theta` and weights, recording a failure
+/// as the last error.
+///
+/// # Safety
+/// `c` came from [`init`] and its storage is alive.
+unsafe fn with_theta<T: Magic>(
+    c: &mut Inner<T>,
+    f: impl FnOnce(DiscreteController<'_, T>, &mut [T], &[T]) -> Result<(), CoreError>,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    let res = unsafe { c.with(|dc, theta, h, _| f(dc, theta, h)) };
+    match res.and_then(|x| x) {
+        Ok(()) => TsfuzzyStatus::Ok,
+        Err(e) => {
+            c.last_error = Some(e);
+            status_of(&e)
+        }
+    }
+}
+
+/// Copies the estimates and the weights into the non-NULL arrays.
+///
+/// # Safety
+/// The caller's contract of [`tsfuzzy_estimates`].
+unsafe fn get_estimates<T: Magic>(
+    ctl: *mut TsfuzzyController,
+    z_hat: *mut T,
+    a_hat: *mut T,
+    b_hat: *mut T,
+    h: *mut T,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    let Some(c) = (unsafe { inner::<T>(ctl) }) else {
+        return TsfuzzyStatus::NotInitialized;
+    };
+    let layout = c.estimates();
+    let body = |_: DiscreteController<'_, T>, theta: &mut [T], hs: &[T]| {
+        let e = estimates_in(layout, theta)?;
+        let parts = [
+            (z_hat, e.z_hat),
+            (a_hat, e.a_hat),
+            (b_hat, e.b_hat),
+            (h, hs),
+        ];
+        for (p, src) in parts {
+            if !p.is_null() {
+                // SAFETY: `p` holds src.len() values by contract.
+                unsafe { core::ptr::copy_nonoverlapping(src.as_ptr(), p, src.len()) };
+            }
+        }
+        Ok(())
+    };
+    // SAFETY: c came from init.
+    unsafe { with_theta(c, body) }
+}
+
+/// Replaces the estimates after checking them; on error nothing changes.
+///
+/// # Safety
+/// The caller's contract of [`tsfuzzy_set_estimates`].
+unsafe fn set_estimates<T: Magic>(
+    ctl: *mut TsfuzzyController,
+    z_hat: *const T,
+    a_hat: *const T,
+    b_hat: *const T,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    let Some(c) = (unsafe { inner::<T>(ctl) }) else {
+        return TsfuzzyStatus::NotInitialized;
+    };
+    let layout = c.estimates();
+    if z_hat.is_null() || a_hat.is_null() || b_hat.is_null() {
+        c.last_error = Some(CoreError::Value {
+            what: "z_hat, a_hat and b_hat are all required",
+        });
+        return TsfuzzyStatus::NullPointer;
+    }
+    // SAFETY: non-null; each holds its documented length by contract.
+    let (zh, a, b) = unsafe {
+        (
+            slice(z_hat, layout.z_hat().len()),
+            slice(a_hat, layout.a_hat().len()),
+            slice(b_hat, layout.b_hat().len()),
+        )
+    };
+    let body = |dc: DiscreteController<'_, T>, theta: &mut [T], _: &[T]| {
+        if theta_not_finite(zh) || theta_not_finite(a) || theta_not_finite(b) {
+            return Err(CoreError::Value {
+                what: "estimates must be finite",
+            });
+        }
+        dc.controller().check_estimates(&Estimates {
+            z_hat: zh,
+            a_hat: a,
+            b_hat: b,
+        })?;
+        for (t, x) in theta.iter_mut().zip(zh.iter().chain(a).chain(b)) {
+            *t = *x;
+        }
+        Ok(())
+    };
+    // SAFETY: c came from init.
+    unsafe { with_theta(c, body) }
+}
+
+/// Copies the estimates into `z_hat` (`n`), `a_hat` (`R x n`), `b_hat`
+/// (`R`) and the last sample's normalized weights into `h` (`R`); any of
+/// them may be NULL. Together with [`tsfuzzy_set_estimates`] this saves
+/// and restores the controller's state.
+///
+/// # Safety
+/// `ctl` from [`tsfuzzy_init`]; each non-NULL array holds its length.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_estimates(
+    ctl: *mut TsfuzzyController,
+    z_hat: *mut f64,
+    a_hat: *mut f64,
+    b_hat: *mut f64,
+    h: *mut f64,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { get_estimates::<f64>(ctl, z_hat, a_hat, b_hat, h) })
+}
+
+/// [`tsfuzzy_estimates`] for a `float` controller.
+///
+/// # Safety
+/// As [`tsfuzzy_estimates`].
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_f32_estimates(
+    ctl: *mut TsfuzzyController,
+    z_hat: *mut f32,
+    a_hat: *mut f32,
+    b_hat: *mut f32,
+    h: *mut f32,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { get_estimates::<f32>(ctl, z_hat, a_hat, b_hat, h) })
+}
+
+/// Replaces the estimates (all three required), checked first: finite and
+/// every `|b_hat_i| >= b_min_i`; on error nothing changes.
+///
+/// # Safety
+/// `ctl` from [`tsfuzzy_init`]; the arrays hold `n`, `R x n`, `R` values.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_set_estimates(
+    ctl: *mut TsfuzzyController,
+    z_hat: *const f64,
+    a_hat: *const f64,
+    b_hat: *const f64,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { set_estimates::<f64>(ctl, z_hat, a_hat, b_hat) })
+}
+
+/// [`tsfuzzy_set_estimates`] for a `float` controller.
+///
+/// # Safety
+/// As [`tsfuzzy_set_estimates`].
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_f32_set_estimates(
+    ctl: *mut TsfuzzyController,
+    z_hat: *const f32,
+    a_hat: *const f32,
+    b_hat: *const f32,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { set_estimates::<f32>(ctl, z_hat, a_hat, b_hat) })
+}

@@ -1,0 +1,395 @@
+//! Checking a configuration and initializing a controller from it: the
+//! storage size, then the copy of the configuration into the storage.
+
+use crate::boundary::{fill, guard, slice, theta_not_finite};
+use crate::handle::{estimates_in, Inner, Magic, StorageLayout};
+use crate::message::status_of;
+use crate::types::{
+    TsfuzzyConfig, TsfuzzyController, TsfuzzyStatus, TSFUZZY_INTEGRATOR_EULER,
+    TSFUZZY_INTEGRATOR_RK4, TSFUZZY_LAW_CERTAINTY_EQUIVALENCE, TSFUZZY_LAW_PAPER,
+};
+use core::mem::MaybeUninit;
+use tsfuzzy_core::discrete::Integrator;
+use tsfuzzy_core::real::Real;
+use tsfuzzy_core::{CoreError, DeadZone, Inverse, Law, Layout, MAX_STATES};
+
+#[cfg(doc)]
+use crate::tsfuzzy_error_message;
+
+/// Why a configuration was refused: the status and the reason kept for
+/// [`tsfuzzy_error_message`].
+type Failure = (TsfuzzyStatus, CoreError);
+
+/// The validated sizes of a configuration: `(R, sum(counts), integrator)`.
+///
+/// # Safety
+/// `cfg.premises` and `cfg.counts` point to `premise_count` values when
+/// non-null.
+unsafe fn sizes(cfg: &TsfuzzyConfig) -> Result<(usize, usize, Integrator), Failure> {
+    let dim = |what| {
+        (
+            TsfuzzyStatus::BadDimension,
+            CoreError::Dimension { what, got: cfg.n },
+        )
+    };
+    if cfg.n == 0 || cfg.n > MAX_STATES {
+        return Err(dim("n"));
+    }
+    if cfg.premise_count == 0 || cfg.premise_count > cfg.n {
+        return Err((
+            TsfuzzyStatus::BadDimension,
+            CoreError::Dimension {
+                what: "premise_count (1..=n)",
+                got: cfg.premise_count,
+            },
+        ));
+    }
+    if cfg.premises.is_null() || cfg.counts.is_null() {
+        return Err(null("premises or counts"));
+    }
+    // SAFETY: non-null, `premise_count` values by the caller's contract.
+    let counts = unsafe { slice(cfg.counts, cfg.premise_count) };
+    let mut r = 1usize;
+    let mut peaks = 0usize;
+    let too_many = (
+        TsfuzzyStatus::BadDimension,
+        CoreError::Value {
+            what: "too many rules",
+        },
+    );
+    for &k in counts {
+        if k < 2 {
+            return Err(bad("counts: every partition needs at least two peaks"));
+        }
+        r = r.checked_mul(k as usize).ok_or(too_many)?;
+        peaks = peaks.checked_add(k as usize).ok_or(too_many)?;
+    }
+    if r > 1 << 20 {
+        return Err((
+            TsfuzzyStatus::BadDimension,
+            CoreError::Dimension {
+                what: "rule count (at most 2^20)",
+                got: r,
+            },
+        ));
+    }
+    let integrator = match cfg.integrator {
+        TSFUZZY_INTEGRATOR_EULER => Integrator::Euler,
+        TSFUZZY_INTEGRATOR_RK4 => Integrator::Rk4,
+        _ => {
+            return Err(bad("integrator must be TSFUZZY_INTEGRATOR_EULER or _RK4"));
+        }
+    };
+    Ok((r, peaks, integrator))
+}
+
+/// A NULL pointer where `what` is required.
+fn null(what: &'static str) -> Failure {
+    (TsfuzzyStatus::NullPointer, CoreError::Value { what })
+}
+
+/// An invalid value.
+fn bad(what: &'static str) -> Failure {
+    (TsfuzzyStatus::BadValue, CoreError::Value { what })
+}
+
+/// The number of values (`double` or `float`) the storage array of a
+/// controller with configuration `cfg` needs, written to `*len`:
+/// `sum(counts) + 2n + 3R + (n + R n + R) + R + scratch`, where scratch is
+/// `(n + R n + R) + R` for Euler and `5 (n + R n + R) + R` for RK4.
+///
+/// # Safety
+/// `cfg` is NULL or points to a configuration whose `premises` and
+/// `counts` hold `premise_count` values.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_storage_len(
+    cfg: *const TsfuzzyConfig,
+    len: *mut usize,
+) -> TsfuzzyStatus {
+    guard(|| {
+        if cfg.is_null() || len.is_null() {
+            return TsfuzzyStatus::NullPointer;
+        }
+        // SAFETY: non-null; the caller's contract covers its arrays.
+        let cfg = unsafe { &*cfg };
+        // SAFETY: as above.
+        match unsafe { sizes(cfg) } {
+            Ok((r, peaks, integrator)) => match StorageLayout::new(cfg.n, r, peaks, integrator) {
+                Some(l) => {
+                    // SAFETY: non-null, checked above.
+                    unsafe { *len = l.total };
+                    TsfuzzyStatus::Ok
+                }
+                None => TsfuzzyStatus::BadDimension,
+            },
+            Err((s, _)) => s,
+        }
+    })
+}
+
+/// The same for [`tsfuzzy_f32_init`] (the count is the same; the values
+/// are `float`).
+///
+/// # Safety
+/// As [`tsfuzzy_storage_len`].
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_f32_storage_len(
+    cfg: *const TsfuzzyConfig,
+    len: *mut usize,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    unsafe { tsfuzzy_storage_len(cfg, len) }
+}
+
+/// Builds the controller into `ctl`, copying `cfg` into `storage`.
+///
+/// # Safety
+/// The caller's contract of the public wrappers.
+pub(crate) unsafe fn init<T: Magic>(
+    ctl: *mut TsfuzzyController,
+    cfg: *const TsfuzzyConfig,
+    storage: *mut T,
+    storage_len: usize,
+) -> TsfuzzyStatus {
+    if ctl.is_null() {
+        return TsfuzzyStatus::NullPointer;
+    }
+    // SAFETY: non-null; a TsfuzzyController is plain words.
+    let words = unsafe { &mut (*ctl).words };
+    // not initialized until the end
+    words[0] = MaybeUninit::new(0);
+    // SAFETY: forwarded.
+    match unsafe { build::<T>(cfg, storage, storage_len) } {
+        Ok(inner) => {
+            inner.write_to(words);
+            TsfuzzyStatus::Ok
+        }
+        Err((s, e)) => {
+            // keep the reason for tsfuzzy_error_message; not usable for steps
+            Inner::<T>::failed(s, e).write_to(words);
+            s
+        }
+    }
+}
+
+/// Checks `cfg`, copies it into `storage` and returns the controller
+/// over it, validated.
+///
+/// # Safety
+/// As [`init`].
+unsafe fn build<T: Magic>(
+    cfg: *const TsfuzzyConfig,
+    storage: *mut T,
+    storage_len: usize,
+) -> Result<Inner<T>, Failure> {
+    if cfg.is_null() {
+        return Err(null("cfg"));
+    }
+    // SAFETY: non-null; the caller's contract covers its arrays.
+    let cfg = unsafe { &*cfg };
+    // SAFETY: as above.
+    let (r, npeaks, integrator) = unsafe { sizes(cfg) }?;
+    let (n, np) = (cfg.n, cfg.premise_count);
+    let Some(layout) = StorageLayout::new(n, r, npeaks, integrator) else {
+        return Err((
+            TsfuzzyStatus::BadDimension,
+            CoreError::Value {
+                what: "sizes overflow",
+            },
+        ));
+    };
+    if storage.is_null() {
+        return Err(null("storage"));
+    }
+    if storage_len < layout.total {
+        return Err((
+            TsfuzzyStatus::StorageTooSmall,
+            CoreError::Length {
+                what: "storage",
+                expected: layout.total,
+                got: storage_len,
+            },
+        ));
+    }
+    check_arrays(cfg)?;
+    let law = law_of(cfg.law)?;
+    // SAFETY: non-null (checked above), `n` values by contract.
+    let a_d = unsafe { slice(cfg.a_d, n) };
+    if a_d.iter().all(|x| x.is_finite()) && !tsfuzzy_core::companion::is_hurwitz(a_d) {
+        return Err((TsfuzzyStatus::DesignFailed, CoreError::NotHurwitz));
+    }
+    let inverse = if cfg.smooth_width == 0.0 {
+        Inverse::Exact
+    } else {
+        Inverse::Smooth {
+            width: T::from_f64(cfg.smooth_width),
+        }
+    };
+    // SAFETY: checked non-null in sizes(); `premise_count` values.
+    let (premises, counts) = unsafe { premise_arrays(cfg) };
+    // SAFETY: non-null (checked), `storage_len >= layout.total` values.
+    let st = unsafe { core::slice::from_raw_parts_mut(storage, storage_len) };
+    // SAFETY: the arrays are non-null (checked) and, by the caller's
+    // contract, of their documented lengths.
+    unsafe { copy_config(cfg, st, &layout, r, npeaks) };
+    if theta_not_finite(&st[layout.theta..layout.h]) {
+        return Err(bad("zhat0, a_hat0 and b_hat0 must be finite"));
+    }
+    // `st` is not used below: `inner.with` makes its own view of storage
+    let mut inner = Inner::<T> {
+        magic: T::MAGIC,
+        n,
+        r,
+        np,
+        premises,
+        counts,
+        model: DeadZone {
+            m: T::from_f64(cfg.deadzone_m),
+            br: T::from_f64(cfg.deadzone_br),
+            bl: T::from_f64(cfg.deadzone_bl),
+        },
+        law,
+        inverse,
+        adapt: cfg.adapt != 0,
+        integrator,
+        storage,
+        storage_len: layout.total,
+        last_error: None,
+        last_status: TsfuzzyStatus::Ok,
+    };
+    // validate everything (in T: a bound that rounds to 0 in f32 fails)
+    let est = inner.estimates();
+    // SAFETY: storage checked above.
+    let checked = unsafe {
+        inner.with(|dc, theta, _, _| dc.controller().check_estimates(&estimates_in(est, theta)?))
+    };
+    if let Err(e) = checked.and_then(|c| c) {
+        return Err((status_of(&e), e));
+    }
+    inner.last_status = TsfuzzyStatus::Ok;
+    Ok(inner)
+}
+
+/// Checks that every array of `cfg` but `premises` and `counts` (checked
+/// by [`sizes`]) is there.
+fn check_arrays(cfg: &TsfuzzyConfig) -> Result<(), Failure> {
+    let ptrs = [
+        cfg.peaks,
+        cfg.a_d,
+        cfg.p1,
+        cfg.gamma_a,
+        cfg.gamma_b,
+        cfg.b_min,
+        cfg.zhat0,
+        cfg.a_hat0,
+        cfg.b_hat0,
+    ];
+    if ptrs.iter().any(|p| p.is_null()) {
+        return Err(null(
+            "peaks, a_d, p1, gamma_a, gamma_b, b_min, zhat0, a_hat0 and b_hat0 are all required",
+        ));
+    }
+    Ok(())
+}
+
+/// The law of a `TSFUZZY_LAW_*` code.
+fn law_of(code: u32) -> Result<Law, Failure> {
+    match code {
+        TSFUZZY_LAW_PAPER => Ok(Law::Paper),
+        TSFUZZY_LAW_CERTAINTY_EQUIVALENCE => Ok(Law::CertaintyEquivalence),
+        _ => Err(bad(
+            "law must be TSFUZZY_LAW_PAPER or _CERTAINTY_EQUIVALENCE",
+        )),
+    }
+}
+
+/// `cfg`'s premises and partition sizes as fixed-size arrays.
+///
+/// # Safety
+/// `cfg.premises` and `cfg.counts` are non-null and hold `premise_count`
+/// (at most [`MAX_STATES`]) values.
+unsafe fn premise_arrays(cfg: &TsfuzzyConfig) -> ([usize; MAX_STATES], [usize; MAX_STATES]) {
+    let np = cfg.premise_count;
+    let mut premises = [0usize; MAX_STATES];
+    let mut counts = [0usize; MAX_STATES];
+    // SAFETY: forwarded from the caller.
+    let (pr, co) = unsafe { (slice(cfg.premises, np), slice(cfg.counts, np)) };
+    for p in 0..np {
+        premises[p] = pr[p] as usize;
+        counts[p] = co[p] as usize;
+    }
+    (premises, counts)
+}
+
+/// Copies `cfg`'s numbers into the storage `st` (rounded to `T`) where
+/// `layout` puts them, and zeroes the weights and the scratch.
+///
+/// # Safety
+/// `cfg`'s arrays are non-null and of their documented lengths (`R = r`,
+/// `sum(counts) = npeaks`); `st` holds at least `layout.total` values.
+unsafe fn copy_config<T: Real>(
+    cfg: &TsfuzzyConfig,
+    st: &mut [T],
+    layout: &StorageLayout,
+    r: usize,
+    npeaks: usize,
+) {
+    let n = cfg.n;
+    let est = Layout::new(n, r);
+    // SAFETY: the caller's contract gives each array its documented length.
+    unsafe {
+        fill(&mut st[layout.peaks..layout.a_d], slice(cfg.peaks, npeaks));
+        fill(&mut st[layout.a_d..layout.p1], slice(cfg.a_d, n));
+        fill(&mut st[layout.p1..layout.gamma_a], slice(cfg.p1, n));
+        fill(
+            &mut st[layout.gamma_a..layout.gamma_b],
+            slice(cfg.gamma_a, r),
+        );
+        fill(&mut st[layout.gamma_b..layout.b_min], slice(cfg.gamma_b, r));
+        fill(&mut st[layout.b_min..layout.theta], slice(cfg.b_min, r));
+        let th = &mut st[layout.theta..layout.h];
+        fill(&mut th[est.z_hat()], slice(cfg.zhat0, est.z_hat().len()));
+        fill(&mut th[est.a_hat()], slice(cfg.a_hat0, est.a_hat().len()));
+        fill(&mut th[est.b_hat()], slice(cfg.b_hat0, est.b_hat().len()));
+    }
+    // the weights and the scratch start at zero
+    st[layout.h..layout.total]
+        .iter_mut()
+        .for_each(|x| *x = T::ZERO);
+}
+
+/// Initializes a `double` controller: checks `cfg` and copies it into
+/// `storage` (`storage_len` values, at least [`tsfuzzy_storage_len`]).
+/// On error `ctl` is left uninitialized and [`tsfuzzy_error_message`] says
+/// why.
+///
+/// # Safety
+/// `ctl` and `cfg` are NULL or valid; `cfg`'s arrays have their documented
+/// lengths; `storage` is NULL or holds `storage_len` doubles and outlives
+/// `ctl`.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_init(
+    ctl: *mut TsfuzzyController,
+    cfg: *const TsfuzzyConfig,
+    storage: *mut f64,
+    storage_len: usize,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { init::<f64>(ctl, cfg, storage, storage_len) })
+}
+
+/// Initializes a `float` controller from the same `double` configuration
+/// (every number rounded to `float`; the checks run in `float`).
+///
+/// # Safety
+/// As [`tsfuzzy_init`], with `storage` holding `storage_len` floats.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_f32_init(
+    ctl: *mut TsfuzzyController,
+    cfg: *const TsfuzzyConfig,
+    storage: *mut f32,
+    storage_len: usize,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { init::<f32>(ctl, cfg, storage, storage_len) })
+}

@@ -1,0 +1,489 @@
+//! `tsfuzzy check`: validate a scenario without running it, and report
+//! what the scheme makes of it: each check with pass or fail, the
+//! eigenvalues of `A_s`, `P` and its definiteness, `p1`, the rules with
+//! their centres and linearized local models, the dead-zone bound `rho`,
+//! the effective adaptation gains, and warnings for values that are legal
+//! but suspicious. The same validation guards `tsfuzzy run`.
+
+use serde::Serialize;
+use std::fmt;
+use tsfuzzy::design::{companion_eigenvalues, Design};
+use tsfuzzy::error::{Issue, ScenarioError};
+use tsfuzzy::scenario::{ControlMode, InverseSpec, Scenario};
+use tsfuzzy::setup::{plant_of, reference_row, Setup};
+use tsfuzzy_core::{RuleBase, MAX_STATES};
+
+/// One named check.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Check {
+    /// What was checked.
+    pub name: String,
+    /// Whether it passed.
+    pub passed: bool,
+}
+
+/// One rule's centre and linearized local model.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct RuleInfo {
+    /// 1-based rule number.
+    pub rule: usize,
+    /// The rule's centre `z*_i`.
+    pub centre: Vec<f64>,
+    /// `grad a(z*_i)`, if the plant offers local models.
+    pub a_linearized: Option<Vec<f64>>,
+    /// `b(z*_i)`.
+    pub b_linearized: Option<f64>,
+}
+
+/// The report of `tsfuzzy check`.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Report {
+    /// The scenario's name, if it parsed.
+    pub name: Option<String>,
+    /// Whether the scenario can run.
+    pub valid: bool,
+    /// Each check with pass or fail.
+    pub checks: Vec<Check>,
+    /// The problems, each naming its key.
+    pub errors: Vec<Issue>,
+    /// Legal but suspicious values.
+    pub warnings: Vec<Issue>,
+    /// The last row of `A_s`.
+    pub a_d: Option<Vec<f64>>,
+    /// Eigenvalues of `A_s` as `[re, im]`.
+    pub a_s_eigenvalues: Option<Vec<[f64; 2]>>,
+    /// Whether `A_s` is Hurwitz.
+    pub a_s_hurwitz: Option<bool>,
+    /// `P`, if it exists.
+    pub p: Option<Vec<Vec<f64>>>,
+    /// Eigenvalues of `P`.
+    pub p_eigenvalues: Option<Vec<f64>>,
+    /// Whether `P` is positive definite.
+    pub p_positive_definite: Option<bool>,
+    /// `max |A_s^T P + P A_s + Q|`.
+    pub lyapunov_residual: Option<f64>,
+    /// The last row of `P`.
+    pub p1: Option<Vec<f64>>,
+    /// The number of rules.
+    pub rule_count: Option<usize>,
+    /// Each rule's centre and local model.
+    pub rules: Vec<RuleInfo>,
+    /// `rho = m_max max(br_max, -bl_min)` from `deadzone.bounds`.
+    pub rho_bound: Option<f64>,
+    /// `m max(br, -bl)` of the actuator: the tightest bound of `|phi(u)|`.
+    pub rho_actuator: Option<f64>,
+    /// `|p1|`, the Euclidean norm.
+    pub p1_norm: Option<f64>,
+    /// `gamma_a_i |p1|` per rule.
+    pub effective_gamma_a: Option<Vec<f64>>,
+    /// `gamma_b_i |p1|` per rule.
+    pub effective_gamma_b: Option<Vec<f64>>,
+}
+
+const GROUPS: &[(&str, &[&str])] = &[
+    ("simulation settings", &["simulation"]),
+    ("plant model, parameters and z0", &["plant"]),
+    ("actuator dead-zone", &["deadzone"]),
+    ("controller's dead-zone model", &["controller.deadzone"]),
+    ("fuzzy rule base (premises, peaks)", &["fuzzy"]),
+    (
+        "A_s from poles or a_d, Hurwitz",
+        &["controller", "controller.poles", "controller.a_d"],
+    ),
+    ("Q symmetric positive definite", &["controller.Q"]),
+    (
+        "dead-zone inverse",
+        &["controller.smooth_width", "controller.inverse"],
+    ),
+    (
+        "estimator: initial state, estimates, gains, projection bounds",
+        &["estimator"],
+    ),
+];
+
+fn in_group(key: &str, prefix: &str) -> bool {
+    if prefix == "controller" {
+        return key == "controller";
+    }
+    key == prefix
+        || key
+            .strip_prefix(prefix)
+            .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+}
+
+fn warn(w: &mut Vec<Issue>, key: &str, msg: String) {
+    w.push(Issue::new(key, &msg));
+}
+
+/// Warnings for a scenario that validated.
+fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
+    let mut w = Vec::new();
+    let sim = &s.simulation;
+    let fastest = setup
+        .design()
+        .eigenvalues
+        .iter()
+        .map(|e| e.re.abs())
+        .fold(0.0, f64::max);
+    if fastest > 0.0 && sim.step > 0.1 / fastest {
+        warn(
+            &mut w,
+            "simulation.step",
+            format!(
+                "{} s is more than a tenth of the fastest time constant of A_s ({:.4e} s): RK4 may be inaccurate",
+                sim.step,
+                1.0 / fastest
+            ),
+        );
+    }
+    let rows = setup.steps() / setup.record_every() + 2;
+    if rows > 1_000_000 {
+        warn(
+            &mut w,
+            "simulation.record_every",
+            format!("records about {rows} rows (more than a million); raise record_every for smaller files"),
+        );
+    }
+    if let InverseSpec::Smooth = s.controller.inverse {
+        let band = setup.model().br - setup.model().bl;
+        let eps = s.controller.smooth_width.unwrap_or(0.0);
+        if band > 0.0 && eps > band {
+            warn(
+                &mut w,
+                "controller.smooth_width",
+                format!("{eps} is wider than the dead band of the controller's model (br - bl = {band})"),
+            );
+        }
+    } else if s.controller.smooth_width.is_some() {
+        warn(
+            &mut w,
+            "controller.smooth_width",
+            "is ignored with inverse = \"exact\"".into(),
+        );
+    }
+    if sim.control == ControlMode::Sampled && s.controller.inverse == InverseSpec::Exact {
+        warn(
+            &mut w,
+            "controller.inverse",
+            "the exact inverse jumps at v = 0; with sampled control u chatters between the two branches (consider \"smooth\")".into(),
+        );
+    }
+    // Gaussian weights underflow to exactly 0 far from every centre
+    let mut start = 0;
+    for (p, (&shape, &k)) in setup.shapes().iter().zip(setup.counts()).enumerate() {
+        if shape == tsfuzzy_core::membership::Shape::Gaussian {
+            let c = &setup.peaks()[start..start + k];
+            let sd = &setup.widths()[start..start + k];
+            // exp(-x^2 / 2) underflows below about x = 38.6
+            let lo = c
+                .iter()
+                .zip(sd)
+                .map(|(c, s)| c - 38.6 * s)
+                .fold(f64::INFINITY, f64::min);
+            let hi = c
+                .iter()
+                .zip(sd)
+                .map(|(c, s)| c + 38.6 * s)
+                .fold(f64::NEG_INFINITY, f64::max);
+            warn(
+                &mut w,
+                &format!("fuzzy.shapes[{p}]"),
+                format!(
+                    "Gaussian grades underflow to 0 outside [{lo:.4}, {hi:.4}]: there the weights of every rule sum to 0 and h_i is undefined (the run diverges)"
+                ),
+            );
+        }
+        start += k;
+    }
+    if sim.control == ControlMode::Continuous && sim.sample_period.is_some() {
+        warn(
+            &mut w,
+            "simulation.sample_period",
+            "is ignored with control = \"continuous\"".into(),
+        );
+    }
+    w
+}
+
+impl Report {
+    /// Checks scenario text (TOML).
+    pub fn from_toml(text: &str) -> Report {
+        match Scenario::from_toml(text) {
+            Ok(s) => Report::new(&s),
+            Err(e) => Report::unparsed(e),
+        }
+    }
+
+    /// The report for a scenario that did not even parse (or read).
+    pub fn unparsed(e: ScenarioError) -> Report {
+        let errors = match &e {
+            ScenarioError::Read { .. } => vec![Issue::new("", &e.to_string())],
+            _ => e.issues().to_vec(),
+        };
+        Report {
+            name: None,
+            valid: false,
+            checks: vec![Check {
+                name: "TOML syntax, keys and types".into(),
+                passed: false,
+            }],
+            errors,
+            warnings: Vec::new(),
+            a_d: None,
+            a_s_eigenvalues: None,
+            a_s_hurwitz: None,
+            p: None,
+            p_eigenvalues: None,
+            p_positive_definite: None,
+            lyapunov_residual: None,
+            p1: None,
+            rule_count: None,
+            rules: Vec::new(),
+            rho_bound: None,
+            rho_actuator: None,
+            p1_norm: None,
+            effective_gamma_a: None,
+            effective_gamma_b: None,
+        }
+    }
+
+    /// Checks a parsed scenario.
+    pub fn new(s: &Scenario) -> Report {
+        let mut r = Report::unparsed(ScenarioError::Parse { issues: Vec::new() });
+        r.name = Some(s.name.clone());
+        r.checks[0].passed = true;
+        let setup = Setup::new(s);
+        r.errors = match &setup {
+            Ok(_) => Vec::new(),
+            Err(e) => e.issues().to_vec(),
+        };
+        r.valid = setup.is_ok();
+        for (name, prefixes) in GROUPS {
+            let failed = r
+                .errors
+                .iter()
+                .any(|i| prefixes.iter().any(|p| in_group(&i.key, p)));
+            r.checks.push(Check {
+                name: (*name).into(),
+                passed: !failed,
+            });
+        }
+        let d = &s.deadzone;
+        r.rho_actuator = Some(tsfuzzy_core::DeadZone::rho(d.m, d.br, d.bl));
+        r.rho_bound = d.bounds.and_then(|b| b.rho());
+
+        // reference design, as far as it goes
+        let plant = plant_of(s);
+        let n = plant.as_ref().map(|p| p.dim());
+        if let Some(a_d) = reference_row(s) {
+            if let Ok(e) = companion_eigenvalues(&a_d) {
+                r.a_s_eigenvalues = Some(e.iter().map(|c| [c.re, c.im]).collect());
+            }
+            r.a_s_hurwitz = Some(tsfuzzy_core::companion::is_hurwitz(&a_d));
+            if let Some(q) = s.controller.q.matrix(a_d.len()) {
+                if let Ok(design) = Design::new(&a_d, &q) {
+                    r.p = Some(design.p_rows());
+                    r.p_positive_definite = Some(design.p_eigenvalues.iter().all(|e| *e > 0.0));
+                    r.p_eigenvalues = Some(design.p_eigenvalues.clone());
+                    r.lyapunov_residual = Some(design.residual);
+                    r.p1_norm = Some(design.p1.iter().map(|x| x * x).sum::<f64>().sqrt());
+                    r.p1 = Some(design.p1);
+                }
+            }
+            r.a_d = Some(a_d);
+        }
+
+        // rules, their centres and local models
+        let fz = &s.fuzzy;
+        if let Some(n) = n {
+            let premises: Vec<usize> = fz.premises.iter().map(|p| p.wrapping_sub(1)).collect();
+            let peaks: Vec<f64> = fz.peaks.iter().flatten().copied().collect();
+            let counts: Vec<usize> = fz.peaks.iter().map(Vec::len).collect();
+            if premises.len() <= MAX_STATES {
+                if let Ok(rb) = RuleBase::new(n, &premises, &peaks, &counts) {
+                    if rb.rule_count() <= tsfuzzy::setup::MAX_RULES {
+                        r.rule_count = Some(rb.rule_count());
+                        let mut centre = vec![0.0; n];
+                        let mut row = vec![0.0; n];
+                        for i in 0..rb.rule_count() {
+                            if rb.centre(i, &mut centre).is_err() {
+                                continue;
+                            }
+                            let b = plant
+                                .as_ref()
+                                .and_then(|p| p.local_models())
+                                .map(|lm| lm.linearize(&centre, &mut row));
+                            r.rules.push(RuleInfo {
+                                rule: i + 1,
+                                centre: centre.clone(),
+                                a_linearized: b.map(|_| row.clone()),
+                                b_linearized: b,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+
+        if let Ok(setup) = &setup {
+            if let Some(norm) = r.p1_norm {
+                r.effective_gamma_a = Some(setup.gamma_a().iter().map(|g| g * norm).collect());
+                r.effective_gamma_b = Some(setup.gamma_b().iter().map(|g| g * norm).collect());
+            }
+            r.warnings = warnings(s, setup);
+        }
+        r
+    }
+}
+
+/// A number in 7 significant digits, fixed or scientific as fits, without
+/// trailing zeros.
+fn num(x: f64) -> String {
+    let x = if x == 0.0 { 0.0 } else { x }; // no "-0"
+    let a = x.abs();
+    let trim = |s: &str| -> String {
+        if s.contains('.') {
+            let t = s.trim_end_matches('0');
+            t.strip_suffix('.').unwrap_or(t).to_string()
+        } else {
+            s.to_string()
+        }
+    };
+    if !a.is_finite() || a == 0.0 {
+        return format!("{x}");
+    }
+    if (1e-3..1e6).contains(&a) {
+        let decimals = (6 - a.log10().floor() as i32).max(0) as usize;
+        trim(&format!("{x:.decimals$}"))
+    } else {
+        let s = format!("{x:.6e}");
+        match s.split_once('e') {
+            Some((m, e)) => format!("{}e{e}", trim(m)),
+            None => s,
+        }
+    }
+}
+
+fn list(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| num(*x)).collect();
+    format!("[{}]", items.join(", "))
+}
+
+impl fmt::Display for Report {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let name = self.name.as_deref().unwrap_or("(unparsed)");
+        writeln!(
+            f,
+            "scenario {name}: {}",
+            if self.valid { "valid" } else { "INVALID" }
+        )?;
+        writeln!(f, "checks:")?;
+        for c in &self.checks {
+            writeln!(
+                f,
+                "  [{}] {}",
+                if c.passed { "pass" } else { "FAIL" },
+                c.name
+            )?;
+        }
+        if !self.errors.is_empty() {
+            writeln!(f, "errors:")?;
+            for e in &self.errors {
+                writeln!(f, "  - {}", e.to_string().replace('\n', "\n    "))?;
+            }
+        }
+        if let Some(a_d) = &self.a_d {
+            writeln!(f, "a_d (last row of A_s) = {}", list(a_d))?;
+        }
+        if let Some(ev) = &self.a_s_eigenvalues {
+            let s: Vec<String> = ev
+                .iter()
+                .map(|[re, im]| {
+                    if *im == 0.0 {
+                        num(*re)
+                    } else {
+                        format!(
+                            "{}{}{}j",
+                            num(*re),
+                            if *im > 0.0 { "+" } else { "-" },
+                            num(im.abs())
+                        )
+                    }
+                })
+                .collect();
+            let h = match self.a_s_hurwitz {
+                Some(true) => "Hurwitz",
+                Some(false) => "NOT Hurwitz",
+                None => "?",
+            };
+            writeln!(f, "A_s eigenvalues: {} ({h})", s.join(", "))?;
+        }
+        if let Some(p) = &self.p {
+            writeln!(
+                f,
+                "P (A_s^T P + P A_s = -Q, residual {:.2e}):",
+                self.lyapunov_residual.unwrap_or(f64::NAN)
+            )?;
+            for row in p {
+                writeln!(f, "  {}", list(row))?;
+            }
+            if let Some(e) = &self.p_eigenvalues {
+                let pd = if self.p_positive_definite == Some(true) {
+                    "positive definite"
+                } else {
+                    "NOT positive definite"
+                };
+                writeln!(f, "P eigenvalues: {} ({pd})", list(e))?;
+            }
+        }
+        if self.p.is_none() && self.a_d.is_some() {
+            writeln!(
+                f,
+                "P: none (needs A_s Hurwitz and Q symmetric positive definite)"
+            )?;
+        }
+        if let Some(p1) = &self.p1 {
+            writeln!(
+                f,
+                "p1 (last row of P) = {}, |p1| = {}",
+                list(p1),
+                num(self.p1_norm.unwrap_or(f64::NAN))
+            )?;
+        }
+        if let Some(rc) = self.rule_count {
+            writeln!(f, "rules: {rc}")?;
+            for r in &self.rules {
+                write!(f, "  rule {}: centre {}", r.rule, list(&r.centre))?;
+                match (&r.a_linearized, r.b_linearized) {
+                    (Some(a), Some(b)) => {
+                        writeln!(f, "; linearized a = {}, b = {}", list(a), num(b))?
+                    }
+                    _ => writeln!(f)?,
+                }
+            }
+        }
+        if let Some(rho) = self.rho_actuator {
+            write!(f, "dead-zone: |phi(u)| <= m max(br, -bl) = {}", num(rho))?;
+            match self.rho_bound {
+                Some(b) => writeln!(
+                    f,
+                    "; from deadzone.bounds rho = m_max max(br_max, -bl_min) = {}",
+                    num(b)
+                )?,
+                None => writeln!(f)?,
+            }
+        }
+        if let (Some(ga), Some(gb)) = (&self.effective_gamma_a, &self.effective_gamma_b) {
+            writeln!(f, "effective adaptation gains gamma_i |p1|:")?;
+            writeln!(f, "  a: {}", list(ga))?;
+            writeln!(f, "  b: {}", list(gb))?;
+        }
+        if !self.warnings.is_empty() {
+            writeln!(f, "warnings:")?;
+            for w in &self.warnings {
+                writeln!(f, "  - {w}")?;
+            }
+        }
+        Ok(())
+    }
+}

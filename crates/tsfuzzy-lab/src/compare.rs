@@ -1,0 +1,275 @@
+//! `tsfuzzy compare`: the adaptive scheme against its ablations and two
+//! conventional designs, on the same plant, initial state and duration.
+//! Each variant is a complete scenario of its own, written next to its
+//! outputs, so that `tsfuzzy run DIR/<variant>/scenario.toml` reproduces
+//! its row exactly.
+
+use crate::plot::{Figure, Series};
+use crate::rundata::RunData;
+use crate::Error;
+use std::fmt::Write as _;
+use std::path::Path;
+use tsfuzzy::scenario::{
+    ActuatorSpec, ControllerKind, DeadZoneSpec, InverseSpec, LawSpec, Scenario,
+};
+use tsfuzzy::setup::{Setup, DEFAULT_SMOOTH_WIDTH};
+use tsfuzzy::sim::Summary;
+
+/// The variants' names, in table order.
+pub const VARIANTS: [&str; 8] = [
+    "adaptive",
+    "fixed-model",
+    "no-compensation",
+    "smooth-inverse",
+    "certainty-equivalence",
+    "linear-feedback",
+    "feedback-linearization",
+    "dead-zone-mismatch",
+];
+
+/// The variants of `base`, each differing from it exactly in what its name
+/// says:
+///
+/// 1. `adaptive`: the scenario as given;
+/// 2. `fixed-model`: `estimator.adapt = false`;
+/// 3. `no-compensation`: the controller's dead-zone model is the identity
+///    (`m = 1, br = bl = 0`), the actuator unchanged;
+/// 4. `smooth-inverse`: `inverse = "smooth"` with the scenario's width (0.01
+///    if none);
+/// 5. `certainty-equivalence`: the other control law (named `paper-law`
+///    when the base already uses certainty equivalence); left out when the
+///    base's `b_hat0` have mixed signs, which that law cannot take (it
+///    divides by `sum_i h_i b_hat_i`);
+/// 6. `linear-feedback`: `controller.kind = "linear-feedback"`;
+/// 7. `feedback-linearization`: `controller.kind = "feedback-linearization"`
+///    with the controller's dead-zone model set to the actuator's, so that
+///    it knows plant and dead-zone exactly;
+/// 8. `dead-zone-mismatch`: the actuator's `br` and `-bl` 50% wider than the
+///    controller's model (the model written out explicitly; known bounds,
+///    if any, widened alike so that they still hold the truth). When the
+///    model has no dead band (`br = bl = 0`), the actuator's own band is
+///    widened instead, so that the variant still differs.
+pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
+    let model = base.controller.deadzone.unwrap_or(base.deadzone.model());
+    let named = |suffix: &str, s: &mut Scenario| {
+        s.name = format!("{}-{suffix}", base.name);
+    };
+    let mut out = Vec::new();
+    let mut v = base.clone();
+    named("adaptive", &mut v);
+    out.push(("adaptive".to_string(), v));
+
+    let mut v = base.clone();
+    v.estimator.adapt = false;
+    named("fixed-model", &mut v);
+    out.push(("fixed-model".into(), v));
+
+    let mut v = base.clone();
+    v.controller.deadzone = Some(DeadZoneSpec {
+        m: 1.0,
+        br: 0.0,
+        bl: 0.0,
+    });
+    named("no-compensation", &mut v);
+    out.push(("no-compensation".into(), v));
+
+    let mut v = base.clone();
+    v.controller.inverse = InverseSpec::Smooth;
+    v.controller.smooth_width = Some(base.controller.smooth_width.unwrap_or(DEFAULT_SMOOTH_WIDTH));
+    named("smooth-inverse", &mut v);
+    out.push(("smooth-inverse".into(), v));
+
+    // the certainty-equivalence law needs the b_hat_i of one sign
+    let mixed_signs = Setup::new(base)
+        .is_ok_and(|s| s.b_hat0().iter().any(|b| *b > 0.0) && s.b_hat0().iter().any(|b| *b < 0.0));
+    let mut v = base.clone();
+    let label = match base.controller.law {
+        LawSpec::Paper => {
+            v.controller.law = LawSpec::CertaintyEquivalence;
+            "certainty-equivalence"
+        }
+        LawSpec::CertaintyEquivalence => {
+            v.controller.law = LawSpec::Paper;
+            "paper-law"
+        }
+    };
+    named(label, &mut v);
+    if !(mixed_signs && v.controller.law == LawSpec::CertaintyEquivalence) {
+        out.push((label.into(), v));
+    }
+
+    let mut v = base.clone();
+    v.controller.kind = ControllerKind::LinearFeedback;
+    named("linear-feedback", &mut v);
+    out.push(("linear-feedback".into(), v));
+
+    let mut v = base.clone();
+    v.controller.kind = ControllerKind::FeedbackLinearization;
+    v.controller.deadzone = Some(base.deadzone.model());
+    named("feedback-linearization", &mut v);
+    out.push(("feedback-linearization".into(), v));
+
+    let mut v = base.clone();
+    v.controller.deadzone = Some(model);
+    let (br, bl) = if model.br == 0.0 && model.bl == 0.0 {
+        (base.deadzone.br, base.deadzone.bl)
+    } else {
+        (model.br, model.bl)
+    };
+    v.deadzone = ActuatorSpec {
+        m: base.deadzone.m,
+        br: 1.5 * br,
+        bl: 1.5 * bl,
+        bounds: base.deadzone.bounds.map(|mut b| {
+            b.br_max = b.br_max.map(|x| x.max(1.5 * br));
+            b.bl_min = b.bl_min.map(|x| x.min(1.5 * bl));
+            b
+        }),
+    };
+    named("dead-zone-mismatch", &mut v);
+    out.push(("dead-zone-mismatch".into(), v));
+    out
+}
+
+/// One variant's outcome.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// The variant's name.
+    pub variant: String,
+    /// Its run summary.
+    pub summary: Summary,
+}
+
+/// The `compare.csv` header for `n` states.
+pub fn csv_header(n: usize) -> Vec<String> {
+    let mut c = vec![
+        "variant".to_string(),
+        "diverged".into(),
+        "diverged_at".into(),
+    ];
+    c.extend((1..=n).map(|j| format!("final_z{j}")));
+    c.extend((1..=n).map(|j| format!("final_e{j}")));
+    c.extend(
+        tsfuzzy::METRICS
+            .iter()
+            .filter(|m| m.quality)
+            .map(|m| m.name.to_string()),
+    );
+    c
+}
+
+use tsfuzzy::output::shortest as num;
+
+/// One `compare.csv` line.
+pub fn csv_line(row: &Row) -> String {
+    let s = &row.summary;
+    let opt = |v: Option<f64>| v.map(num).unwrap_or_default();
+    let mut f = vec![
+        row.variant.clone(),
+        s.diverged.to_string(),
+        opt(s.diverged_at),
+    ];
+    f.extend(s.final_z.iter().map(|v| num(*v)));
+    f.extend(s.final_e.iter().map(|v| num(*v)));
+    f.extend(
+        tsfuzzy::METRICS
+            .iter()
+            .filter(|m| m.quality)
+            .map(|m| m.csv_field(s)),
+    );
+    f.join(",")
+}
+
+/// The comparison as a markdown table.
+pub fn markdown_table(rows: &[Row]) -> String {
+    let mut t = String::from(
+        "| variant | diverged | final \\|z\\| | max \\|u\\| | IAE z1 | ISE z1 | TV u | settling z1 [s] |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let s = &r.summary;
+        let div = if s.diverged {
+            format!(
+                "yes, t = {}",
+                s.diverged_at.map_or("?".into(), |t| format!("{t:.3}"))
+            )
+        } else {
+            "no".into()
+        };
+        let _ = writeln!(
+            t,
+            "| {} | {div} | {:.3e} | {:.4} | {:.4} | {:.4} | {:.2} | {} |",
+            r.variant,
+            s.final_z_norm,
+            s.max_abs_u,
+            s.iae_z1,
+            s.ise_z1,
+            s.total_variation_u,
+            s.settling_time_z1
+                .map_or("never".into(), |v| format!("{v:.3}"))
+        );
+    }
+    t
+}
+
+/// Runs every variant of `base` into `dir/<variant>/` and writes
+/// `dir/compare.csv`. A variant that is invalid stops the comparison (the
+/// base was valid, so that is a bug worth seeing); one that diverges is a
+/// row like any other.
+pub fn run_compare(base: &Scenario, dir: &Path) -> Result<Vec<Row>, Error> {
+    let mut rows = Vec::new();
+    for (name, scenario) in variants(base) {
+        let setup = Setup::new(&scenario)?;
+        let summary = crate::run_to_dir(&setup, &dir.join(&name))?;
+        rows.push(Row {
+            variant: name,
+            summary,
+        });
+    }
+    let n = rows.first().map_or(0, |r| r.summary.final_z.len());
+    let mut csv = csv_header(n).join(",") + "\n";
+    for r in &rows {
+        csv.push_str(&csv_line(r));
+        csv.push('\n');
+    }
+    let path = dir.join("compare.csv");
+    let tmp = dir.join(".compare.csv.partial");
+    std::fs::write(&tmp, csv)
+        .and_then(|_| std::fs::rename(&tmp, &path))
+        .map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+    Ok(rows)
+}
+
+/// Overlay figures of `z1` and `u` for every variant run in `dir`.
+pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
+    let mut z1 = Vec::new();
+    let mut u = Vec::new();
+    for r in rows {
+        let Ok(data) = RunData::load(&dir.join(&r.variant)) else {
+            continue;
+        };
+        let t = data.col("t").unwrap_or(&[]).to_vec();
+        let mk = |col: &str| Series {
+            name: r.variant.clone(),
+            x: t.clone(),
+            y: data.col(col).unwrap_or(&[]).to_vec(),
+            dashed: false,
+        };
+        z1.push(mk("z1"));
+        u.push(mk("u"));
+    }
+    let fig = |file: &str, title: &str, y: &str, series| Figure {
+        file: file.into(),
+        title: title.into(),
+        x_label: "t [s]".into(),
+        y_label: y.into(),
+        series,
+        ..Figure::default()
+    };
+    vec![
+        fig("compare-z1", "z1 of every variant", "z1", z1),
+        fig("compare-u", "control input u of every variant", "u", u),
+    ]
+}

@@ -1,0 +1,72 @@
+//! The one error type of the tools: each variant keeps its source, so a
+//! caller can tell an invalid scenario (exit code 2 in the CLI) from a
+//! file that cannot be written (exit code 1).
+
+use std::io;
+
+/// Why a tool failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The scenario is invalid, or the library's run failed.
+    #[error(transparent)]
+    Run(#[from] tsfuzzy::RunError),
+    /// Reading or writing a file or folder failed.
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// The OS error.
+        #[source]
+        source: io::Error,
+    },
+    /// A run folder could not be read back.
+    #[error(transparent)]
+    RunData(#[from] crate::rundata::RunDataError),
+    /// A figure could not be drawn or saved.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+    /// The scenario uses a feature the export target lacks.
+    #[error(transparent)]
+    Export(#[from] crate::export::ExportError),
+    /// A sweep file, sweep folder or shard set is not usable.
+    #[error("{message}")]
+    Sweep {
+        /// What is wrong (naming the key or file).
+        message: String,
+    },
+}
+
+impl From<tsfuzzy::ScenarioError> for Error {
+    fn from(e: tsfuzzy::ScenarioError) -> Error {
+        Error::Run(e.into())
+    }
+}
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: &std::path::Path, source: io::Error) -> Error {
+        Error::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+
+    /// A sweep error with its message.
+    pub fn sweep(message: impl Into<String>) -> Error {
+        Error::Sweep {
+            message: message.into(),
+        }
+    }
+
+    /// Whether the error is the user's input (an invalid scenario, sweep
+    /// or export request: exit code 2 in the CLI) rather than the
+    /// machine's (exit code 1).
+    pub fn is_invalid_input(&self) -> bool {
+        match self {
+            Error::Run(e) => e.is_invalid_scenario(),
+            Error::Export(_) => true,
+            _ => false,
+        }
+    }
+}

@@ -1,0 +1,374 @@
+//! Running a sweep: the shard's runs in index order, in chunks run in
+//! parallel (rayon) and appended to `sweep.csv` chunk by chunk, so that
+//! memory stays flat in the number of runs, a killed sweep loses at most the
+//! chunk in flight, and `resume` continues after the last complete row.
+
+use super::{Keep, Sweep};
+use crate::Error;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fs::{self, OpenOptions};
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+use toml::Value;
+use tsfuzzy::output::NullSink;
+use tsfuzzy::setup::Setup;
+use tsfuzzy::sim::Summary;
+
+/// How to run a sweep.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepOptions {
+    /// Run only indices `i` with `i % shard.1 == shard.0`.
+    pub shard: (u64, u64),
+    /// Continue a sweep already in the folder.
+    pub resume: bool,
+    /// Replace a sweep already in the folder.
+    pub force: bool,
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+    /// Runs per chunk (per flush).
+    pub chunk: usize,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions {
+            shard: (0, 1),
+            resume: false,
+            force: false,
+            threads: None,
+            chunk: 256,
+        }
+    }
+}
+
+/// `sweep.json`: what a sweep folder holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Fingerprint of the sweep file and its base.
+    pub fingerprint: String,
+    /// Runs in the whole sweep.
+    pub total: u64,
+    /// This folder's shard `[k, n]`.
+    pub shard: [u64; 2],
+    /// The axis keys, in column order.
+    pub axes: Vec<String>,
+    /// For each axis, whether it is a value (grid) axis.
+    pub grid: Vec<bool>,
+    /// The metrics to draw.
+    pub metrics: Vec<String>,
+    /// Whether every run of the shard has its row.
+    pub complete: bool,
+}
+
+/// What a sweep did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct SweepOutcome {
+    /// Runs in this shard.
+    pub shard_runs: u64,
+    /// Runs done now (the rest were already there on resume).
+    pub ran: u64,
+    /// Rows (of the shard) whose scenario was invalid.
+    pub invalid: u64,
+    /// Rows that diverged.
+    pub diverged: u64,
+}
+
+/// The metric columns a sweep's pictures can show.
+pub fn metric_names() -> Vec<&'static str> {
+    let mut v: Vec<&str> = tsfuzzy::METRICS.iter().map(|m| m.name).collect();
+    v.push("diverged");
+    v
+}
+
+/// The `sweep.csv` header: `run`, the axis keys, every summary metric
+/// under its own name (wall time left out, so rows do not depend on the
+/// machine), `diverged`, `error`.
+pub fn header(sweep: &Sweep, n: usize) -> Vec<String> {
+    let mut c = vec!["run".to_string()];
+    c.extend(sweep.axes.iter().map(|(k, _, _)| k.clone()));
+    c.extend(tsfuzzy::METRICS.iter().map(|m| m.name.to_string()));
+    c.extend((1..=n).map(|j| format!("final_z{j}")));
+    c.extend((1..=n).map(|j| format!("final_e{j}")));
+    c.push("diverged_component".into());
+    c.push("diverged".into());
+    c.push("error".into());
+    c
+}
+
+/// A CSV field: numbers in shortest round-trip form, other text quoted when
+/// it holds a comma, quote or newline.
+fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn value_field(v: &Value) -> String {
+    match v {
+        Value::Float(f) => num(*f),
+        Value::Integer(i) => i.to_string(),
+        Value::String(s) => field(s),
+        other => field(&other.to_string()),
+    }
+}
+
+use tsfuzzy::output::shortest as num;
+
+fn row(sweep: &Sweep, i: u64, n: usize, result: &Result<Summary, String>) -> String {
+    let mut f = vec![i.to_string()];
+    f.extend(sweep.params(i).iter().map(value_field));
+    match result {
+        Ok(s) => {
+            f.extend(tsfuzzy::METRICS.iter().map(|m| m.csv_field(s)));
+            // exactly n columns each, whatever the run's own dimension
+            let fixed = |v: &[f64]| {
+                (0..n)
+                    .map(|j| v.get(j).map_or(String::new(), |x| num(*x)))
+                    .collect::<Vec<_>>()
+            };
+            f.extend(fixed(&s.final_z));
+            f.extend(fixed(&s.final_e));
+            f.push(field(s.diverged_component.as_deref().unwrap_or("")));
+            f.push(s.diverged.to_string());
+            f.push(String::new());
+        }
+        Err(e) => {
+            f.extend(std::iter::repeat_n(
+                String::new(),
+                tsfuzzy::METRICS.len() + 2 * n + 1,
+            ));
+            f.push(String::new());
+            f.push(field(e));
+        }
+    }
+    f.join(",")
+}
+
+fn run_one(sweep: &Sweep, i: u64, dir: &Path) -> Result<Summary, String> {
+    let scenario = sweep.scenario(i).map_err(|e| one_line(&e.to_string()))?;
+    let setup = Setup::new(&scenario).map_err(|e| one_line(&e.to_string()))?;
+    let keep_dir = dir.join("runs").join(format!("{i:06}"));
+    match sweep.spec.keep {
+        Keep::None => tsfuzzy::sim::run(&setup, &mut NullSink).map_err(|e| e.to_string()),
+        Keep::All => crate::run_to_dir(&setup, &keep_dir).map_err(|e| e.to_string()),
+        Keep::Failed => {
+            let s = crate::run_to_dir(&setup, &keep_dir).map_err(|e| e.to_string())?;
+            if !s.diverged {
+                let _ = fs::remove_dir_all(&keep_dir);
+            }
+            Ok(s)
+        }
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// Reads the complete rows of an existing `sweep.csv`: checks the header,
+/// returns the last run index written and the byte length of the complete
+/// part (a torn last line is cut off).
+fn scan_existing(path: &Path, head: &str) -> Result<(Option<u64>, u64, u64, u64), Error> {
+    let file = fs::File::open(path).map_err(io(path))?;
+    let mut reader = BufReader::new(file);
+    let mut line = String::new();
+    let mut good = 0u64;
+    let n = reader.read_line(&mut line).map_err(io(path))?;
+    if line.trim_end_matches('\n') != head || !line.ends_with('\n') {
+        return Err(Error::Io {
+            path: path.display().to_string(),
+            source: std::io::Error::other(
+                "its header is not this sweep's; use another --out or --force",
+            ),
+        });
+    }
+    good += n as u64;
+    let (mut last, mut invalid, mut diverged) = (None, 0, 0);
+    loop {
+        line.clear();
+        let n = reader.read_line(&mut line).map_err(io(path))?;
+        if n == 0 || !line.ends_with('\n') {
+            break;
+        }
+        let Some(idx) = line.split(',').next().and_then(|f| f.parse::<u64>().ok()) else {
+            break;
+        };
+        let body = line.trim_end_matches('\n');
+        if body.ends_with(",true,") {
+            diverged += 1;
+        } else if !body.ends_with(",false,") {
+            invalid += 1;
+        }
+        last = Some(idx);
+        good += n as u64;
+    }
+    Ok((last, good, invalid, diverged))
+}
+
+/// Runs `sweep` into `dir`: `sweep.csv` (one row per run of the shard, in
+/// index order), `sweep.json`, and run folders as `keep` says. `progress`
+/// is called with the number of the shard's rows done so far.
+pub fn run_sweep(
+    sweep: &Sweep,
+    dir: &Path,
+    opts: SweepOptions,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<SweepOutcome, Error> {
+    let (k, n_shards) = opts.shard;
+    fs::create_dir_all(dir).map_err(io(dir))?;
+    let n = sweep
+        .base
+        .get("plant")
+        .and_then(|p| p.get("z0"))
+        .and_then(Value::as_array)
+        .map_or(0, Vec::len);
+    let head = header(sweep, n).join(",");
+    let csv = dir.join("sweep.csv");
+    let manifest_path = dir.join("sweep.json");
+    let mut manifest = Manifest {
+        fingerprint: sweep.fingerprint.clone(),
+        total: sweep.total,
+        shard: [k, n_shards],
+        axes: sweep.axes.iter().map(|(k, _, _)| k.clone()).collect(),
+        grid: sweep
+            .axes
+            .iter()
+            .map(|(_, _, a)| matches!(a, super::Axis::Values(_)))
+            .collect(),
+        metrics: sweep.spec.metrics.clone().unwrap_or_else(|| {
+            super::DEFAULT_METRICS
+                .iter()
+                .map(|m| m.to_string())
+                .collect()
+        }),
+        complete: false,
+    };
+    // the shard's runs k, k + n, k + 2n, ... (walked lazily, never collected)
+    let shard_count = if k < sweep.total {
+        (sweep.total - k).div_ceil(n_shards)
+    } else {
+        0
+    };
+    let mut outcome = SweepOutcome {
+        shard_runs: shard_count,
+        ..SweepOutcome::default()
+    };
+    let mut start_after: Option<u64> = None;
+    if csv.exists() && !opts.force {
+        if !opts.resume {
+            return Err(Error::Io {
+                path: csv.display().to_string(),
+                source: std::io::Error::other("a sweep is already here: pass --resume to continue it or --force to replace it"),
+            });
+        }
+        let old: Manifest = fs::read_to_string(&manifest_path)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .ok_or_else(|| Error::Io {
+                path: manifest_path.display().to_string(),
+                source: std::io::Error::other("missing or unreadable: cannot resume"),
+            })?;
+        if old.fingerprint != manifest.fingerprint || old.shard != manifest.shard {
+            return Err(Error::Io {
+                path: manifest_path.display().to_string(),
+                source: std::io::Error::other(
+                    "the sweep file, its base scenario or the shard changed since this sweep started; use another --out",
+                ),
+            });
+        }
+        let (last, good, invalid, diverged) = scan_existing(&csv, &head)?;
+        // cut a torn last line, then append after it
+        let f = OpenOptions::new()
+            .write(true)
+            .open(&csv)
+            .map_err(io(&csv))?;
+        f.set_len(good).map_err(io(&csv))?;
+        start_after = last;
+        outcome.invalid = invalid;
+        outcome.diverged = diverged;
+    } else {
+        if opts.force {
+            let _ = fs::remove_dir_all(dir.join("runs"));
+        }
+        fs::write(&csv, format!("{head}\n")).map_err(io(&csv))?;
+    }
+    let write_manifest = |m: &Manifest| -> Result<(), Error> {
+        let tmp = dir.join(".sweep.json.partial");
+        let text = serde_json::to_string_pretty(m).unwrap_or_default() + "\n";
+        fs::write(&tmp, text)
+            .and_then(|_| fs::rename(&tmp, &manifest_path))
+            .map_err(io(&manifest_path))
+    };
+    write_manifest(&manifest)?;
+    let first = match start_after {
+        None => k,
+        Some(l) => l + n_shards,
+    };
+    let todo = (first..sweep.total).step_by(n_shards.max(1) as usize);
+    let remaining = if first < sweep.total {
+        (sweep.total - first).div_ceil(n_shards)
+    } else {
+        0
+    };
+    let mut done = outcome.shard_runs - remaining;
+    progress(done, outcome.shard_runs);
+    let mut file = OpenOptions::new()
+        .append(true)
+        .open(&csv)
+        .map_err(io(&csv))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Io {
+            path: "thread pool".into(),
+            source: std::io::Error::other(e),
+        })?;
+    let mut todo = todo.peekable();
+    let chunk_len = opts.chunk.max(1);
+    while todo.peek().is_some() {
+        let chunk: Vec<u64> = todo.by_ref().take(chunk_len).collect();
+        let results: Vec<(u64, Result<Summary, String>)> = pool.install(|| {
+            chunk
+                .par_iter()
+                .map(|&i| (i, run_one(sweep, i, dir)))
+                .collect()
+        });
+        let mut text = String::new();
+        for (i, r) in &results {
+            match r {
+                Ok(s) if s.diverged => outcome.diverged += 1,
+                Ok(_) => {}
+                Err(_) => outcome.invalid += 1,
+            }
+            text.push_str(&row(sweep, *i, n, r));
+            text.push('\n');
+        }
+        file.write_all(text.as_bytes()).map_err(io(&csv))?;
+        file.flush().map_err(io(&csv))?;
+        outcome.ran += chunk.len() as u64;
+        done += chunk.len() as u64;
+        progress(done, outcome.shard_runs);
+    }
+    file.sync_all().map_err(io(&csv))?;
+    manifest.complete = true;
+    write_manifest(&manifest)?;
+    super::write_parquet_if_enabled(dir).map_err(|e| Error::Io {
+        path: dir.join("sweep.parquet").display().to_string(),
+        source: std::io::Error::other(e),
+    })?;
+    Ok(outcome)
+}

@@ -1,0 +1,558 @@
+//! Sweeps (`tsfuzzy sweep`): parameter grids and Monte Carlo over a base
+//! scenario, run in parallel, shardable across machines, resumable.
+//!
+//! A sweep file names a base scenario and axes. An axis is a key path into
+//! the scenario (`deadzone.br`, `plant.params.k`, `plant.z0[1]` with 0-based
+//! indices as in every error message) with either a list of `values` (grid:
+//! the Cartesian product of all list axes, first axis slowest) or a
+//! distribution (`uniform = [lo, hi]`, `normal = [mean, sd, lo, hi]`,
+//! `log_uniform = [lo, hi]`) drawn `samples` times per grid point. Run `i`
+//! is grid point `i / samples`, draw `i % samples`; its draws come from a
+//! random stream keyed by `(seed, i, axis)` alone.
+
+mod exec;
+mod merge;
+#[cfg(feature = "parquet")]
+mod parquet_out;
+mod plots;
+pub mod rng;
+
+pub use exec::{run_sweep, SweepOptions, SweepOutcome};
+pub use merge::merge;
+#[cfg(feature = "parquet")]
+pub use parquet_out::write_parquet;
+
+/// Writes `dir/sweep.parquet` from `dir/sweep.csv` when tsfuzzy was built
+/// with the `parquet` feature; returns whether it did.
+pub fn write_parquet_if_enabled(dir: &Path) -> Result<bool, String> {
+    #[cfg(feature = "parquet")]
+    {
+        write_parquet(&dir.join("sweep.csv"), &dir.join("sweep.parquet")).map(|_| true)
+    }
+    #[cfg(not(feature = "parquet"))]
+    {
+        let _ = dir;
+        Ok(false)
+    }
+}
+pub use plots::{split_csv_line, sweep_figures, DEFAULT_METRICS};
+
+use rng::SplitMix64;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use toml::Value;
+use tsfuzzy::error::{Issue, ScenarioError};
+use tsfuzzy::scenario::Scenario;
+
+/// Largest number of runs one sweep may have.
+pub const MAX_RUNS: u64 = 100_000_000;
+
+/// What a sweep keeps besides its `sweep.csv` rows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Keep {
+    /// Summaries only (the default).
+    #[default]
+    None,
+    /// Every run's folder (`runs/<index>/`).
+    All,
+    /// The folders of runs that diverged.
+    Failed,
+}
+
+/// One `[[axis]]` of a sweep file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisSpec {
+    /// Key path into the scenario.
+    pub key: String,
+    /// Grid values (any TOML values).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<Value>>,
+    /// `[lo, hi]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub uniform: Option<[f64; 2]>,
+    /// `[mean, sd, lo, hi]`, truncated to `[lo, hi]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<[f64; 4]>,
+    /// `[lo, hi]`, `0 < lo < hi`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log_uniform: Option<[f64; 2]>,
+}
+
+/// A sweep file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The base scenario, relative to the sweep file; the built-in paper
+    /// scenario when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<String>,
+    /// Seed of the Monte Carlo draws (default 0).
+    #[serde(default)]
+    pub seed: u64,
+    /// Draws of the distribution axes per grid point (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples: Option<u64>,
+    /// What to keep besides the rows (default `"none"`).
+    #[serde(default)]
+    pub keep: Keep,
+    /// Metrics to plot against the axes (default `iae_z1`, `final_z_norm`,
+    /// `settling_time_z1`, `diverged`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metrics: Option<Vec<String>>,
+    /// The axes.
+    #[serde(default, rename = "axis")]
+    pub axes: Vec<AxisSpec>,
+}
+
+/// An axis, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Axis {
+    /// Grid values.
+    Values(Vec<Value>),
+    /// Uniform draws.
+    Uniform(f64, f64),
+    /// Truncated normal draws.
+    Normal(f64, f64, f64, f64),
+    /// Log-uniform draws.
+    LogUniform(f64, f64),
+}
+
+/// One step of a key path.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Step {
+    /// A table key.
+    Key(String),
+    /// An array index (0-based).
+    Index(usize),
+}
+
+/// Parses `a.b[1].c` into steps.
+pub fn parse_key(key: &str) -> Result<Vec<Step>, String> {
+    let mut steps = Vec::new();
+    for part in key.split('.') {
+        let (name, mut rest) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        if name.is_empty() {
+            return Err(format!("`{key}` has an empty key segment"));
+        }
+        steps.push(Step::Key(name.to_string()));
+        while !rest.is_empty() {
+            let close = rest
+                .find(']')
+                .ok_or_else(|| format!("`{key}`: unclosed `[`"))?;
+            let idx: usize = rest[1..close]
+                .parse()
+                .map_err(|_| format!("`{key}`: `{}` is not an index", &rest[1..close]))?;
+            steps.push(Step::Index(idx));
+            rest = &rest[close + 1..];
+            if !rest.is_empty() && !rest.starts_with('[') {
+                return Err(format!("`{key}`: unexpected `{rest}`"));
+            }
+        }
+    }
+    Ok(steps)
+}
+
+/// Sets `path` in `root` to `v`, creating missing tables on the way.
+pub fn set_path(root: &mut Value, path: &[Step], v: Value) -> Result<(), String> {
+    let Some((last, init)) = path.split_last() else {
+        return Err("empty key".into());
+    };
+    let mut cur = root;
+    for s in init {
+        cur = match (s, cur) {
+            (Step::Key(k), Value::Table(t)) => t
+                .entry(k.clone())
+                .or_insert_with(|| Value::Table(Default::default())),
+            (Step::Index(i), Value::Array(a)) => {
+                let len = a.len();
+                a.get_mut(*i)
+                    .ok_or_else(|| format!("index {i} is out of range (length {len})"))?
+            }
+            (Step::Key(k), _) => return Err(format!("`{k}` is not inside a table")),
+            (Step::Index(i), _) => return Err(format!("[{i}] is not inside an array")),
+        };
+    }
+    match (last, cur) {
+        (Step::Key(k), Value::Table(t)) => {
+            t.insert(k.clone(), v);
+            Ok(())
+        }
+        (Step::Index(i), Value::Array(a)) => {
+            let len = a.len();
+            *a.get_mut(*i)
+                .ok_or_else(|| format!("index {i} is out of range (length {len})"))? = v;
+            Ok(())
+        }
+        _ => Err("the key does not lead into a table or an array".into()),
+    }
+}
+
+/// A loaded, checked sweep.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    /// The file as read.
+    pub spec: SweepSpec,
+    /// The base scenario as a TOML tree.
+    pub base: Value,
+    /// The axes, checked, with their parsed keys.
+    pub axes: Vec<(String, Vec<Step>, Axis)>,
+    /// Draws per grid point.
+    pub samples: u64,
+    /// Grid points (product of the value axes' lengths).
+    pub grid_points: u64,
+    /// Total runs.
+    pub total: u64,
+    /// A fingerprint of the sweep and its base, to match shards and resumes.
+    pub fingerprint: String,
+}
+
+fn fnv1a(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+impl Sweep {
+    /// Reads a sweep file (its `base` relative to the file).
+    pub fn load(path: &Path) -> Result<Sweep, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Sweep::from_toml(&text, dir)
+    }
+
+    /// Parses a sweep from TOML text; `base` is resolved relative to `dir`.
+    pub fn from_toml(text: &str, dir: &Path) -> Result<Sweep, ScenarioError> {
+        let parse_err = |key: &str, msg: String| ScenarioError::Parse {
+            issues: vec![Issue::new(key, &msg)],
+        };
+        let de = toml::Deserializer::parse(text).map_err(|e| parse_err("", e.to_string()))?;
+        let spec: SweepSpec = serde_path_to_error::deserialize(de).map_err(|e| {
+            let p = e.path().to_string();
+            parse_err(
+                if p == "." { "" } else { &p },
+                tsfuzzy::error::with_suggestion(e.inner().message()),
+            )
+        })?;
+        let base_text = match &spec.base {
+            Some(b) => std::fs::read_to_string(dir.join(b)).map_err(|e| ScenarioError::Read {
+                path: dir.join(b).display().to_string(),
+                source: e,
+            })?,
+            None => tsfuzzy::scenario::PAPER_SCENARIO_TOML.to_string(),
+        };
+        // the base must be a valid scenario by itself
+        let base_scenario = Scenario::from_toml(&base_text).map_err(|e| match e {
+            ScenarioError::Parse { issues } | ScenarioError::Invalid { issues } => {
+                ScenarioError::Invalid {
+                    issues: issues
+                        .into_iter()
+                        .map(|i| Issue::new(&format!("base: {}", i.key), &i.message))
+                        .collect(),
+                }
+            }
+            other => other,
+        })?;
+        tsfuzzy::Setup::new(&base_scenario)?;
+        let base: Value = Value::Table(
+            base_text
+                .parse()
+                .map_err(|e: toml::de::Error| parse_err("base", e.to_string()))?,
+        );
+        let mut issues = Vec::new();
+        let mut axes = Vec::new();
+        let mut grid_points: u64 = 1;
+        if spec.axes.is_empty() {
+            issues.push(Issue::new("axis", "a sweep needs at least one [[axis]]"));
+        }
+        for (k, a) in spec.axes.iter().enumerate() {
+            if let Some(axis) = check_axis(k, a, &base, &mut grid_points, &mut issues) {
+                axes.push(axis);
+            }
+        }
+        // two axes on the same key, or one inside another, would fight
+        for (i, (ki, si, _)) in axes.iter().enumerate() {
+            for (kj, sj, _) in &axes[..i] {
+                let (short, long) = if si.len() <= sj.len() {
+                    (si, sj)
+                } else {
+                    (sj, si)
+                };
+                if long[..short.len()] == short[..] {
+                    issues.push(Issue::new(
+                        &format!("axis[{i}].key"),
+                        &format!("`{ki}` overlaps the earlier axis `{kj}`: each part of the scenario may vary along one axis"),
+                    ));
+                }
+            }
+        }
+        let has_draws = axes.iter().any(|(_, _, a)| !matches!(a, Axis::Values(_)));
+        let samples = spec.samples.unwrap_or(1);
+        if samples == 0 {
+            issues.push(Issue::new("samples", "must be >= 1"));
+        }
+        if spec.samples.is_some_and(|s| s > 1) && !has_draws {
+            issues.push(Issue::new(
+                "samples",
+                "repeats identical runs: no axis has a distribution",
+            ));
+        }
+        if !issues.is_empty() {
+            return Err(ScenarioError::Invalid { issues });
+        }
+        let total = grid_points.saturating_mul(samples);
+        if total > MAX_RUNS {
+            issues.push(Issue::new(
+                "samples",
+                &format!("the axes and samples give {total} runs; at most {MAX_RUNS} are allowed in one sweep"),
+            ));
+        }
+        let metrics = spec
+            .metrics
+            .clone()
+            .unwrap_or_else(|| DEFAULT_METRICS.iter().map(|m| m.to_string()).collect());
+        let known = exec::metric_names();
+        for (i, m) in metrics.iter().enumerate() {
+            if !known.contains(&m.as_str()) {
+                let hint = tsfuzzy::error::nearest(m, known.iter().copied())
+                    .map(|n| format!("; did you mean `{n}`?"))
+                    .unwrap_or_default();
+                issues.push(Issue::new(
+                    &format!("metrics[{i}]"),
+                    &format!(
+                        "`{m}` is not a sweep.csv metric (known: {}){hint}",
+                        known.join(", ")
+                    ),
+                ));
+            }
+        }
+        if !issues.is_empty() {
+            return Err(ScenarioError::Invalid { issues });
+        }
+        let fingerprint = format!(
+            "{:016x}",
+            fnv1a(&format!(
+                "{}\n--\n{}",
+                toml::to_string(&spec).unwrap_or_default(),
+                base_text
+            ))
+        );
+        Ok(Sweep {
+            spec,
+            base,
+            axes,
+            samples,
+            grid_points,
+            total,
+            fingerprint,
+        })
+    }
+
+    /// The axis values of run `i`.
+    pub fn params(&self, i: u64) -> Vec<Value> {
+        let mut g = i / self.samples;
+        // mixed radix over the value axes, first axis slowest
+        let mut grid_index = vec![0usize; self.axes.len()];
+        for (k, (_, _, a)) in self.axes.iter().enumerate().rev() {
+            if let Axis::Values(v) = a {
+                let len = v.len() as u64;
+                grid_index[k] = (g % len) as usize;
+                g /= len;
+            }
+        }
+        self.axes
+            .iter()
+            .enumerate()
+            .map(|(k, (_, _, a))| {
+                let mut r = SplitMix64::for_draw(self.spec.seed, i, k as u64);
+                match a {
+                    Axis::Values(v) => v[grid_index[k]].clone(),
+                    Axis::Uniform(lo, hi) => Value::Float(r.uniform(*lo, *hi)),
+                    Axis::Normal(m, sd, lo, hi) => Value::Float(r.normal(*m, *sd, *lo, *hi)),
+                    Axis::LogUniform(lo, hi) => Value::Float(r.log_uniform(*lo, *hi)),
+                }
+            })
+            .collect()
+    }
+
+    /// The scenario of run `i` (its name gets `-<i>`), or why it is
+    /// invalid.
+    pub fn scenario(&self, i: u64) -> Result<Scenario, ScenarioError> {
+        let mut v = self.base.clone();
+        for ((key, steps, _), value) in self.axes.iter().zip(self.params(i)) {
+            set_path(&mut v, steps, value).map_err(|e| ScenarioError::Invalid {
+                issues: vec![Issue::new(key, &e)],
+            })?;
+        }
+        let mut s = scenario_from_value(v)?;
+        s.name = format!("{}-{i}", s.name);
+        Ok(s)
+    }
+}
+
+/// Draws the sweep's pictures into `dir` from its `sweep.csv` and
+/// `sweep.json`: metrics against a single axis, or heat maps over two value
+/// axes. Returns the files written (none for other axis counts).
+pub fn draw_plots(dir: &Path) -> Result<Vec<std::path::PathBuf>, String> {
+    let m: exec::Manifest = std::fs::read_to_string(dir.join("sweep.json"))
+        .map_err(|e| e.to_string())
+        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))?;
+    let (figs, heats) = sweep_figures(dir, &m.axes, &m.grid, &m.metrics)?;
+    let mut files = Vec::new();
+    for f in &figs {
+        files.extend(crate::plot::save(f, dir, crate::plot::SIZE).map_err(|e| e.to_string())?);
+    }
+    for h in &heats {
+        files.extend(crate::plot::save_heat(h, dir, crate::plot::SIZE).map_err(|e| e.to_string())?);
+    }
+    Ok(files)
+}
+
+/// A scenario from a TOML tree (errors with key paths, no positions).
+pub fn scenario_from_value(v: Value) -> Result<Scenario, ScenarioError> {
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        let p = e.path().to_string();
+        ScenarioError::Parse {
+            issues: vec![Issue::new(
+                if p == "." { "" } else { &p },
+                &tsfuzzy::error::with_suggestion(&e.inner().to_string()),
+            )],
+        }
+    })
+}
+
+/// One `[[axis]]` checked against the base scenario: its key, the path the
+/// key leads to, and its values or distribution; problems go to `issues`.
+fn check_axis(
+    k: usize,
+    a: &AxisSpec,
+    base: &Value,
+    grid_points: &mut u64,
+    issues: &mut Vec<Issue>,
+) -> Option<(String, Vec<Step>, Axis)> {
+    let key = format!("axis[{k}]");
+    let steps = match parse_key(&a.key) {
+        Ok(s) => s,
+        Err(e) => {
+            issues.push(Issue::new(&format!("{key}.key"), &e));
+            return None;
+        }
+    };
+    let given = [
+        a.values.is_some(),
+        a.uniform.is_some(),
+        a.normal.is_some(),
+        a.log_uniform.is_some(),
+    ];
+    if given.iter().filter(|g| **g).count() != 1 {
+        issues.push(Issue::new(
+            &key,
+            "give exactly one of values, uniform = [lo, hi], normal = [mean, sd, lo, hi], log_uniform = [lo, hi]",
+        ));
+        return None;
+    }
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let axis = if let Some(v) = &a.values {
+        if v.is_empty() {
+            issues.push(Issue::new(
+                &format!("{key}.values"),
+                "must list at least one value",
+            ));
+            return None;
+        }
+        *grid_points = grid_points.saturating_mul(v.len() as u64);
+        Axis::Values(v.clone())
+    } else if let Some([lo, hi]) = a.uniform {
+        if !(finite(&[lo, hi]) && lo < hi) {
+            issues.push(Issue::new(
+                &format!("{key}.uniform"),
+                "needs finite lo < hi",
+            ));
+            return None;
+        }
+        Axis::Uniform(lo, hi)
+    } else if let Some([m, sd, lo, hi]) = a.normal {
+        if !(finite(&[m, sd, lo, hi]) && sd > 0.0 && lo < hi) {
+            issues.push(Issue::new(
+                &format!("{key}.normal"),
+                "needs finite [mean, sd, lo, hi] with sd > 0 and lo < hi",
+            ));
+            return None;
+        }
+        Axis::Normal(m, sd, lo, hi)
+    } else if let Some([lo, hi]) = a.log_uniform {
+        if !(finite(&[lo, hi]) && 0.0 < lo && lo < hi) {
+            issues.push(Issue::new(
+                &format!("{key}.log_uniform"),
+                "needs finite 0 < lo < hi",
+            ));
+            return None;
+        }
+        Axis::LogUniform(lo, hi)
+    } else {
+        return None;
+    };
+    // the key must lead somewhere the scenario knows
+    let probe = match &axis {
+        Axis::Values(v) => v[0].clone(),
+        Axis::Uniform(lo, _) | Axis::LogUniform(lo, _) | Axis::Normal(_, _, lo, _) => {
+            Value::Float(*lo)
+        }
+    };
+    let mut b = base.clone();
+    match set_path(&mut b, &steps, probe) {
+        Err(e) => issues.push(Issue::new(
+            &format!("{key}.key"),
+            &format!("`{}`: {e}", a.key),
+        )),
+        Ok(()) => {
+            if let Err(e) = scenario_from_value(b) {
+                if let Some(i) = e.issues().first() {
+                    if i.message.contains("unknown field") {
+                        issues.push(Issue::new(
+                            &format!("{key}.key"),
+                            &format!(
+                                "`{}` is not a scenario key: {}: {}",
+                                a.key, i.key, i.message
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    Some((a.key.clone(), steps, axis))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn key_paths() {
+        assert_eq!(
+            parse_key("plant.z0[1]").unwrap(),
+            vec![
+                Step::Key("plant".into()),
+                Step::Key("z0".into()),
+                Step::Index(1)
+            ]
+        );
+        assert_eq!(parse_key("fuzzy.peaks[0][2]").unwrap().len(), 4);
+        assert!(parse_key("a..b").is_err());
+        assert!(parse_key("a[x]").is_err());
+        let mut v: Value = Value::Table("a = [1, 2]".parse().unwrap());
+        set_path(&mut v, &parse_key("a[1]").unwrap(), Value::Integer(5)).unwrap();
+        set_path(&mut v, &parse_key("b.c").unwrap(), Value::Integer(6)).unwrap();
+        assert_eq!(v["a"][1].as_integer(), Some(5));
+        assert_eq!(v["b"]["c"].as_integer(), Some(6));
+        assert!(set_path(&mut v, &parse_key("a[7]").unwrap(), Value::Integer(0)).is_err());
+    }
+}

@@ -1,0 +1,144 @@
+//! `tsfuzzy compare`: every variant differs from the base exactly in what
+//! its name says, reruns of a saved variant reproduce its row, the ideal
+//! feedback-linearization design converges, and the table has eight rows.
+
+use std::collections::BTreeSet;
+use tsfuzzy::output::NullSink;
+use tsfuzzy::{run, Scenario, Setup};
+use tsfuzzy_lab::compare::{csv_header, markdown_table, run_compare, variants, VARIANTS};
+
+/// The dotted paths of every leaf where two TOML values differ.
+fn diff(a: &toml::Value, b: &toml::Value, path: &str, out: &mut BTreeSet<String>) {
+    use toml::Value::Table;
+    match (a, b) {
+        (Table(x), Table(y)) => {
+            let keys: BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+            for k in keys {
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                match (x.get(k), y.get(k)) {
+                    (Some(u), Some(v)) => diff(u, v, &p, out),
+                    _ => {
+                        out.insert(p);
+                    }
+                }
+            }
+        }
+        _ if a != b => {
+            out.insert(path.to_string());
+        }
+        _ => {}
+    }
+}
+
+fn as_value(s: &Scenario) -> toml::Value {
+    toml::Value::Table(s.to_toml().unwrap().parse::<toml::Table>().unwrap())
+}
+
+#[test]
+fn each_variant_differs_from_the_base_exactly_in_its_name() {
+    let base = Scenario::paper();
+    let expected: [(&str, &[&str]); 8] = [
+        ("adaptive", &[]),
+        ("fixed-model", &["estimator.adapt"]),
+        (
+            "no-compensation",
+            &["controller.deadzone.br", "controller.deadzone.bl"],
+        ),
+        (
+            "smooth-inverse",
+            &["controller.inverse", "controller.smooth_width"],
+        ),
+        ("certainty-equivalence", &["controller.law"]),
+        ("linear-feedback", &["controller.kind"]),
+        // the paper's model already equals the actuator: only the kind moves
+        ("feedback-linearization", &["controller.kind"]),
+        ("dead-zone-mismatch", &["deadzone.br", "deadzone.bl"]),
+    ];
+    let vs = variants(&base);
+    assert_eq!(
+        vs.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(),
+        VARIANTS.to_vec()
+    );
+    for ((name, scenario), (want_name, keys)) in vs.iter().zip(expected) {
+        assert_eq!(name, want_name);
+        let mut d = BTreeSet::new();
+        diff(&as_value(&base), &as_value(scenario), "", &mut d);
+        assert!(d.remove("name"), "{name}: the name should say the variant");
+        let want: BTreeSet<String> = keys.iter().map(|k| k.to_string()).collect();
+        assert_eq!(d, want, "{name}");
+        Setup::new(scenario).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    // the numbers of the edits
+    let m = &vs[7].1;
+    assert_eq!((m.deadzone.br, m.deadzone.bl), (1.125, -1.125));
+    assert_eq!(
+        vs[2].1.controller.deadzone.map(|d| (d.m, d.br, d.bl)),
+        Some((1.0, 0.0, 0.0))
+    );
+    assert_eq!(vs[3].1.controller.smooth_width, Some(0.01));
+}
+
+#[test]
+fn feedback_linearization_is_the_ideal_and_converges() {
+    let (_, fl) = variants(&Scenario::paper()).remove(6);
+    let s = run(&Setup::new(&fl).unwrap(), &mut NullSink).unwrap();
+    assert!(s.final_z_norm < 1e-6, "|z(10 s)| = {}", s.final_z_norm);
+}
+
+#[test]
+fn compare_writes_eight_reproducible_rows() {
+    let dir = std::env::temp_dir().join(format!("tsfuzzy-compare-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut base = Scenario::paper();
+    base.simulation.duration = 3.0;
+    let rows = run_compare(&base, &dir).unwrap();
+    assert_eq!(rows.len(), 8);
+    let table = markdown_table(&rows);
+    assert_eq!(table.lines().count(), 2 + 8);
+    for v in VARIANTS {
+        assert!(
+            table.contains(&format!("| {v} |")),
+            "{v} missing from\n{table}"
+        );
+    }
+    let csv = std::fs::read_to_string(dir.join("compare.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next().unwrap(), csv_header(4).join(","));
+    assert_eq!(lines.count(), 8);
+    // each variant's saved scenario reproduces its row
+    for row in &rows {
+        let saved = Scenario::from_path(&dir.join(&row.variant).join("scenario.toml")).unwrap();
+        let again = run(&Setup::new(&saved).unwrap(), &mut NullSink).unwrap();
+        let mut a = again.clone();
+        a.wall_time_s = 0.0;
+        let mut b = row.summary.clone();
+        b.wall_time_s = 0.0;
+        assert_eq!(a, b, "{}", row.variant);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `b_hat0` of mixed signs are fine for the paper's law but not for the
+/// certainty-equivalence law: that variant is left out and every other one
+/// still sets up.
+#[test]
+fn mixed_sign_gains_leave_out_the_certainty_equivalence_variant() {
+    let mut base = Scenario::paper();
+    let text = base
+        .to_toml()
+        .unwrap()
+        .replace("b_hat0 = [1.9,", "b_hat0 = [-1.9,");
+    base = Scenario::from_toml(&text).unwrap();
+    let vs = variants(&base);
+    let names: Vec<&str> = vs.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(vs.len(), 7, "{names:?}");
+    assert!(!names.contains(&"certainty-equivalence"));
+    for (name, sc) in &vs {
+        assert!(Setup::new(sc).is_ok(), "{name}");
+    }
+    assert_eq!(variants(&Scenario::paper()).len(), 8);
+}

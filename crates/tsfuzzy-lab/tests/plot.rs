@@ -1,0 +1,182 @@
+//! Figures and the HTML report from run folders: the paper's set is
+//! complete, every PNG decodes at the expected size, every SVG parses and
+//! carries its axis labels, the report holds every figure and parses, and a
+//! diverged run's partial trajectory draws too.
+
+use std::path::PathBuf;
+use tsfuzzy::{Scenario, Setup};
+use tsfuzzy_lab::plot::{figures, render_svg, Figure, Series, SIZE};
+use tsfuzzy_lab::rundata::RunData;
+use tsfuzzy_lab::{plot_run, report_run, run_to_dir};
+
+fn run_folder(name: &str, scenario: &Scenario) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tsfuzzy-plot-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    run_to_dir(&Setup::new(scenario).unwrap(), &dir).unwrap();
+    dir
+}
+
+const PAPER_SET: [&str; 13] = [
+    "fig04-a-hat-1",
+    "fig05-a-hat-2",
+    "fig06-a-hat-3",
+    "fig07-a-hat-4",
+    "fig08-b-hat",
+    "fig09-estimation-error",
+    "fig10-control-input",
+    "fig11-z1",
+    "fig12-z2",
+    "fig13-z3",
+    "fig14-z4",
+    "rule-activation",
+    "deadzone-characteristic",
+];
+
+fn svg_texts(svg: &str) -> Vec<String> {
+    let doc = roxmltree::Document::parse(svg).expect("SVG parses as XML");
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    doc.descendants()
+        .filter(|n| n.is_element() && n.tag_name().name() == "text")
+        .map(|n| {
+            n.descendants()
+                .filter(|d| d.is_text())
+                .filter_map(|d| d.text())
+                .collect::<String>()
+                .trim()
+                .to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn the_paper_figure_set_is_complete_and_every_file_is_sound() {
+    let dir = run_folder("paper", &Scenario::paper());
+    let figs = dir.join("figures");
+    let files = plot_run(&dir, &figs).unwrap();
+    assert_eq!(files.len(), 2 * PAPER_SET.len());
+    for stem in PAPER_SET {
+        let svg = std::fs::read_to_string(figs.join(format!("{stem}.svg"))).unwrap();
+        let texts = svg_texts(&svg);
+        assert!(
+            texts
+                .iter()
+                .any(|t| t.starts_with("Fig.") || t.contains("Rule") || t.contains("Dead-zone")),
+            "{stem}: no title"
+        );
+        let png = std::fs::File::open(figs.join(format!("{stem}.png"))).unwrap();
+        let decoder = png::Decoder::new(std::io::BufReader::new(png));
+        let mut reader = decoder.read_info().expect("PNG decodes");
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!((info.width, info.height), SIZE, "{stem}.png size");
+        // not a blank image: some pixels are far from white
+        assert!(
+            buf.iter().filter(|b| **b < 128).count() > 1000,
+            "{stem}.png is blank"
+        );
+    }
+    // the control-input figure shows the dead band and both signals
+    let texts = svg_texts(&std::fs::read_to_string(figs.join("fig10-control-input.svg")).unwrap());
+    for want in [
+        "t [s]",
+        "u, Phi(u) [N m]",
+        "u (command)",
+        "Phi(u) (actuator)",
+        "dead band [-0.75, 0.75]",
+    ] {
+        assert!(
+            texts.iter().any(|t| t == want),
+            "fig10 lacks `{want}`: {texts:?}"
+        );
+    }
+}
+
+#[test]
+fn a_figure_of_a_known_trajectory_has_its_labels_and_line() {
+    let x: Vec<f64> = (0..=100).map(|k| k as f64 * 0.1).collect();
+    let fig = Figure {
+        file: "known".into(),
+        title: "Fig. 99: a ramp".into(),
+        x_label: "time [s]".into(),
+        y_label: "height [m]".into(),
+        series: vec![Series {
+            name: "ramp".into(),
+            y: x.iter().map(|v| 2.0 * v).collect(),
+            x,
+            dashed: false,
+        }],
+        ..Figure::default()
+    };
+    let svg = render_svg(&fig, SIZE).unwrap();
+    let texts = svg_texts(&svg);
+    for want in ["Fig. 99: a ramp", "time [s]", "height [m]", "ramp", "20.0"] {
+        assert!(
+            texts.iter().any(|t| t == want),
+            "missing `{want}` in {texts:?}"
+        );
+    }
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let lines = doc
+        .descendants()
+        .filter(|n| n.tag_name().name() == "polyline")
+        .filter(|n| {
+            n.attribute("points")
+                .is_some_and(|p| p.split_whitespace().count() == 101)
+        })
+        .count();
+    assert_eq!(lines, 1, "the ramp is one polyline of 101 points");
+}
+
+#[test]
+fn the_report_holds_every_figure_and_parses() {
+    let dir = run_folder("report", &Scenario::paper());
+    let path = report_run(&dir).unwrap();
+    let html = std::fs::read_to_string(&path).unwrap();
+    assert!(!html.contains("<script"), "no scripts");
+    assert!(!html.contains("src=\"http"), "no external resources");
+    let doc = roxmltree::Document::parse_with_options(
+        &html,
+        roxmltree::ParsingOptions {
+            allow_dtd: true,
+            ..Default::default()
+        },
+    )
+    .expect("report.html is well-formed");
+    let ids: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.tag_name().name() == "figure")
+        .filter_map(|n| n.attribute("id"))
+        .collect();
+    assert_eq!(ids, PAPER_SET.to_vec());
+    for section in ["metrics", "check", "figures", "scenario"] {
+        assert!(
+            doc.descendants()
+                .any(|n| n.attribute("id") == Some(section)),
+            "no #{section}"
+        );
+    }
+    assert!(html.contains("positive definite") && html.contains("settling time"));
+    assert_eq!(
+        doc.descendants()
+            .filter(|n| n.tag_name().name() == "svg")
+            .count(),
+        PAPER_SET.len()
+    );
+}
+
+#[test]
+fn a_diverged_runs_partial_trajectory_draws() {
+    let mut sc = Scenario::paper();
+    sc.estimator.gamma_b = tsfuzzy::scenario::Gains::All(1e4); // blows up after about 2 s
+    sc.simulation.divergence_limit = f64::MAX; // until the numbers overflow
+    let dir = run_folder("diverged", &sc);
+    let data = RunData::load(&dir).unwrap();
+    assert!(data.summary.diverged);
+    assert!(data.data[0].len() > 10, "a partial trajectory, not one row");
+    let figs = figures(&data);
+    assert_eq!(figs.len(), PAPER_SET.len());
+    let files = plot_run(&dir, &dir.join("figures")).unwrap();
+    assert_eq!(files.len(), 2 * PAPER_SET.len());
+    let path = report_run(&dir).unwrap();
+    assert!(std::fs::read_to_string(path).unwrap().contains("diverged"));
+}

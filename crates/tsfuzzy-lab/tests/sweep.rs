@@ -1,0 +1,319 @@
+//! Sweeps: a grid equals separate runs, shards merge to the unsharded
+//! sweep, a killed sweep resumed equals an uninterrupted one, Monte Carlo
+//! rows do not depend on the thread count, and invalid runs are rows.
+
+use std::path::{Path, PathBuf};
+use tsfuzzy::output::NullSink;
+use tsfuzzy::{run, Scenario, Setup};
+use tsfuzzy_lab::sweep::{merge, run_sweep, split_csv_line, Sweep, SweepOptions};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tsfuzzy-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A sweep over a 1 s version of the paper scenario, written into `dir`.
+fn sweep_in(dir: &Path, body: &str) -> Sweep {
+    let base = std::fs::read_to_string(root().join("scenarios/chen-yu.toml"))
+        .unwrap()
+        .replace("duration = 10.0", "duration = 1.0");
+    std::fs::write(dir.join("base.toml"), base).unwrap();
+    let text = format!("base = \"base.toml\"\n{body}");
+    std::fs::write(dir.join("sweep.toml"), &text).unwrap();
+    Sweep::load(&dir.join("sweep.toml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn go(sweep: &Sweep, dir: &Path, opts: SweepOptions) {
+    run_sweep(sweep, dir, opts, &|_, _| {}).unwrap();
+}
+
+fn csv(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("sweep.csv")).unwrap()
+}
+
+const GRID: &str = "[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, 1.0]\n\n[[axis]]\nkey = \"plant.params.k\"\nvalues = [30.0, 40.0, 50.0]\n";
+
+#[test]
+fn a_2x3_grid_equals_six_separate_runs() {
+    let dir = temp("grid");
+    let sweep = sweep_in(&dir, GRID);
+    assert_eq!(sweep.total, 6);
+    go(&sweep, &dir.join("out"), SweepOptions::default());
+    let text = csv(&dir.join("out"));
+    let mut lines = text.lines();
+    let header = split_csv_line(lines.next().unwrap());
+    assert_eq!(&header[..3], ["run", "deadzone.br", "plant.params.k"]);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<Vec<String>> = lines.map(split_csv_line).collect();
+    assert_eq!(rows.len(), 6);
+    let base = Scenario::from_path(&dir.join("base.toml")).unwrap();
+    let mut i = 0;
+    for br in [0.5, 1.0] {
+        for k in [30.0, 40.0, 50.0] {
+            let row = &rows[i];
+            assert_eq!(row[col("run")], i.to_string());
+            assert_eq!(row[col("deadzone.br")].parse::<f64>().unwrap(), br);
+            assert_eq!(row[col("plant.params.k")].parse::<f64>().unwrap(), k);
+            let mut s = base.clone();
+            s.deadzone.br = br;
+            s.plant.params.insert("k".into(), k);
+            let summary = run(&Setup::new(&s).unwrap(), &mut NullSink).unwrap();
+            assert_eq!(
+                row[col("iae_z1")].parse::<f64>().unwrap(),
+                summary.iae_z1,
+                "run {i}"
+            );
+            assert_eq!(
+                row[col("final_z_norm")].parse::<f64>().unwrap(),
+                summary.final_z_norm
+            );
+            assert_eq!(
+                row[col("final_z4")].parse::<f64>().unwrap(),
+                summary.final_z[3]
+            );
+            assert_eq!(row[col("diverged")], summary.diverged.to_string());
+            i += 1;
+        }
+    }
+}
+
+#[test]
+fn shards_merged_equal_the_unsharded_sweep() {
+    let dir = temp("shards");
+    let sweep = sweep_in(&dir, &format!("seed = 3\nsamples = 2\n{GRID}\n[[axis]]\nkey = \"plant.z0[0]\"\nnormal = [0.6, 0.1, 0.3, 0.9]\n"));
+    assert_eq!(sweep.total, 12);
+    go(&sweep, &dir.join("all"), SweepOptions::default());
+    for k in 0..2 {
+        go(
+            &sweep,
+            &dir.join(format!("s{k}")),
+            SweepOptions {
+                shard: (k, 2),
+                ..Default::default()
+            },
+        );
+    }
+    let rows = merge(&[dir.join("s1"), dir.join("s0")], &dir.join("merged")).unwrap();
+    assert_eq!(rows, 12);
+    assert_eq!(csv(&dir.join("merged")), csv(&dir.join("all")));
+    // a missing shard, or the same shard twice, fails loudly
+    let e = merge(&[dir.join("s0")], &dir.join("m2"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing"), "{e}");
+    let e = merge(
+        &[dir.join("s0"), dir.join("s0"), dir.join("s1")],
+        &dir.join("m3"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("more than one shard"), "{e}");
+    assert!(!dir.join("m3/sweep.csv").exists());
+}
+
+#[test]
+fn a_killed_sweep_resumed_equals_an_uninterrupted_one() {
+    let dir = temp("resume");
+    let sweep = sweep_in(&dir, &format!("seed = 11\nsamples = 4\n{GRID}\n[[axis]]\nkey = \"estimator.gamma_b\"\nlog_uniform = [100.0, 5000.0]\n"));
+    let small = SweepOptions {
+        chunk: 5,
+        ..Default::default()
+    };
+    go(&sweep, &dir.join("whole"), small);
+    let whole = csv(&dir.join("whole"));
+    // the state a kill leaves: some complete rows, a torn line, an
+    // incomplete manifest
+    go(&sweep, &dir.join("cut"), small);
+    let keep: usize = whole.lines().take(9).map(|l| l.len() + 1).sum();
+    let torn = &whole[..keep + 17];
+    std::fs::write(dir.join("cut/sweep.csv"), torn).unwrap();
+    let manifest = std::fs::read_to_string(dir.join("cut/sweep.json"))
+        .unwrap()
+        .replace("\"complete\": true", "\"complete\": false");
+    std::fs::write(dir.join("cut/sweep.json"), manifest).unwrap();
+    // without --resume the sweep refuses to touch it
+    assert!(run_sweep(&sweep, &dir.join("cut"), small, &|_, _| {}).is_err());
+    let out = run_sweep(
+        &sweep,
+        &dir.join("cut"),
+        SweepOptions {
+            resume: true,
+            ..small
+        },
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(out.ran, 24 - 8);
+    assert_eq!(csv(&dir.join("cut")), whole);
+    // resuming a finished sweep does nothing and writes no row twice
+    let again = run_sweep(
+        &sweep,
+        &dir.join("cut"),
+        SweepOptions {
+            resume: true,
+            ..small
+        },
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(again.ran, 0);
+    assert_eq!(csv(&dir.join("cut")), whole);
+}
+
+#[test]
+fn monte_carlo_rows_do_not_depend_on_the_thread_count() {
+    let dir = temp("threads");
+    let sweep = sweep_in(
+        &dir,
+        "seed = 42\nsamples = 16\n[[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n\n[[axis]]\nkey = \"deadzone.bl\"\nnormal = [-0.75, 0.2, -1.5, 0.0]\n",
+    );
+    for t in [1, 2] {
+        go(
+            &sweep,
+            &dir.join(format!("t{t}")),
+            SweepOptions {
+                threads: Some(t),
+                chunk: 7,
+                ..Default::default()
+            },
+        );
+    }
+    assert_eq!(csv(&dir.join("t1")), csv(&dir.join("t2")));
+    // the draws lie in their bounds and vary
+    let text = csv(&dir.join("t1"));
+    let mut lines = text.lines();
+    let head = split_csv_line(lines.next().unwrap());
+    let kcol = head.iter().position(|h| h == "plant.params.k").unwrap();
+    let ks: Vec<f64> = lines
+        .map(|l| split_csv_line(l)[kcol].parse().unwrap())
+        .collect();
+    assert!(ks.iter().all(|k| (30.0..50.0).contains(k)));
+    assert!(ks.windows(2).any(|w| w[0] != w[1]));
+    // another seed gives other draws
+    let other = sweep_in(
+        &temp("threads2"),
+        "seed = 43\nsamples = 16\n[[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n",
+    );
+    assert_ne!(other.params(0), sweep.params(0)[..1].to_vec());
+}
+
+#[test]
+fn invalid_runs_are_counted_not_fatal_and_bad_axes_are_refused() {
+    let dir = temp("invalid");
+    let sweep = sweep_in(
+        &dir,
+        "[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, -0.5, 1.0]\n",
+    );
+    let out = run_sweep(
+        &sweep,
+        &dir.join("out"),
+        SweepOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!((out.shard_runs, out.invalid), (3, 1));
+    let text = csv(&dir.join("out"));
+    let bad = text.lines().nth(2).unwrap();
+    assert!(bad.contains("deadzone.br: must be >= 0"), "{bad}");
+    // a typo in an axis key is refused when the sweep is loaded
+    std::fs::write(
+        dir.join("typo.toml"),
+        "base = \"base.toml\"\n[[axis]]\nkey = \"deadzone.brr\"\nvalues = [1.0]\n",
+    )
+    .unwrap();
+    let e = Sweep::load(&dir.join("typo.toml")).unwrap_err().to_string();
+    assert!(
+        e.contains("axis[0].key") && e.contains("not a scenario key"),
+        "{e}"
+    );
+    std::fs::write(dir.join("two.toml"), "base = \"base.toml\"\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [1.0]\nuniform = [0.0, 1.0]\n").unwrap();
+    assert!(Sweep::load(&dir.join("two.toml"))
+        .unwrap_err()
+        .to_string()
+        .contains("exactly one"));
+}
+
+#[test]
+fn huge_sweeps_and_unknown_metrics_are_refused_when_loaded() {
+    let dir = temp("limits");
+    let _ = sweep_in(&dir, GRID);
+    for (body, key, words) in [
+        (
+            "samples = 1000000000\n[[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n",
+            "samples",
+            "at most",
+        ),
+        (
+            "metrics = [\"iae_z\"]\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5]\n",
+            "metrics[0]",
+            "did you mean `iae_z1`",
+        ),
+        (
+            "samples = 3\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5]\n",
+            "samples",
+            "identical runs",
+        ),
+    ] {
+        std::fs::write(
+            dir.join("bad.toml"),
+            format!("base = \"base.toml\"\n{body}"),
+        )
+        .unwrap();
+        let e = Sweep::load(&dir.join("bad.toml")).unwrap_err();
+        assert!(
+            e.issues()
+                .iter()
+                .any(|i| i.key == key && i.message.contains(words)),
+            "expected {key}: {words} in {e}"
+        );
+    }
+}
+
+#[test]
+fn overlapping_axes_are_refused() {
+    let dir = temp("overlap");
+    let _ = sweep_in(&dir, GRID);
+    for body in [
+        "[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5]\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [1.0]\n",
+        "[[axis]]\nkey = \"plant.z0\"\nvalues = [[0.1, 0.0, 0.0, 0.0]]\n[[axis]]\nkey = \"plant.z0[0]\"\nvalues = [0.2]\n",
+    ] {
+        std::fs::write(dir.join("bad.toml"), format!("base = \"base.toml\"\n{body}")).unwrap();
+        let e = Sweep::load(&dir.join("bad.toml")).unwrap_err();
+        assert!(e.issues().iter().any(|i| i.key == "axis[1].key" && i.message.contains("overlaps")), "{e}");
+    }
+}
+
+#[test]
+fn keep_all_and_keep_failed_save_the_right_run_folders() {
+    let dir = temp("keep");
+    // gamma_b = 1e4 diverges within a second on the paper scenario, 100 does not
+    let body = "[[axis]]\nkey = \"estimator.gamma_b\"\nvalues = [100.0, 10000.0]\n";
+    let all = sweep_in(&dir, &format!("keep = \"all\"\n{body}"));
+    go(&all, &dir.join("all"), SweepOptions::default());
+    for i in 0..2 {
+        assert!(
+            dir.join(format!("all/runs/{i:06}/summary.json")).is_file(),
+            "run {i}"
+        );
+    }
+    let failed = sweep_in(&dir, &format!("keep = \"failed\"\n{body}"));
+    let out = run_sweep(
+        &failed,
+        &dir.join("failed"),
+        SweepOptions::default(),
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(out.diverged, 1);
+    assert!(!dir.join("failed/runs/000000").exists());
+    assert!(dir.join("failed/runs/000001/summary.json").is_file());
+    let none = sweep_in(&dir, body);
+    go(&none, &dir.join("none"), SweepOptions::default());
+    assert!(!dir.join("none/runs").exists());
+}

@@ -1,0 +1,174 @@
+//! A run's [`Summary`] (what `summary.json` holds) and the one list of its
+//! scalar metrics ([`METRICS`], [`Summary::metrics`]) that the run
+//! printout, `compare`, `sweep` and the report all read.
+
+use serde::{Deserialize, Serialize};
+
+/// JSON has no NaN or infinity: serde_json writes them as `null`. These
+/// read `null` back as NaN, so that a diverged run's summary loads again.
+mod nan_null {
+    use serde::{Deserialize, Deserializer};
+
+    pub fn f64<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+
+    pub fn vec<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        Ok(Vec::<Option<f64>>::deserialize(d)?
+            .into_iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect())
+    }
+}
+
+/// What `summary.json` holds (`docs/format.md`, plus a few extras). Numbers that
+/// are not finite (a diverged run's last state) are written as `null`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// The scenario's name.
+    pub name: String,
+    /// Whether the run diverged.
+    pub diverged: bool,
+    /// Time of the step at which it diverged.
+    pub diverged_at: Option<f64>,
+    /// The state component that left the allowed range first.
+    pub diverged_component: Option<String>,
+    /// `z` at the last recorded row.
+    #[serde(deserialize_with = "nan_null::vec")]
+    pub final_z: Vec<f64>,
+    /// `e = z - z_hat` at the last recorded row.
+    #[serde(deserialize_with = "nan_null::vec")]
+    pub final_e: Vec<f64>,
+    /// Euclidean norm of `final_z`.
+    #[serde(deserialize_with = "nan_null::f64")]
+    pub final_z_norm: f64,
+    /// Largest `|u|` over recorded rows.
+    #[serde(deserialize_with = "nan_null::f64")]
+    pub max_abs_u: f64,
+    /// Integral of `|z1|` (trapezoid over recorded rows).
+    #[serde(deserialize_with = "nan_null::f64")]
+    pub iae_z1: f64,
+    /// Integral of `z1^2`.
+    #[serde(deserialize_with = "nan_null::f64")]
+    pub ise_z1: f64,
+    /// Total variation of `u` over recorded rows.
+    #[serde(deserialize_with = "nan_null::f64")]
+    pub total_variation_u: f64,
+    /// 2% settling time of `z1`, if it settled.
+    pub settling_time_z1: Option<f64>,
+    /// Integral of `|y - y_d|` (trapezoid), with a reference.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iae_ey: Option<f64>,
+    /// Integral of `(y - y_d)^2`, with a reference.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ise_ey: Option<f64>,
+    /// RMS of `y - y_d` over the recorded rows of the second half of the
+    /// run, with a reference.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms_ey_last_half: Option<f64>,
+    /// Last row of `P`.
+    pub p1: Vec<f64>,
+    /// Last row of `A_s`.
+    pub a_d: Vec<f64>,
+    /// `P`.
+    pub p: Vec<Vec<f64>>,
+    /// Eigenvalues of `A_s` as `[re, im]`.
+    pub a_s_eigenvalues: Vec<[f64; 2]>,
+    /// Steps taken.
+    pub steps: u64,
+    /// Rows recorded.
+    pub rows: u64,
+    /// Time of the last recorded row.
+    pub t_end: f64,
+    /// Wall-clock seconds of the run (set-up excluded).
+    pub wall_time_s: f64,
+}
+
+/// One scalar metric of a [`Summary`]: its name (the `summary.json` key and
+/// the `compare.csv` / `sweep.csv` column), a label for people, and whether
+/// it measures the run's quality (as opposed to facts of the run: when it
+/// diverged, how many steps, its end time).
+#[derive(Clone, Copy, Debug)]
+pub struct MetricDef {
+    /// The key / column name.
+    pub name: &'static str,
+    /// A short label for tables and figures.
+    pub label: &'static str,
+    /// Whether it measures quality (the columns of a comparison).
+    pub quality: bool,
+    /// Whether it counts something (written without a fraction).
+    pub integer: bool,
+    get: fn(&Summary) -> Option<f64>,
+}
+
+impl MetricDef {
+    /// This metric's value in `s` (`None` where it does not apply, e.g. no
+    /// settling time, or no divergence).
+    pub fn value(&self, s: &Summary) -> Option<f64> {
+        (self.get)(s)
+    }
+
+    /// The value as a CSV field: empty where it does not apply, counts as
+    /// integers, other numbers in the shortest form that reads back to
+    /// the same `f64`.
+    pub fn csv_field(&self, s: &Summary) -> String {
+        match self.value(s) {
+            None => String::new(),
+            Some(v) if self.integer => format!("{}", v as u64),
+            Some(v) => crate::output::shortest(v),
+        }
+    }
+}
+
+macro_rules! metric {
+    ($name:ident, $label:expr, $quality:expr, |$s:ident| $get:expr) => {
+        MetricDef {
+            name: stringify!($name),
+            label: $label,
+            quality: $quality,
+            integer: false,
+            get: |$s: &Summary| $get,
+        }
+    };
+}
+
+/// Every scalar metric of a run, in the order the CSV files write them.
+pub const METRICS: &[MetricDef] = &[
+    metric!(diverged_at, "diverged at [s]", false, |s| s.diverged_at),
+    metric!(final_z_norm, "final |z|", true, |s| Some(s.final_z_norm)),
+    metric!(max_abs_u, "max |u|", true, |s| Some(s.max_abs_u)),
+    metric!(iae_z1, "IAE of z1", true, |s| Some(s.iae_z1)),
+    metric!(ise_z1, "ISE of z1", true, |s| Some(s.ise_z1)),
+    metric!(total_variation_u, "total variation of u", true, |s| Some(
+        s.total_variation_u
+    )),
+    metric!(
+        settling_time_z1,
+        "settling time of z1 (2%) [s]",
+        true,
+        |s| s.settling_time_z1
+    ),
+    MetricDef {
+        integer: true,
+        ..metric!(steps, "steps", false, |s| Some(s.steps as f64))
+    },
+    metric!(t_end, "end time [s]", false, |s| Some(s.t_end)),
+];
+
+/// The definition of the metric called `name`, if there is one.
+pub fn metric_def(name: &str) -> Option<&'static MetricDef> {
+    METRICS.iter().find(|m| m.name == name)
+}
+
+impl Summary {
+    /// Every scalar metric as `(name, value)`, in [`METRICS`] order.
+    pub fn metrics(&self) -> Vec<(&'static str, Option<f64>)> {
+        METRICS.iter().map(|m| (m.name, m.value(self))).collect()
+    }
+
+    /// The metric called `name` (`None` for an unknown name; `Some(None)`
+    /// where it does not apply).
+    pub fn metric(&self, name: &str) -> Option<Option<f64>> {
+        metric_def(name).map(|m| m.value(self))
+    }
+}
