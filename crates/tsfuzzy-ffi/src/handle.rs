@@ -11,9 +11,6 @@ use tsfuzzy_core::discrete::{DiscreteController, Integrator};
 use tsfuzzy_core::real::Real;
 use tsfuzzy_core::{Controller, CoreError, DeadZone, Inverse, Law, Layout, RuleBase, MAX_STATES};
 
-#[cfg(doc)]
-use crate::init::init;
-
 const MAGIC_F64: u64 = 0x7473_667a_7a79_3634; // "tsfzzy64"
 const MAGIC_F32: u64 = 0x7473_667a_7a79_3332; // "tsfzzy32"
 
@@ -149,7 +146,7 @@ impl<T: Magic> Inner<T> {
     /// The storage as a slice.
     ///
     /// # Safety
-    /// `self` was built by [`init`] and its storage is still alive.
+    /// `self` was built by [`init`](crate::init::init) and its storage is still alive.
     unsafe fn storage(&mut self) -> &mut [T] {
         // SAFETY: init checked the pointer and the length.
         unsafe { core::slice::from_raw_parts_mut(self.storage, self.storage_len) }

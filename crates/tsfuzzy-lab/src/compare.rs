@@ -125,6 +125,7 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
             b.bl_min = b.bl_min.map(|x| x.min(1.5 * bl));
             b
         }),
+        u_max: base.deadzone.u_max,
     };
     named("dead-zone-mismatch", &mut v);
     out.push(("dead-zone-mismatch".into(), v));

@@ -18,6 +18,7 @@ use tsfuzzy_core::{Inverse, Law};
 
 /// Why a scenario cannot be exported.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ExportError {
     /// The C API has no such feature (named by its scenario key).
     #[error("{key}: {what}")]
@@ -97,6 +98,35 @@ fn comment_safe(name: &str) -> String {
         .replace("/*", "/ *")
 }
 
+/// The Rust path of a set shape.
+fn rust_shape(s: Shape) -> &'static str {
+    match s {
+        Shape::Triangle => "tsfuzzy_core::membership::Shape::Triangle",
+        Shape::Trapezoid => "tsfuzzy_core::membership::Shape::Trapezoid",
+        Shape::Gaussian => "tsfuzzy_core::membership::Shape::Gaussian",
+        Shape::Bell => "tsfuzzy_core::membership::Shape::Bell",
+    }
+}
+
+/// The Rust name of a control law.
+fn rust_law(l: Law) -> &'static str {
+    match l {
+        Law::Paper => "Paper",
+        Law::CertaintyEquivalence => "CertaintyEquivalence",
+    }
+}
+
+/// A Rust expression for a dead-zone inverse.
+fn rust_inverse(i: Inverse) -> String {
+    match i {
+        Inverse::Exact => "tsfuzzy_core::Inverse::Exact".to_string(),
+        Inverse::Smooth { width } => format!(
+            "tsfuzzy_core::Inverse::Smooth {{ width: {} }}",
+            shortest(width)
+        ),
+    }
+}
+
 /// The controller of `setup` as a Rust module of `pub const` items.
 pub fn rust_module(setup: &Setup) -> Result<String, ExportError> {
     check_exportable(setup)?;
@@ -129,16 +159,7 @@ pub fn rust_module(setup: &Setup) -> Result<String, ExportError> {
         "All partitions' peaks, back to back.",
         format!("PEAKS: [f64; {p}] = [{}]", list(setup.peaks(), 6, "    ")),
     );
-    let shapes: Vec<&str> = setup
-        .shapes()
-        .iter()
-        .map(|s| match s {
-            Shape::Triangle => "tsfuzzy_core::membership::Shape::Triangle",
-            Shape::Trapezoid => "tsfuzzy_core::membership::Shape::Trapezoid",
-            Shape::Gaussian => "tsfuzzy_core::membership::Shape::Gaussian",
-            Shape::Bell => "tsfuzzy_core::membership::Shape::Bell",
-        })
-        .collect();
+    let shapes: Vec<&str> = setup.shapes().iter().map(|s| rust_shape(*s)).collect();
     item(
         "Set shape per premise.",
         format!(
@@ -179,23 +200,14 @@ pub fn rust_module(setup: &Setup) -> Result<String, ExportError> {
         "The control law.",
         format!(
             "LAW: tsfuzzy_core::Law = tsfuzzy_core::Law::{}",
-            match setup.law() {
-                Law::Paper => "Paper",
-                Law::CertaintyEquivalence => "CertaintyEquivalence",
-            }
+            rust_law(setup.law())
         ),
     );
     item(
         "The dead-zone inverse.",
         format!(
             "INVERSE: tsfuzzy_core::Inverse<f64> = {}",
-            match setup.inverse() {
-                Inverse::Exact => "tsfuzzy_core::Inverse::Exact".to_string(),
-                Inverse::Smooth { width } => format!(
-                    "tsfuzzy_core::Inverse::Smooth {{ width: {} }}",
-                    shortest(width)
-                ),
-            }
+            rust_inverse(setup.inverse())
         ),
     );
     item(

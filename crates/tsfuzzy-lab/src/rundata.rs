@@ -9,14 +9,16 @@ use tsfuzzy::sim::Summary;
 
 /// Why a run folder could not be read.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RunDataError {
     /// A file is missing or unreadable.
-    #[error("cannot read {path}: {message}")]
+    #[error("cannot read {path}: {source}")]
     Read {
         /// The file.
         path: String,
-        /// What went wrong.
-        message: String,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
     },
     /// A file's content is not what a run writes.
     #[error("{path}: {message}")]
@@ -46,7 +48,7 @@ pub struct RunData {
 fn read(path: &Path) -> Result<String, RunDataError> {
     std::fs::read_to_string(path).map_err(|e| RunDataError::Read {
         path: path.display().to_string(),
-        message: e.to_string(),
+        source: e,
     })
 }
 

@@ -7,7 +7,6 @@
 //! solved once in `f64` and rounded, the loop then runs in `f32` on the
 //! very code the `f64` simulation runs ([`tsfuzzy_core::real::Real`]).
 
-use crate::setup::Setup;
 use tsfuzzy_core::controller::ControllerParams;
 use tsfuzzy_core::membership::Shape;
 use tsfuzzy_core::real::Real;
@@ -57,11 +56,6 @@ fn conv<T: Real>(v: &[f64]) -> Vec<T> {
 }
 
 impl<T: Real> ControllerData<T> {
-    /// The set-up's controller, every number rounded to `T`.
-    pub fn from_setup(setup: &Setup) -> Self {
-        setup.controller_data().rounded()
-    }
-
     /// The rule base over this storage.
     pub fn rule_base(&self) -> Result<RuleBase<'_, T>, CoreError> {
         RuleBase::with_shapes(
@@ -133,19 +127,18 @@ impl ControllerData<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::Scenario;
+    use crate::{Scenario, Setup};
 
     #[test]
     fn f64_data_is_the_setup_and_f32_data_its_rounding() {
         let setup = Setup::new(&Scenario::paper()).unwrap();
-        let d64 = ControllerData::<f64>::from_setup(&setup);
+        let d64 = setup.controller_data().clone();
         assert_eq!(d64.a_d, setup.design().a_d);
         assert_eq!(
             d64.theta0.len(),
             setup.n() + setup.r() * setup.n() + setup.r()
         );
-        let d32 = ControllerData::<f32>::from_setup(&setup);
+        let d32 = setup.controller_data().rounded::<f32>();
         for (a, b) in d32.p1.iter().zip(&setup.design().p1) {
             assert_eq!(*a, *b as f32);
         }

@@ -30,6 +30,7 @@ pub struct Design {
 
 /// Why a reference design failed.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum DesignError {
     /// `A_s` is not Hurwitz; its eigenvalues, ascending real part.
     NotHurwitz {

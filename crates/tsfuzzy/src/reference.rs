@@ -36,8 +36,19 @@ pub enum Reference {
 impl Reference {
     /// Builds the reference of `[reference]` for a plant of order `n`.
     pub fn new(spec: &ReferenceSpec, n: usize) -> Result<Reference, Vec<Issue>> {
+        Reference::in_section(spec, n, "reference")
+    }
+
+    /// Builds a signal of the `[reference]` kinds from the section called
+    /// `section` (`"disturbance"` for `d(t)`, scheme §13), with derivatives
+    /// up to order `n`; problems name `section.key`.
+    pub fn in_section(
+        spec: &ReferenceSpec,
+        n: usize,
+        section: &str,
+    ) -> Result<Reference, Vec<Issue>> {
         let mut issues = Vec::new();
-        let key = |k: &str| format!("reference.{k}");
+        let key = |k: &str| format!("{section}.{k}");
         let need = |issues: &mut Vec<Issue>, name: &str, v: Option<f64>| -> f64 {
             match v {
                 Some(x) if x.is_finite() => x,
@@ -145,6 +156,13 @@ impl Reference {
         } else {
             Err(issues)
         }
+    }
+
+    /// The signal's value at `t` alone.
+    pub fn value(&self, t: f64) -> f64 {
+        let mut out = [0.0];
+        self.eval(t, &mut out);
+        out[0]
     }
 
     /// `[y_d(t), y_d'(t), ..., y_d^(n)(t)]` into `out` (`n + 1` numbers).

@@ -48,7 +48,7 @@ fn command(
         }
         (ControllerKind::FeedbackLinearization, yd) => {
             let (a, b) = setup
-                .plant()
+                .nominal()
                 .normal_form_affine(z)
                 .unwrap_or((f64::NAN, f64::NAN));
             match yd {
@@ -115,6 +115,9 @@ pub struct ClosedLoop<'s> {
     held_v: f64,
     k: u64,
     sample_every: u64,
+    /// Measurement noise (scheme §13): the generator and the draw in force.
+    rng: Option<crate::noise::NormalSource>,
+    w: Vec<f64>,
 }
 
 /// The `f32` controller of `controller_precision = "f32"` and its buffers.
@@ -129,7 +132,7 @@ struct Single {
 
 impl Single {
     fn new(setup: &Setup) -> Result<Single, RunError> {
-        let data = ControllerData::<f32>::from_setup(setup);
+        let data = setup.controller_data().rounded::<f32>();
         data.controller().map_err(RunError::Core)?;
         let (n, r) = (setup.n(), setup.r());
         let len = setup.layout().len();
@@ -229,6 +232,10 @@ impl<'s> ClosedLoop<'s> {
             held_v: 0.0,
             k: 0,
             sample_every: setup.sample_every().unwrap_or(1).max(1),
+            rng: setup
+                .noise()
+                .map(|ns| crate::noise::NormalSource::new(ns.seed)),
+            w: vec![0.0; n],
         };
         if cl.single.is_some() {
             // the f32 controller starts from theta_0 rounded to f32
@@ -267,10 +274,14 @@ impl<'s> ClosedLoop<'s> {
     /// At a sampling instant of sampled control, computes and holds the
     /// command from the current state.
     fn sample_if_due(&mut self) {
+        self.draw_noise_if_due();
         if self.discrete() && self.k.is_multiple_of(self.sample_every) {
             // the shipped controller: u_k from theta_k, theta advanced to theta_{k+1}
             let nx = self.nx;
-            self.setup.plant().measure(&self.y[..nx], &mut self.z);
+            self.setup
+                .plant_at(self.time())
+                .measure(&self.y[..nx], &mut self.z);
+            self.add_noise();
             self.theta_held.copy_from_slice(&self.y[nx..]);
             let dt = self.sample_every as f64 * self.setup.step();
             // the reference at t_k, held with z_k
@@ -304,7 +315,10 @@ impl<'s> ClosedLoop<'s> {
         if self.sampled() && self.k.is_multiple_of(self.sample_every) {
             let (n, r) = (self.setup.n(), self.setup.r());
             let (x, _, a_hat, b_hat) = split_state(&self.y, self.nx, n, r);
-            self.setup.plant().measure(x, &mut self.z);
+            self.setup.plant_at(self.time()).measure(x, &mut self.z);
+            if let (Some(_), z, w) = (&self.rng, &mut self.z, &self.w) {
+                z.iter_mut().zip(w).for_each(|(z, w)| *z += w);
+            }
             self.ctrl.weights(&self.z, &mut self.held_h);
             let yd = self.setup.reference().map(|rf| {
                 rf.eval(self.k as f64 * self.setup.step(), &mut self.yd);
@@ -322,13 +336,47 @@ impl<'s> ClosedLoop<'s> {
         }
     }
 
+    /// A new noise draw `w` (scheme §13): one per RK4 step in continuous
+    /// control, one per sample in sampled and discrete control.
+    fn draw_noise_if_due(&mut self) {
+        let due = !self.sampled() || self.k.is_multiple_of(self.sample_every);
+        if let (true, Some(rng), Some(ns)) = (due, &mut self.rng, self.setup.noise()) {
+            for (w, sd) in self.w.iter_mut().zip(&ns.std) {
+                *w = sd * rng.normal();
+            }
+        }
+    }
+
+    /// `z += w` when there is noise (without noise `z` is left bit for bit).
+    fn add_noise(&mut self) {
+        if self.rng.is_some() {
+            self.z.iter_mut().zip(&self.w).for_each(|(z, w)| *z += w);
+        }
+    }
+
+    /// What the actuator delivers to the plant at `t` for the command `u`
+    /// (scheme §13): `Phi(clamp(u, -u_max, u_max)) + d(t)`.
+    #[inline]
+    fn plant_input(setup: &Setup, t: f64, u: f64) -> f64 {
+        let us = match setup.u_max() {
+            Some(m) => u.clamp(-m, m),
+            None => u,
+        };
+        let phi = setup.truth().output(us);
+        match setup.disturbance() {
+            Some(d) => phi + d.value(t),
+            None => phi,
+        }
+    }
+
     /// One RK4 step from `t_k` to `t_{k+1}` (scheme §7).
     pub fn advance(&mut self) {
         let setup = self.setup;
         let plant = setup.plant();
         let (n, r, nx) = (setup.n(), setup.r(), self.nx);
-        let truth = setup.truth();
         let ctrl = &self.ctrl;
+        let (noisy, w) = (self.rng.is_some(), &self.w);
+        let changes = setup.has_changes();
         let sampled = self.sampled();
         let discrete = self.discrete();
         let held_u = self.held_u;
@@ -339,7 +387,11 @@ impl<'s> ClosedLoop<'s> {
             let (dx, drest) = dy.split_at_mut(nx);
             let (dzhat, drest) = drest.split_at_mut(n);
             let (da, db) = drest.split_at_mut(r * n);
+            let plant = if changes { setup.plant_at(t) } else { plant };
             plant.measure(x, z);
+            if noisy {
+                z.iter_mut().zip(w).for_each(|(z, w)| *z += w);
+            }
             ctrl.weights(z, h);
             let u = if sampled {
                 held_u
@@ -351,7 +403,7 @@ impl<'s> ClosedLoop<'s> {
                 });
                 command(setup, ctrl, z, h, a_hat, b_hat, yd).0
             };
-            plant.derivative(x, truth.output(u), dx);
+            plant.derivative(x, ClosedLoop::plant_input(setup, t, u), dx);
             if discrete {
                 // theta moves only at the samples
                 dzhat
@@ -413,12 +465,16 @@ impl<'s> ClosedLoop<'s> {
         } else {
             (zhat, a_hat, b_hat)
         };
-        setup.plant().measure(x, &mut self.z);
         let t = self.time();
+        setup.plant_at(t).measure(x, &mut self.z);
         if let Some(rf) = &setup.reference() {
             rf.eval(t, &mut self.yd);
         }
         let yd = setup.reference().map(|_| &self.yd[..]);
+        // the controller sees z_m = z + w; the row's z and e are the truth
+        if self.rng.is_some() {
+            self.z.iter_mut().zip(&self.w).for_each(|(z, w)| *z += w);
+        }
         let (u, v) = if self.sampled() {
             self.h.copy_from_slice(&self.held_h);
             (self.held_u, self.held_v)
@@ -426,6 +482,10 @@ impl<'s> ClosedLoop<'s> {
             self.ctrl.weights(&self.z, &mut self.h);
             command(setup, &self.ctrl, &self.z, &self.h, a_hat, b_hat, yd)
         };
+        if self.rng.is_some() {
+            // back to the true z (the exact draw is subtracted again)
+            setup.plant_at(t).measure(x, &mut self.z);
+        }
         let mut i = 0;
         let mut put = |vals: &[f64]| {
             if let Some(dst) = row.get_mut(i..i + vals.len()) {
@@ -439,7 +499,8 @@ impl<'s> ClosedLoop<'s> {
         for (zj, zh) in self.z.iter().zip(zhat) {
             put(&[zj - zh]);
         }
-        put(&[u, setup.truth().output(u), v]);
+        let us = setup.u_max().map_or(u, |m| u.clamp(-m, m));
+        put(&[u, setup.truth().output(us), v]);
         put(a_hat);
         put(b_hat);
         put(&self.h);
@@ -449,6 +510,14 @@ impl<'s> ClosedLoop<'s> {
         if setup.reference().is_some() {
             let y_d = self.yd[0];
             put(&[y_d, self.z[0] - y_d]);
+        }
+        if let Some(d) = setup.disturbance() {
+            put(&[d.value(t)]);
+        }
+        if self.rng.is_some() {
+            for j in 0..n {
+                put(&[self.z[j] + self.w[j]]);
+            }
         }
         (u, v)
     }
@@ -483,6 +552,12 @@ pub fn run_with_progress(
     let mut cols = columns(n, setup.r(), setup.plant().has_own_coordinates());
     if tracking {
         cols.extend(["yd".to_string(), "ey".to_string()]);
+    }
+    if setup.disturbance().is_some() {
+        cols.push("d".to_string());
+    }
+    if setup.noise().is_some() {
+        cols.extend((1..=n).map(|j| format!("zm{j}")));
     }
     let mut track = crate::metrics::Tracking::new(0.5 * big_n_time(setup));
     let mut row = vec![0.0; cols.len()];

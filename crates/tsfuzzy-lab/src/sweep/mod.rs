@@ -20,11 +20,11 @@ pub mod rng;
 pub use exec::{run_sweep, SweepOptions, SweepOutcome};
 pub use merge::merge;
 #[cfg(feature = "parquet")]
-pub use parquet_out::write_parquet;
+pub(crate) use parquet_out::write_parquet;
 
 /// Writes `dir/sweep.parquet` from `dir/sweep.csv` when tsfuzzy was built
 /// with the `parquet` feature; returns whether it did.
-pub fn write_parquet_if_enabled(dir: &Path) -> Result<bool, String> {
+pub(crate) fn write_parquet_if_enabled(dir: &Path) -> Result<bool, String> {
     #[cfg(feature = "parquet")]
     {
         write_parquet(&dir.join("sweep.csv"), &dir.join("sweep.parquet")).map(|_| true)
@@ -129,7 +129,7 @@ pub enum Step {
 }
 
 /// Parses `a.b[1].c` into steps.
-pub fn parse_key(key: &str) -> Result<Vec<Step>, String> {
+pub(crate) fn parse_key(key: &str) -> Result<Vec<Step>, String> {
     let mut steps = Vec::new();
     for part in key.split('.') {
         let (name, mut rest) = match part.find('[') {
@@ -158,7 +158,7 @@ pub fn parse_key(key: &str) -> Result<Vec<Step>, String> {
 }
 
 /// Sets `path` in `root` to `v`, creating missing tables on the way.
-pub fn set_path(root: &mut Value, path: &[Step], v: Value) -> Result<(), String> {
+pub(crate) fn set_path(root: &mut Value, path: &[Step], v: Value) -> Result<(), String> {
     let Some((last, init)) = path.split_last() else {
         return Err("empty key".into());
     };
@@ -400,17 +400,19 @@ impl Sweep {
 /// Draws the sweep's pictures into `dir` from its `sweep.csv` and
 /// `sweep.json`: metrics against a single axis, or heat maps over two value
 /// axes. Returns the files written (none for other axis counts).
-pub fn draw_plots(dir: &Path) -> Result<Vec<std::path::PathBuf>, String> {
-    let m: exec::Manifest = std::fs::read_to_string(dir.join("sweep.json"))
-        .map_err(|e| e.to_string())
-        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))?;
-    let (figs, heats) = sweep_figures(dir, &m.axes, &m.grid, &m.metrics)?;
+pub fn draw_plots(dir: &Path) -> Result<Vec<std::path::PathBuf>, crate::Error> {
+    let manifest = dir.join("sweep.json");
+    let text = std::fs::read_to_string(&manifest).map_err(|e| crate::Error::io(&manifest, e))?;
+    let m: exec::Manifest = serde_json::from_str(&text)
+        .map_err(|e| crate::Error::sweep(format!("{}: {e}", manifest.display())))?;
+    let (figs, heats) =
+        sweep_figures(dir, &m.axes, &m.grid, &m.metrics).map_err(crate::Error::sweep)?;
     let mut files = Vec::new();
     for f in &figs {
-        files.extend(crate::plot::save(f, dir, crate::plot::SIZE).map_err(|e| e.to_string())?);
+        files.extend(crate::plot::save(f, dir, crate::plot::SIZE)?);
     }
     for h in &heats {
-        files.extend(crate::plot::save_heat(h, dir, crate::plot::SIZE).map_err(|e| e.to_string())?);
+        files.extend(crate::plot::save_heat(h, dir, crate::plot::SIZE)?);
     }
     Ok(files)
 }

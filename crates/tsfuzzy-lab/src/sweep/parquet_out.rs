@@ -32,7 +32,7 @@ fn lines(path: &Path) -> Result<impl Iterator<Item = Result<String, String>>, St
 
 /// Converts `csv` (a `sweep.csv`) into the Parquet file `out`; returns the
 /// number of rows.
-pub fn write_parquet(csv: &Path, out: &Path) -> Result<u64, String> {
+pub(crate) fn write_parquet(csv: &Path, out: &Path) -> Result<u64, String> {
     // pass 1: the columns' types
     let mut it = lines(csv)?;
     let header = split_csv_line(&it.next().ok_or("empty sweep.csv")??);

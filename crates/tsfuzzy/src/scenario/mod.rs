@@ -44,6 +44,50 @@ pub struct Scenario {
     /// the controller regulates to the origin, the paper's case).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reference: Option<ReferenceSpec>,
+    /// `[model]`: the designer's nominal model (scheme §13): these plant
+    /// parameters replace the plant's own for every design-time use.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<ModelSpec>,
+    /// `[disturbance]`: `d(t)` added to the actuator's output (scheme §13);
+    /// the same signal kinds and keys as `[reference]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbance: Option<ReferenceSpec>,
+    /// `[noise]`: measurement noise on the `z` the controller sees
+    /// (scheme §13).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseSpec>,
+}
+
+/// `[model]` (scheme §13).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// Plant parameters that differ in the designer's model.
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+}
+
+/// One entry of `plant.changes` (scheme §13): from `t` on, the named
+/// parameters take these values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChangeSpec {
+    /// When, in seconds (within `[0, duration]`, increasing).
+    pub t: f64,
+    /// The new values.
+    pub params: BTreeMap<String, f64>,
+}
+
+/// `[noise]` (scheme §13).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    /// Standard deviation per component of `z`: one number for all, or
+    /// `n` numbers, each >= 0.
+    pub std: Gains,
+    /// Seed of the noise sequence.
+    #[serde(default)]
+    pub seed: u64,
 }
 
 /// `reference.kind`.
@@ -218,6 +262,9 @@ pub struct PlantSpec {
     /// `model = "expression"`, with `measurement`: `x = T^-1(z)`, in `z1..zn`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub inverse: Option<Vec<String>>,
+    /// Parameter changes during the run (scheme §13), in time order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub changes: Vec<ChangeSpec>,
 }
 
 /// A dead-zone `{ m, br, bl }` (scheme §2).
@@ -247,6 +294,11 @@ pub struct ActuatorSpec {
     /// Known bounds (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bounds: Option<DeadZoneBounds>,
+    /// Saturation of the command before the dead-zone (scheme §13): the
+    /// actuator receives `clamp(u, -u_max, u_max)`; the controller does
+    /// not know it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u_max: Option<f64>,
 }
 
 impl ActuatorSpec {

@@ -18,6 +18,7 @@ mod estimator;
 mod fuzzy;
 mod plant;
 mod simulation;
+mod world;
 
 pub use controller::reference_row;
 pub use plant::{plant_of, PLANT_MODELS};
@@ -25,6 +26,7 @@ pub use plant::{plant_of, PLANT_MODELS};
 use crate::controller_data::ControllerData;
 use crate::design::Design;
 use crate::error::{Issue, ScenarioError};
+use crate::noise::Noise;
 use crate::plant::Plant;
 use crate::reference::Reference;
 use crate::scenario::{ControlMode, ControllerKind, Scenario};
@@ -58,6 +60,11 @@ pub struct Setup {
     sample_every: Option<u64>,
     divergence_limit: f64,
     reference: Option<Reference>,
+    nominal: Option<Box<dyn Plant>>,
+    changes: Vec<(f64, Box<dyn Plant>)>,
+    u_max: Option<f64>,
+    disturbance: Option<Reference>,
+    noise: Option<Noise>,
 }
 
 impl Setup {
@@ -86,6 +93,7 @@ impl Setup {
         let dz = deadzone::check(&mut sc, &mut c);
 
         // [plant]: everything below depends on its dimension
+        let is_own = own_plant.is_some();
         let plant = match own_plant {
             Some(p) => p,
             None => match plant::build(&sc, &mut c) {
@@ -102,6 +110,8 @@ impl Setup {
             return Err(ScenarioError::Invalid { issues: c.issues });
         }
         c.length("plant.z0", &sc.plant.z0, n, "one per state");
+        let world = world::check(&sc, n, is_own, &mut c);
+        let nominal: &dyn Plant = world.nominal.as_deref().unwrap_or(plant.as_ref());
 
         let fz = fuzzy::check(&sc, n, &mut c);
         let ctl = controller::check(&sc, n, &mut c);
@@ -109,7 +119,7 @@ impl Setup {
         if fz.r > MAX_RULES {
             return Err(ScenarioError::Invalid { issues: c.issues });
         }
-        let est = estimator::check(&sc, n, &fz, Some(plant.as_ref()), ctl.law, &mut c);
+        let est = estimator::check(&sc, n, &fz, Some(nominal), ctl.law, &mut c);
         if ctl.smooth_fill.is_some() {
             sc.controller.smooth_width = ctl.smooth_fill;
         }
@@ -127,7 +137,7 @@ impl Setup {
                 }
             },
         };
-        let origin_model = designs::check(&sc, n, plant.as_ref(), &mut c);
+        let origin_model = designs::check(&sc, n, nominal, &mut c);
         if !c.issues.is_empty() {
             return Err(ScenarioError::Invalid { issues: c.issues });
         }
@@ -186,6 +196,11 @@ impl Setup {
             sample_every: timing.sample_every,
             divergence_limit: sc.simulation.divergence_limit,
             reference,
+            nominal: world.nominal,
+            changes: world.changes,
+            u_max: world.u_max,
+            disturbance: world.disturbance,
+            noise: world.noise,
             scenario: sc,
         };
         // a last consistency check through the core's own validation
@@ -349,6 +364,40 @@ impl Setup {
     /// Divergence limit.
     pub fn divergence_limit(&self) -> f64 {
         self.divergence_limit
+    }
+    /// The designer's nominal model (scheme §13): the plant with the
+    /// parameters of `[model]`, or the plant itself without one. Every
+    /// design-time use of the plant goes through this.
+    pub fn nominal(&self) -> &dyn Plant {
+        self.nominal.as_deref().unwrap_or(self.plant.as_ref())
+    }
+    /// Whether the design's model differs from the plant (`[model]`).
+    pub fn has_model_error(&self) -> bool {
+        self.nominal.is_some()
+    }
+    /// The true plant in force at time `t`: the one of the last change
+    /// with `t_c <= t` (scheme §13), else the plant.
+    pub fn plant_at(&self, t: f64) -> &dyn Plant {
+        match self.changes.iter().rev().find(|(tc, _)| *tc <= t) {
+            Some((_, p)) => p.as_ref(),
+            None => self.plant.as_ref(),
+        }
+    }
+    /// Whether the plant's parameters change during the run.
+    pub fn has_changes(&self) -> bool {
+        !self.changes.is_empty()
+    }
+    /// The saturation of the command, if any.
+    pub fn u_max(&self) -> Option<f64> {
+        self.u_max
+    }
+    /// The disturbance `d(t)` added to the actuator's output, if any.
+    pub fn disturbance(&self) -> Option<&Reference> {
+        self.disturbance.as_ref()
+    }
+    /// The measurement noise, if any.
+    pub fn noise(&self) -> Option<&Noise> {
+        self.noise.as_ref()
     }
     /// The reference `y_d` to track, if any.
     pub fn reference(&self) -> Option<&Reference> {
