@@ -33,6 +33,61 @@ pub struct RuleInfo {
     pub a_linearized: Option<Vec<f64>>,
     /// `b(z*_i)`.
     pub b_linearized: Option<f64>,
+    /// With a `[model]` (scheme §13): the true plant's `grad a(z*_i)`
+    /// (the fields above are then the nominal model's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub a_true: Option<Vec<f64>>,
+    /// With a `[model]`: the true plant's `b(z*_i)`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub b_true: Option<f64>,
+    /// With a `[model]`: `|b_nominal - b_true| / |b_true|`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub b_relative_error: Option<f64>,
+    /// With a `[model]`: `||grad a_nominal - grad a_true|| / ||grad a_true||`
+    /// (Euclidean norms).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grad_a_relative_error: Option<f64>,
+}
+
+/// A plant's local model at `centre`: `(grad a, b)`.
+fn local_at(p: Option<&dyn tsfuzzy::plant::Plant>, centre: &[f64]) -> Option<(Vec<f64>, f64)> {
+    let lm = p?.local_models()?;
+    let mut row = vec![0.0; centre.len()];
+    let b = lm.linearize(centre, &mut row);
+    Some((row, b))
+}
+
+/// Rule `i`'s entry: the design's local model (the nominal one with a
+/// `[model]`) and, with a `[model]`, the truth's and the relative errors.
+fn rule_info(
+    i: usize,
+    centre: &[f64],
+    truth: Option<&dyn tsfuzzy::plant::Plant>,
+    nominal: Option<&dyn tsfuzzy::plant::Plant>,
+) -> RuleInfo {
+    let design = local_at(nominal.or(truth), centre);
+    let real = nominal.and_then(|_| local_at(truth, centre));
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let (b_err, a_err) = match (&design, &real) {
+        (Some((a, b)), Some((at, bt))) => {
+            let diff: Vec<f64> = a.iter().zip(at).map(|(x, y)| x - y).collect();
+            (
+                Some((b - bt).abs() / bt.abs()),
+                Some(norm(&diff) / norm(at)),
+            )
+        }
+        _ => (None, None),
+    };
+    RuleInfo {
+        rule: i + 1,
+        centre: centre.to_vec(),
+        a_linearized: design.as_ref().map(|(a, _)| a.clone()),
+        b_linearized: design.as_ref().map(|(_, b)| *b),
+        a_true: real.as_ref().map(|(a, _)| a.clone()),
+        b_true: real.as_ref().map(|(_, b)| *b),
+        b_relative_error: b_err,
+        grad_a_relative_error: a_err,
+    }
 }
 
 /// The report of `tsfuzzy check`.
@@ -273,8 +328,9 @@ impl Report {
         r.rho_bound = d.bounds.and_then(|b| b.rho());
 
         // reference design, as far as it goes
-        let plant = plant_of(s);
-        let n = plant.as_ref().map(|p| p.dim());
+        let truth = plant_of(s);
+        let nominal = tsfuzzy::setup::nominal_of(s);
+        let n = truth.as_ref().map(|p| p.dim());
         if let Some(a_d) = reference_row(s) {
             if let Ok(e) = companion_eigenvalues(&a_d) {
                 r.a_s_eigenvalues = Some(e.iter().map(|c| [c.re, c.im]).collect());
@@ -304,21 +360,16 @@ impl Report {
                     if rb.rule_count() <= tsfuzzy::setup::MAX_RULES {
                         r.rule_count = Some(rb.rule_count());
                         let mut centre = vec![0.0; n];
-                        let mut row = vec![0.0; n];
                         for i in 0..rb.rule_count() {
                             if rb.centre(i, &mut centre).is_err() {
                                 continue;
                             }
-                            let b = plant
-                                .as_ref()
-                                .and_then(|p| p.local_models())
-                                .map(|lm| lm.linearize(&centre, &mut row));
-                            r.rules.push(RuleInfo {
-                                rule: i + 1,
-                                centre: centre.clone(),
-                                a_linearized: b.map(|_| row.clone()),
-                                b_linearized: b,
-                            });
+                            r.rules.push(rule_info(
+                                i,
+                                &centre,
+                                truth.as_deref(),
+                                nominal.as_deref(),
+                            ));
                         }
                     }
                 }
@@ -456,10 +507,21 @@ impl fmt::Display for Report {
                 write!(f, "  rule {}: centre {}", r.rule, list(&r.centre))?;
                 match (&r.a_linearized, r.b_linearized) {
                     (Some(a), Some(b)) => {
-                        writeln!(f, "; linearized a = {}, b = {}", list(a), num(b))?
+                        write!(f, "; linearized a = {}, b = {}", list(a), num(b))?
                     }
-                    _ => writeln!(f)?,
+                    _ => {}
                 }
+                if let (Some(a), Some(b)) = (&r.a_true, r.b_true) {
+                    write!(
+                        f,
+                        " (nominal model); true a = {}, b = {}; relative error of b {}, of grad a {}",
+                        list(a),
+                        num(b),
+                        num(r.b_relative_error.unwrap_or(f64::NAN)),
+                        num(r.grad_a_relative_error.unwrap_or(f64::NAN))
+                    )?;
+                }
+                writeln!(f)?;
             }
         }
         if let Some(rho) = self.rho_actuator {

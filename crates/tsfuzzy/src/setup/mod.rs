@@ -21,7 +21,7 @@ mod simulation;
 mod world;
 
 pub use controller::reference_row;
-pub use plant::{plant_of, PLANT_MODELS};
+pub use plant::{nominal_of, plant_of, PLANT_MODELS};
 
 use crate::controller_data::ControllerData;
 use crate::design::Design;

@@ -55,6 +55,18 @@ fn plant_params(s: &Scenario, model: &str, names: &[&str], c: &mut Checker) -> O
     ok.then_some(vals)
 }
 
+/// The nominal model of `[model]` (scheme §13): the plant with those
+/// parameters in place of its own, if both are valid (`None` without a
+/// `[model]`).
+pub fn nominal_of(s: &Scenario) -> Option<Box<dyn Plant>> {
+    let m = s.model.as_ref()?;
+    let mut t = s.clone();
+    t.plant
+        .params
+        .extend(m.params.iter().map(|(k, v)| (k.clone(), *v)));
+    build(&t, &mut Checker::default())
+}
+
 pub(super) fn build(s: &Scenario, c: &mut Checker) -> Option<Box<dyn Plant>> {
     let spec = &s.plant;
     if spec.model != "expression" {
