@@ -505,11 +505,8 @@ impl fmt::Display for Report {
             writeln!(f, "rules: {rc}")?;
             for r in &self.rules {
                 write!(f, "  rule {}: centre {}", r.rule, list(&r.centre))?;
-                match (&r.a_linearized, r.b_linearized) {
-                    (Some(a), Some(b)) => {
-                        write!(f, "; linearized a = {}, b = {}", list(a), num(b))?
-                    }
-                    _ => {}
+                if let (Some(a), Some(b)) = (&r.a_linearized, r.b_linearized) {
+                    write!(f, "; linearized a = {}, b = {}", list(a), num(b))?
                 }
                 if let (Some(a), Some(b)) = (&r.a_true, r.b_true) {
                     write!(
