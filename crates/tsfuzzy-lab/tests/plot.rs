@@ -180,3 +180,32 @@ fn a_diverged_runs_partial_trajectory_draws() {
     let path = report_run(&dir).unwrap();
     assert!(std::fs::read_to_string(path).unwrap().contains("diverged"));
 }
+
+#[test]
+fn an_uncertain_world_adds_its_figures() {
+    let text = format!(
+        "{}\n[disturbance]\nkind = \"sine\"\namplitude = 0.5\nfrequency = 3.0\n[noise]\nstd = [1e-3, 0.0, 0.0, 0.0]\nseed = 1\n",
+        tsfuzzy::scenario::PAPER_SCENARIO_TOML.replace("duration = 10.0", "duration = 1.0")
+    );
+    let dir = run_folder("world", &Scenario::from_toml(&text).unwrap());
+    let data = RunData::load(&dir).unwrap();
+    let names: Vec<String> = figures(&data).into_iter().map(|f| f.file).collect();
+    for stem in PAPER_SET {
+        assert!(names.iter().any(|n| n == stem), "{stem} missing");
+    }
+    // the disturbance, and z1 (the only noisy component) measured and true
+    for stem in ["disturbance", "measured-z1", "noise-z1"] {
+        assert!(names.iter().any(|n| n == stem), "{stem} missing: {names:?}");
+    }
+    assert!(!names.iter().any(|n| n == "measured-z2"), "{names:?}");
+    let fig = figures(&data)
+        .into_iter()
+        .find(|f| f.file == "measured-z1")
+        .unwrap();
+    let texts = svg_texts(&render_svg(&fig, SIZE).unwrap());
+    assert!(
+        texts.iter().any(|t| t.contains("zm1 (measured)")),
+        "{texts:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -403,7 +403,7 @@ impl<'s> ClosedLoop<'s> {
                 });
                 command(setup, ctrl, z, h, a_hat, b_hat, yd).0
             };
-            plant.derivative(x, ClosedLoop::plant_input(setup, t, u), dx);
+            plant.derivative_at(t, x, ClosedLoop::plant_input(setup, t, u), dx);
             if discrete {
                 // theta moves only at the samples
                 dzhat

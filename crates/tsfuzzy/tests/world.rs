@@ -229,3 +229,30 @@ fn bad_values_name_their_keys() {
     let keys = issue_keys(&format!("{paper}\n[model]\nparams = {{ k = -2.0 }}\n"));
     assert!(keys.iter().any(|k| k == "model.params.k"), "{keys:?}");
 }
+
+#[test]
+fn an_expression_plant_may_use_the_time() {
+    // the sine load written into the plant equals it given as [disturbance]
+    let (_, in_plant) = simulate(&LINEAR.replace(
+        "derivatives = [\"-a*z1 + u\"]",
+        "derivatives = [\"-a*z1 + u + 0.5*sin(3*t + 0.2)\"]",
+    ));
+    let (_, as_load) = simulate(&format!(
+        "{LINEAR}\n[disturbance]\nkind = \"sine\"\namplitude = 0.5\nfrequency = 3.0\nphase = 0.2\n"
+    ));
+    let (a, b) = (
+        in_plant.column("z1").unwrap(),
+        as_load.column("z1").unwrap(),
+    );
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "{worst}");
+    let d = as_load.column("d").unwrap();
+    let t = as_load.column("t").unwrap();
+    for (d, t) in d.iter().zip(&t) {
+        assert_eq!(*d, 0.5 * (3.0 * t + 0.2).sin());
+    }
+}

@@ -93,6 +93,8 @@ impl ExpressionPlant {
         }
         let mut vars: Vec<String> = states.to_vec();
         vars.push("u".into());
+        // the time, for plants that change or are driven (scheme §13)
+        vars.push("t".into());
         let f = parse_list(
             "plant.derivatives",
             derivatives,
@@ -143,6 +145,7 @@ impl ExpressionPlant {
                 }
                 let mut subs: Vec<Option<Expr>> = ti.iter().cloned().map(Some).collect();
                 subs.push(None); // u stays u
+                subs.push(None); // and t stays t
                 let g = zn_dot.substitute(&subs);
                 (Some(t), Some(ti), g)
             }
@@ -281,13 +284,14 @@ fn check_state_names(
     Ok(())
 }
 
-/// `[v..., u]` on the stack (no allocation per call).
-fn with_u(v: &[f64], u: f64) -> ([f64; MAX_STATES + 1], usize) {
-    let mut buf = [0.0; MAX_STATES + 1];
+/// `[v..., u, t]` on the stack (no allocation per call).
+fn with_u(v: &[f64], u: f64, t: f64) -> ([f64; MAX_STATES + 2], usize) {
+    let mut buf = [0.0; MAX_STATES + 2];
     let n = v.len().min(MAX_STATES);
     buf[..n].copy_from_slice(&v[..n]);
     buf[n] = u;
-    (buf, n + 1)
+    buf[n + 1] = t;
+    (buf, n + 2)
 }
 
 impl Plant for ExpressionPlant {
@@ -298,7 +302,10 @@ impl Plant for ExpressionPlant {
         self.n
     }
     fn derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
-        let (vars, len) = with_u(x, phi);
+        self.derivative_at(0.0, x, phi, dx);
+    }
+    fn derivative_at(&self, t: f64, x: &[f64], phi: f64, dx: &mut [f64]) {
+        let (vars, len) = with_u(x, phi, t);
         for (d, e) in dx.iter_mut().zip(&self.f) {
             *d = e.eval(&vars[..len]);
         }
@@ -316,7 +323,7 @@ impl Plant for ExpressionPlant {
     fn state_from_normal_form(&self, z: &[f64], x: &mut [f64]) {
         match &self.inverse {
             Some(ti) => {
-                let (vars, len) = with_u(z, 0.0);
+                let (vars, len) = with_u(z, 0.0, 0.0);
                 for (xj, e) in x.iter_mut().zip(ti) {
                     *xj = e.eval(&vars[..len]);
                 }
@@ -327,8 +334,9 @@ impl Plant for ExpressionPlant {
     fn has_own_coordinates(&self) -> bool {
         self.measure.is_some()
     }
+    /// At `t = 0` for a plant whose derivatives use `t` (the design's view).
     fn normal_form_affine(&self, z: &[f64]) -> Option<(f64, f64)> {
-        let (vars, len) = with_u(z, 0.0);
+        let (vars, len) = with_u(z, 0.0, 0.0);
         Some((self.g.eval(&vars[..len]), self.dg_du.eval(&vars[..len])))
     }
     fn local_models(&self) -> Option<&dyn LocalModels> {
@@ -339,8 +347,9 @@ impl Plant for ExpressionPlant {
 impl LocalModels for ExpressionPlant {
     /// `a_i = dG/dz` and `b_i = dG/du` at `(z, u = 0)`: the derivatives of
     /// the last normal-form row with respect to the states and to `u`.
+    /// At `t = 0` for a plant whose derivatives use `t`.
     fn linearize(&self, z: &[f64], a_row: &mut [f64]) -> f64 {
-        let (vars, len) = with_u(z, 0.0);
+        let (vars, len) = with_u(z, 0.0, 0.0);
         for (a, e) in a_row.iter_mut().zip(&self.dg_dz) {
             *a = e.eval(&vars[..len]);
         }

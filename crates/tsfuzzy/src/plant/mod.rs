@@ -30,6 +30,14 @@ pub trait Plant: Send + Sync {
     /// `x' = f(x, Phi)` into `dx`.
     fn derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]);
 
+    /// `x' = f(x, Phi, t)` into `dx`, for plants whose equations involve
+    /// the time (an expression plant using `t`, scheme §13). The default
+    /// ignores `t`.
+    fn derivative_at(&self, t: f64, x: &[f64], phi: f64, dx: &mut [f64]) {
+        let _ = t;
+        self.derivative(x, phi, dx);
+    }
+
     /// The measurement `z = T(x)` in normal-form coordinates. The default
     /// is the identity (a plant already in normal form).
     fn measure(&self, x: &[f64], z: &mut [f64]) {
