@@ -3,6 +3,39 @@
 //! from outcomes to exit codes: 0 done, 2 invalid scenario or flag, 3 the
 //! run diverged, 1 anything else (`docs/format.md`).
 
+/// `print!` to stdout that ends the program quietly when stdout is closed
+/// (`tsfuzzy check | head`), instead of panicking on the broken pipe.
+#[macro_export]
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!($($arg)*))
+    };
+}
+
+/// `println!` with the behaviour of [`out!`].
+#[macro_export]
+macro_rules! outln {
+    () => {
+        $crate::out!("\n")
+    };
+    ($($arg:tt)*) => {
+        $crate::write_stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// Writes to stdout; a reader that went away ends the program with exit 0
+/// (it asked for no more), any other write error with exit 1.
+pub fn write_stdout(args: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: writing to standard output: {e}");
+        std::process::exit(1);
+    }
+}
+
 mod args;
 mod commands;
 mod exit;

@@ -468,3 +468,21 @@ fn export_writes_rust_and_c_and_refuses_what_the_target_lacks() {
     assert_eq!(left, ["bad.toml", "gauss.toml", "paper.h"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_reader_that_goes_away_is_not_a_panic() {
+    // `tsfuzzy export --lang c | head -1`: stdout closes before the header is out
+    for args in [&["export", "--lang", "c"][..], &["check"][..]] {
+        let mut child = bin()
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("tsfuzzy runs");
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}

@@ -14,9 +14,9 @@ pub fn run(scenario: Option<&Path>, format: Format) -> Result<Done, Failure> {
         Err(e) => tsfuzzy_lab::check::Report::unparsed(e),
     };
     match format {
-        Format::Text => print!("{report}"),
+        Format::Text => crate::out!("{report}"),
         Format::Json => match serde_json::to_string_pretty(&report) {
-            Ok(j) => println!("{j}"),
+            Ok(j) => crate::outln!("{j}"),
             Err(e) => return Err(Failure::Other(e.to_string())),
         },
     }

@@ -35,7 +35,7 @@ pub fn run(
         )));
     }
     let rows = tsfuzzy_lab::compare::run_compare(&sc, &dir)?;
-    print!("{}", tsfuzzy_lab::compare::markdown_table(&rows));
+    crate::out!("{}", tsfuzzy_lab::compare::markdown_table(&rows));
     let overlays = tsfuzzy_lab::compare::overlay_figures(&dir, &rows);
     let fail = |e: &dyn std::fmt::Display| Failure::Other(e.to_string());
     for fig in &overlays {
@@ -49,9 +49,9 @@ pub fn run(
             tsfuzzy_lab::report::compare_html(&sc.name, &rows, &overlays).map_err(|e| fail(&e))?;
         let path = dir.join("report.html");
         tsfuzzy_lab::write_through_temporary(&path, &html).map_err(|e| fail(&e))?;
-        println!("wrote {}", path.display());
+        crate::outln!("wrote {}", path.display());
     }
-    println!(
+    crate::outln!(
         "wrote {} (compare.csv, compare-z1 and compare-u figures, one folder per variant)",
         dir.display()
     );

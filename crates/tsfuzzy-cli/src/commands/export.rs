@@ -38,7 +38,7 @@ pub fn run(
         }
     }?;
     let Some(out) = out else {
-        print!("{text}");
+        crate::out!("{text}");
         return Ok(Done::Success);
     };
     // a temporary name of our own next to the output, renamed into place

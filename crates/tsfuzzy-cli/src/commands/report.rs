@@ -7,7 +7,7 @@ use std::path::Path;
 pub fn run(run_dir: &Path) -> Result<Done, Failure> {
     match tsfuzzy_lab::report_run(run_dir) {
         Ok(path) => {
-            println!("wrote {}", path.display());
+            crate::outln!("wrote {}", path.display());
             Ok(Done::Success)
         }
         Err(e) => Err(Failure::Other(e.to_string())),

@@ -18,22 +18,27 @@ fn print_summary(s: &Summary, dir: &Path) {
     let settle = s
         .settling_time_z1
         .map_or("never".to_string(), |t| format!("{t:.3} s"));
-    println!(
+    crate::outln!(
         "{}: {} steps, {} rows recorded, {:.3} s wall time",
-        s.name, s.steps, s.rows, s.wall_time_s
+        s.name,
+        s.steps,
+        s.rows,
+        s.wall_time_s
     );
     if s.diverged {
-        println!(
+        crate::outln!(
             "  DIVERGED at t = {} s ({} left the allowed range)",
             s.diverged_at.unwrap_or(f64::NAN),
             s.diverged_component.as_deref().unwrap_or("?")
         );
     }
-    println!(
+    crate::outln!(
         "  final |z| = {:.3e}   max |u| = {:.4}   settling time of z1 (2%) = {}",
-        s.final_z_norm, s.max_abs_u, settle
+        s.final_z_norm,
+        s.max_abs_u,
+        settle
     );
-    println!("  wrote {}", dir.display());
+    crate::outln!("  wrote {}", dir.display());
 }
 
 /// Runs the command.
@@ -60,7 +65,7 @@ pub fn run(a: RunArgs<'_>) -> Result<Done, Failure> {
         let figs = dir.join("figures");
         match tsfuzzy_lab::plot_run(&dir, &figs) {
             Ok(files) if !a.quiet => {
-                println!("  drew {} figures into {}", files.len() / 2, figs.display())
+                crate::outln!("  drew {} figures into {}", files.len() / 2, figs.display())
             }
             Ok(_) => {}
             // the run itself is written; a diverged one still says so

@@ -74,7 +74,7 @@ pub fn run(a: SweepArgs<'_>) -> Result<Done, Failure> {
         }
     }
     if !a.quiet {
-        println!(
+        crate::outln!(
             "{} runs in this shard ({} run now, {} invalid, {} diverged) in {:.2} s; wrote {}/sweep.csv{}",
             outcome.shard_runs,
             outcome.ran,
@@ -93,7 +93,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Done, Failure> {
     match tsfuzzy_lab::sweep::merge(dirs, out) {
         Ok(rows) => {
             let drew = tsfuzzy_lab::sweep::draw_plots(out).map_or(0, |f| f.len() / 2);
-            println!(
+            crate::outln!(
                 "merged {rows} runs into {}/sweep.csv ({drew} pictures)",
                 out.display()
             );
