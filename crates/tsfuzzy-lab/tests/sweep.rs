@@ -317,3 +317,77 @@ fn keep_all_and_keep_failed_save_the_right_run_folders() {
     go(&none, &dir.join("none"), SweepOptions::default());
     assert!(!dir.join("none/runs").exists());
 }
+
+/// The distinct fill colours of the heat map's cells in an SVG (the
+/// `rect`s inside the plotting area, legend ramp left out by its width).
+fn cell_fills(svg: &str) -> std::collections::BTreeSet<String> {
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    doc.descendants()
+        .filter(|n| n.tag_name().name() == "rect")
+        .filter(|n| {
+            n.attribute("width")
+                .and_then(|w| w.parse::<f64>().ok())
+                .is_some_and(|w| w > 40.0)
+                && n.attribute("height")
+                    .and_then(|h| h.parse::<f64>().ok())
+                    .is_some_and(|h| h < 500.0)
+        })
+        .filter_map(|n| n.attribute("fill").map(str::to_string))
+        .filter(|f| f != "#FFFFFF")
+        .collect()
+}
+
+#[test]
+fn heat_maps_draw_boolean_and_list_axes() {
+    let dir = temp("categorical");
+    let sweep = sweep_in(
+        &dir,
+        "metrics = [\"iae_z1\"]\n[[axis]]\nkey = \"plant.params.k\"\nvalues = [30.0, 50.0]\n\n[[axis]]\nkey = \"estimator.adapt\"\nvalues = [true, false]\n",
+    );
+    let out = dir.join("out");
+    go(&sweep, &out, SweepOptions::default());
+    let files = tsfuzzy_lab::sweep::draw_plots(&out).unwrap();
+    let svg = files
+        .iter()
+        .find(|f| f.extension().is_some_and(|e| e == "svg"))
+        .unwrap();
+    let text = std::fs::read_to_string(svg).unwrap();
+    // four runs with four different IAE values: four cell colours, labelled
+    let csv_text = csv(&out);
+    let mut lines = csv_text.lines();
+    let head = split_csv_line(lines.next().unwrap());
+    let j = head.iter().position(|h| h == "iae_z1").unwrap();
+    let mut values: Vec<String> = lines.map(|l| split_csv_line(l)[j].clone()).collect();
+    values.sort();
+    values.dedup();
+    assert_eq!(values.len(), 4, "{values:?}");
+    let fills = cell_fills(&text);
+    assert!(fills.len() >= 4, "{fills:?}");
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let labels: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.is_text())
+        .filter_map(|n| n.text())
+        .map(str::trim)
+        .collect();
+    assert!(
+        labels.contains(&"true") && labels.contains(&"false"),
+        "axis labels missing: {labels:?}"
+    );
+    // a list-valued axis too
+    let dir2 = temp("list-axis");
+    let sweep = sweep_in(
+        &dir2,
+        "metrics = [\"iae_z1\"]\n[[axis]]\nkey = \"plant.params.k\"\nvalues = [30.0, 50.0]\n\n[[axis]]\nkey = \"controller.poles\"\nvalues = [[-5.0, -5.0, -5.0, -5.0], [-4.0, -4.0, -4.0, -4.0]]\n",
+    );
+    let out2 = dir2.join("out");
+    go(&sweep, &out2, SweepOptions::default());
+    let files = tsfuzzy_lab::sweep::draw_plots(&out2).unwrap();
+    let svg = files
+        .iter()
+        .find(|f| f.extension().is_some_and(|e| e == "svg"))
+        .unwrap();
+    assert!(cell_fills(&std::fs::read_to_string(svg).unwrap()).len() >= 4);
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&dir2);
+}

@@ -297,10 +297,8 @@ fn draw_heat_on<DB: DrawingBackend>(
         .y_label_area_size(84)
         .build_cartesian_2d((0..nx - 1).into_segmented(), (0..ny - 1).into_segmented())
         .map_err(err)?;
-    let label = |values: &[f64], v: &SegmentValue<i32>| match v {
-        SegmentValue::CenterOf(k) => values
-            .get(*k as usize)
-            .map_or(String::new(), |x| format!("{x}")),
+    let label = |values: &[String], v: &SegmentValue<i32>| match v {
+        SegmentValue::CenterOf(k) => values.get(*k as usize).cloned().unwrap_or_default(),
         _ => String::new(),
     };
     chart

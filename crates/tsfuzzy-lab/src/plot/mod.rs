@@ -64,10 +64,11 @@ pub struct HeatMap {
     pub y_label: String,
     /// What the colour shows.
     pub z_label: String,
-    /// Column positions (ascending).
-    pub xs: Vec<f64>,
-    /// Row positions (ascending).
-    pub ys: Vec<f64>,
+    /// Column labels, one equal cell each (numbers ascending, or the
+    /// values of a list, boolean or text axis in the order they first occur).
+    pub xs: Vec<String>,
+    /// Row labels, as `xs`.
+    pub ys: Vec<String>,
     /// The values, row-major; NaN is drawn grey.
     pub values: Vec<f64>,
 }

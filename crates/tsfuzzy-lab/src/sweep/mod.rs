@@ -177,15 +177,25 @@ pub(crate) fn set_path(root: &mut Value, path: &[Step], v: Value) -> Result<(), 
             (Step::Index(i), _) => return Err(format!("[{i}] is not inside an array")),
         };
     }
+    // a drawn number for an integer key (a seed) is rounded to an integer
+    let fit = |old: Option<&Value>, v: Value| match (old, v) {
+        (Some(Value::Integer(_)), Value::Float(f)) if f.is_finite() => {
+            Value::Integer(f.round() as i64)
+        }
+        (_, v) => v,
+    };
     match (last, cur) {
         (Step::Key(k), Value::Table(t)) => {
+            let v = fit(t.get(k), v);
             t.insert(k.clone(), v);
             Ok(())
         }
         (Step::Index(i), Value::Array(a)) => {
             let len = a.len();
-            *a.get_mut(*i)
-                .ok_or_else(|| format!("index {i} is out of range (length {len})"))? = v;
+            let slot = a
+                .get_mut(*i)
+                .ok_or_else(|| format!("index {i} is out of range (length {len})"))?;
+            *slot = fit(Some(slot), v);
             Ok(())
         }
         _ => Err("the key does not lead into a table or an array".into()),
@@ -556,5 +566,9 @@ mod tests {
         assert_eq!(v["a"][1].as_integer(), Some(5));
         assert_eq!(v["b"]["c"].as_integer(), Some(6));
         assert!(set_path(&mut v, &parse_key("a[7]").unwrap(), Value::Integer(0)).is_err());
+        // a draw for an integer key (a seed) stays an integer
+        let mut w: Value = toml::from_str("seed = 3").unwrap();
+        set_path(&mut w, &parse_key("seed").unwrap(), Value::Float(41.6)).unwrap();
+        assert_eq!(w.get("seed"), Some(&Value::Integer(42)));
     }
 }

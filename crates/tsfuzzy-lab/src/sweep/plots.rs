@@ -38,6 +38,30 @@ fn metric_value(name: &str, field: &str) -> f64 {
     field.parse().unwrap_or(f64::NAN)
 }
 
+/// The distinct values of column `j` as written in the CSV, with their
+/// labels: numbers in ascending order (labelled as numbers), any other
+/// values (lists, booleans, text) in the order they first occur.
+fn categories(rows: &[Vec<String>], j: usize) -> (Vec<String>, Vec<String>) {
+    let mut seen: Vec<String> = Vec::new();
+    for r in rows {
+        if let Some(v) = r.get(j) {
+            if !seen.contains(v) {
+                seen.push(v.clone());
+            }
+        }
+    }
+    let nums: Option<Vec<f64>> = seen.iter().map(|v| v.parse::<f64>().ok()).collect();
+    match nums {
+        Some(nums) => {
+            let mut pairs: Vec<(f64, String)> = nums.into_iter().zip(seen).collect();
+            pairs.sort_by(|p, q| p.0.total_cmp(&q.0));
+            let names = pairs.iter().map(|(x, _)| format!("{x}")).collect();
+            (pairs.into_iter().map(|(_, s)| s).collect(), names)
+        }
+        None => (seen.clone(), seen),
+    }
+}
+
 /// The default metrics to draw.
 pub const DEFAULT_METRICS: [&str; 4] = ["iae_z1", "final_z_norm", "settling_time_z1", "diverged"];
 
@@ -85,24 +109,20 @@ pub fn sweep_figures(
             }
         }
         [a, b] if grid.len() == 2 && grid.iter().all(|g| *g) => {
-            let mut xs: Vec<f64> = rows.iter().filter_map(|r| numeric(r, *a)).collect();
-            let mut ys: Vec<f64> = rows.iter().filter_map(|r| numeric(r, *b)).collect();
-            for v in [&mut xs, &mut ys] {
-                v.sort_by(f64::total_cmp);
-                v.dedup();
-            }
+            let (xs, x_names) = categories(&rows, *a);
+            let (ys, y_names) = categories(&rows, *b);
             for m in metrics {
                 let Some(mj) = col(m) else { continue };
                 let mut sum = vec![0.0; xs.len() * ys.len()];
                 let mut count = vec![0u32; xs.len() * ys.len()];
                 for r in &rows {
-                    let (Some(x), Some(y)) = (numeric(r, *a), numeric(r, *b)) else {
+                    let (Some(x), Some(y)) = (r.get(*a), r.get(*b)) else {
                         continue;
                     };
                     let v = metric_value(m, r.get(mj).map_or("", String::as_str));
                     let (Some(ix), Some(iy)) = (
-                        xs.iter().position(|p| *p == x),
-                        ys.iter().position(|p| *p == y),
+                        xs.iter().position(|p| p == x),
+                        ys.iter().position(|p| p == y),
                     ) else {
                         continue;
                     };
@@ -126,8 +146,8 @@ pub fn sweep_figures(
                     } else {
                         format!("mean {m}")
                     },
-                    xs: xs.clone(),
-                    ys: ys.clone(),
+                    xs: x_names.clone(),
+                    ys: y_names.clone(),
                     values,
                 });
             }
