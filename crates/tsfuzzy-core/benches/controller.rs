@@ -71,6 +71,7 @@ fn controller_step(bencher: divan::Bencher, law: Law) {
             z_hat: &zhat,
             a_hat: &a,
             b_hat: &b,
+            c_hat: &[],
         };
         divan::black_box(ctrl.step(divan::black_box(&z), est, &mut h))
     });

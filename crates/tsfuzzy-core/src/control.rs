@@ -21,15 +21,38 @@ pub enum Law {
 /// Rules with `h_i = 0` are skipped, so their `b_hat_i` is never divided by.
 #[inline]
 pub fn paper_law<T: Real>(h: &[T], a_d: &[T], a_hat: &[T], b_hat: &[T], m_hat: T, z: &[T]) -> T {
+    paper_law_affine(h, a_d, (a_hat, b_hat, &[]), m_hat, z)
+}
+
+/// [`paper_law`] with affine consequents (scheme §12): `v = sum_i h_i
+/// [(a_d - a_hat_i) . z - c_hat_i] / (m_hat b_hat_i)`; an empty `c_hat` is
+/// the linear law.
+#[inline]
+pub fn paper_law_affine<T: Real>(
+    h: &[T],
+    a_d: &[T],
+    (a_hat, b_hat, c_hat): (&[T], &[T], &[T]),
+    m_hat: T,
+    z: &[T],
+) -> T {
     let n = a_d.len();
+    let affine = !c_hat.is_empty();
     let mut v = T::ZERO;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
+    for (i, ((hi, ai), bi)) in h
+        .iter()
+        .zip(a_hat.chunks_exact(n.max(1)))
+        .zip(b_hat)
+        .enumerate()
+    {
         if *hi == T::ZERO {
             continue;
         }
         let mut num = T::ZERO;
         for ((&ad, &a), &zj) in a_d.iter().zip(ai).zip(z) {
             num += (ad - a) * zj;
+        }
+        if affine {
+            num -= c_hat.get(i).copied().unwrap_or(T::ZERO);
         }
         v += *hi * num / (m_hat * *bi);
     }
@@ -47,14 +70,38 @@ pub fn certainty_equivalence_law<T: Real>(
     m_hat: T,
     z: &[T],
 ) -> T {
-    let n = a_d.len();
-    let mut num = dot(a_d, z);
+    certainty_equivalence_from(dot(a_d, z), h, (a_hat, b_hat, &[]), m_hat, z)
+}
+
+/// `v = [num - sum_i h_i (a_hat_i . z + c_hat_i)] / (m_hat sum_i h_i
+/// b_hat_i)`: the certainty-equivalence law with `num = a_d . z`
+/// (regulation) or the tracking term; an empty `c_hat` is the linear law.
+#[inline]
+pub fn certainty_equivalence_from<T: Real>(
+    mut num: T,
+    h: &[T],
+    (a_hat, b_hat, c_hat): (&[T], &[T], &[T]),
+    m_hat: T,
+    z: &[T],
+) -> T {
+    let n = z.len();
+    let affine = !c_hat.is_empty();
     let mut bsum = T::ZERO;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
+    for (i, ((hi, ai), bi)) in h
+        .iter()
+        .zip(a_hat.chunks_exact(n.max(1)))
+        .zip(b_hat)
+        .enumerate()
+    {
         if *hi == T::ZERO {
             continue;
         }
-        num -= *hi * dot(ai, z);
+        let f = if affine {
+            dot(ai, z) + c_hat.get(i).copied().unwrap_or(T::ZERO)
+        } else {
+            dot(ai, z)
+        };
+        num -= *hi * f;
         bsum += *hi * *bi;
     }
     num / (m_hat * bsum)
@@ -106,14 +153,39 @@ pub fn paper_law_tracking<T: Real>(
     z: &[T],
     yd: &[T],
 ) -> T {
+    paper_law_tracking_affine(h, a_d, (a_hat, b_hat, &[]), m_hat, z, yd)
+}
+
+/// [`paper_law_tracking`] with affine consequents: `v = sum_i h_i [y_d^(n) +
+/// a_d . (z - z_d) - a_hat_i . z - c_hat_i] / (m_hat b_hat_i)`.
+#[inline]
+pub fn paper_law_tracking_affine<T: Real>(
+    h: &[T],
+    a_d: &[T],
+    (a_hat, b_hat, c_hat): (&[T], &[T], &[T]),
+    m_hat: T,
+    z: &[T],
+    yd: &[T],
+) -> T {
     let n = a_d.len();
+    let affine = !c_hat.is_empty();
     let r = tracking_term(a_d, z, yd);
     let mut v = T::ZERO;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
+    for (i, ((hi, ai), bi)) in h
+        .iter()
+        .zip(a_hat.chunks_exact(n.max(1)))
+        .zip(b_hat)
+        .enumerate()
+    {
         if *hi == T::ZERO {
             continue;
         }
-        v += *hi * (r - dot(ai, z)) / (m_hat * *bi);
+        let f = if affine {
+            dot(ai, z) + c_hat.get(i).copied().unwrap_or(T::ZERO)
+        } else {
+            dot(ai, z)
+        };
+        v += *hi * (r - f) / (m_hat * *bi);
     }
     v
 }
@@ -130,17 +202,7 @@ pub fn certainty_equivalence_law_tracking<T: Real>(
     z: &[T],
     yd: &[T],
 ) -> T {
-    let n = a_d.len();
-    let mut num = tracking_term(a_d, z, yd);
-    let mut bsum = T::ZERO;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
-        if *hi == T::ZERO {
-            continue;
-        }
-        num -= *hi * dot(ai, z);
-        bsum += *hi * *bi;
-    }
-    num / (m_hat * bsum)
+    certainty_equivalence_from(tracking_term(a_d, z, yd), h, (a_hat, b_hat, &[]), m_hat, z)
 }
 
 impl Law {
@@ -152,34 +214,33 @@ impl Law {
         self,
         h: &[T],
         a_d: &[T],
-        a_hat: &[T],
-        b_hat: &[T],
+        est: (&[T], &[T], &[T]),
         m_hat: T,
         z: &[T],
         yd: &[T],
     ) -> T {
         match self {
-            Law::Paper => paper_law_tracking(h, a_d, a_hat, b_hat, m_hat, z, yd),
+            Law::Paper => paper_law_tracking_affine(h, a_d, est, m_hat, z, yd),
             Law::CertaintyEquivalence => {
-                certainty_equivalence_law_tracking(h, a_d, a_hat, b_hat, m_hat, z, yd)
+                certainty_equivalence_from(tracking_term(a_d, z, yd), h, est, m_hat, z)
             }
         }
     }
 
-    /// `v` by this law.
+    /// `v` by this law, with the estimates `(a_hat, b_hat, c_hat)` (`c_hat`
+    /// empty for linear consequents).
     #[inline]
     pub fn evaluate<T: Real>(
         self,
         h: &[T],
         a_d: &[T],
-        a_hat: &[T],
-        b_hat: &[T],
+        est: (&[T], &[T], &[T]),
         m_hat: T,
         z: &[T],
     ) -> T {
         match self {
-            Law::Paper => paper_law(h, a_d, a_hat, b_hat, m_hat, z),
-            Law::CertaintyEquivalence => certainty_equivalence_law(h, a_d, a_hat, b_hat, m_hat, z),
+            Law::Paper => paper_law_affine(h, a_d, est, m_hat, z),
+            Law::CertaintyEquivalence => certainty_equivalence_from(dot(a_d, z), h, est, m_hat, z),
         }
     }
 }

@@ -10,6 +10,7 @@ use crate::deadzone::{DeadZone, Inverse};
 use crate::error::CoreError;
 use crate::estimator::{adaptation_signal, adaptive_laws, z_hat_derivative};
 use crate::real::Real;
+use crate::robust::{robust_laws, Options};
 use crate::rules::RuleBase;
 
 /// The estimator's state, borrowed: `z_hat` (`n`), `a_hat` (rule-major
@@ -22,6 +23,9 @@ pub struct Estimates<'b, T = f64> {
     pub a_hat: &'b [T],
     /// The rules' input gains `b_hat_i`.
     pub b_hat: &'b [T],
+    /// The rules' constants `c_hat_i` (affine consequents, scheme §12);
+    /// empty for the paper's linear consequents.
+    pub c_hat: &'b [T],
 }
 
 /// Mutable counterpart of [`Estimates`] (for derivatives).
@@ -33,6 +37,8 @@ pub struct EstimatesMut<'b, T = f64> {
     pub a_hat: &'b mut [T],
     /// `b_hat` or its derivative.
     pub b_hat: &'b mut [T],
+    /// `c_hat` or its derivative (empty for linear consequents).
+    pub c_hat: &'b mut [T],
 }
 
 /// What one evaluation of the controller produced (a breakdown in the
@@ -80,6 +86,7 @@ pub struct ControllerParams<'a, T = f64> {
 pub struct Controller<'a, T = f64> {
     rules: RuleBase<'a, T>,
     p: ControllerParams<'a, T>,
+    opt: Options<'a, T>,
 }
 
 fn len_check(what: &'static str, expected: usize, got: usize) -> Result<(), CoreError> {
@@ -138,7 +145,23 @@ impl<'a, T: Real> Controller<'a, T> {
                 });
             }
         }
-        Ok(Controller { rules, p })
+        Ok(Controller {
+            rules,
+            p,
+            opt: Options::paper(),
+        })
+    }
+
+    /// This controller with the estimator options of scheme §11 and §12
+    /// (robust laws, affine consequents), checked.
+    pub fn with_options(self, opt: Options<'a, T>) -> Result<Self, CoreError> {
+        opt.check(self.states(), self.rules(), self.p.b_min)?;
+        Ok(Controller { opt, ..self })
+    }
+
+    /// The estimator options (scheme §11, §12).
+    pub fn options(&self) -> &Options<'a, T> {
+        &self.opt
     }
 
     /// The state dimension `n`.
@@ -167,6 +190,11 @@ impl<'a, T: Real> Controller<'a, T> {
         len_check("z_hat", n, e.z_hat.len())?;
         len_check("a_hat", n * r, e.a_hat.len())?;
         len_check("b_hat", r, e.b_hat.len())?;
+        len_check(
+            "c_hat",
+            if self.opt.affine() { r } else { 0 },
+            e.c_hat.len(),
+        )?;
         for (b, bmin) in e.b_hat.iter().zip(self.p.b_min) {
             if !(b.abs() >= *bmin) {
                 return Err(CoreError::Value {
@@ -196,10 +224,14 @@ impl<'a, T: Real> Controller<'a, T> {
     /// `v` and `u` (scheme §6) for weights `h` already computed at `z`.
     #[inline]
     pub fn command(&self, z: &[T], h: &[T], a_hat: &[T], b_hat: &[T]) -> (T, T) {
-        let v = self
-            .p
-            .law
-            .evaluate(h, self.p.a_d, a_hat, b_hat, self.p.model.m, z);
+        self.command_affine(z, h, (a_hat, b_hat, &[]))
+    }
+
+    /// [`Controller::command`] with the estimates `(a_hat, b_hat, c_hat)`
+    /// (`c_hat` empty for linear consequents, scheme §12).
+    #[inline]
+    pub fn command_affine(&self, z: &[T], h: &[T], est: (&[T], &[T], &[T])) -> (T, T) {
+        let v = self.p.law.evaluate(h, self.p.a_d, est, self.p.model.m, z);
         (self.p.model.inverse(self.p.inverse, v), v)
     }
 
@@ -207,10 +239,22 @@ impl<'a, T: Real> Controller<'a, T> {
     /// extension of scheme §6: `y = z1` follows `y_d`).
     #[inline]
     pub fn command_tracking(&self, z: &[T], h: &[T], a_hat: &[T], b_hat: &[T], yd: &[T]) -> (T, T) {
+        self.command_tracking_affine(z, h, (a_hat, b_hat, &[]), yd)
+    }
+
+    /// [`Controller::command_tracking`] with `c_hat` (scheme §12).
+    #[inline]
+    pub fn command_tracking_affine(
+        &self,
+        z: &[T],
+        h: &[T],
+        est: (&[T], &[T], &[T]),
+        yd: &[T],
+    ) -> (T, T) {
         let v = self
             .p
             .law
-            .evaluate_tracking(h, self.p.a_d, a_hat, b_hat, self.p.model.m, z, yd);
+            .evaluate_tracking(h, self.p.a_d, est, self.p.model.m, z, yd);
         (self.p.model.inverse(self.p.inverse, v), v)
     }
 
@@ -219,7 +263,7 @@ impl<'a, T: Real> Controller<'a, T> {
     #[inline]
     pub fn step(&self, z: &[T], est: Estimates<'_, T>, h: &mut [T]) -> ControlOutput<T> {
         let weight_sum = self.weights(z, h);
-        let (u, v) = self.command(z, h, est.a_hat, est.b_hat);
+        let (u, v) = self.command_affine(z, h, (est.a_hat, est.b_hat, est.c_hat));
         ControlOutput {
             u,
             v,
@@ -245,10 +289,30 @@ impl<'a, T: Real> Controller<'a, T> {
         let u_plus_psi = u + m.psi(u);
         let phi_hat = m.m * u_plus_psi;
         z_hat_derivative(
-            self.p.a_d, z, est.z_hat, h, est.a_hat, est.b_hat, phi_hat, d.z_hat,
+            self.p.a_d,
+            z,
+            est.z_hat,
+            h,
+            (est.a_hat, est.b_hat, est.c_hat),
+            phi_hat,
+            d.z_hat,
         );
         let s = adaptation_signal(self.p.p1, z, est.z_hat);
-        if self.p.adapt {
+        if self.p.adapt && (self.opt.affine() || !self.opt.is_paper_law()) {
+            let held = robust_laws(
+                &self.opt,
+                self.p.gamma_a,
+                self.p.gamma_b,
+                self.p.b_min,
+                h,
+                s,
+                z,
+                u_plus_psi,
+                (est.a_hat, est.b_hat, est.c_hat),
+                (d.a_hat, d.b_hat, d.c_hat),
+            );
+            (s, held)
+        } else if self.p.adapt {
             let held = adaptive_laws(
                 self.p.gamma_a,
                 self.p.gamma_b,
@@ -265,6 +329,7 @@ impl<'a, T: Real> Controller<'a, T> {
         } else {
             d.a_hat.iter_mut().for_each(|x| *x = T::ZERO);
             d.b_hat.iter_mut().for_each(|x| *x = T::ZERO);
+            d.c_hat.iter_mut().for_each(|x| *x = T::ZERO);
             (s, 0)
         }
     }

@@ -76,7 +76,11 @@ impl<'a, T: Real> DiscreteController<'a, T> {
 
     /// Where the estimates sit in the estimator state.
     fn layout(&self) -> Layout {
-        Layout::new(self.ctrl.states(), self.ctrl.rules())
+        Layout::with_affine(
+            self.ctrl.states(),
+            self.ctrl.rules(),
+            self.ctrl.options().affine(),
+        )
     }
 
     /// One sample: `u_k` from `theta_k` (in `state`) and `z_k`, then
@@ -143,14 +147,14 @@ impl<'a, T: Real> DiscreteController<'a, T> {
                 got: scratch.len(),
             });
         }
-        let Some((zh, a, b)) = layout.split(state) else {
+        let Some((zh, a, b, c)) = layout.split(state) else {
             return Err(length_error(len, state.len()));
         };
         self.ctrl.weights(z, h);
         let (u, v, s) = {
             let (u, v) = match yd {
-                None => self.ctrl.command(z, h, a, b),
-                Some(yd) => self.ctrl.command_tracking(z, h, a, b, yd),
+                None => self.ctrl.command_affine(z, h, (a, b, c)),
+                Some(yd) => self.ctrl.command_tracking_affine(z, h, (a, b, c), yd),
             };
             (
                 u,
@@ -163,7 +167,8 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         // F(theta; z_k, u_k): z and u held, h(z_k) held with them
         let f = |theta: &[T], d: &mut [T]| -> usize {
             // both have the checked length `len`; the `else` is unreachable
-            let (Some((zh, a, b)), Some((dz, da, db))) = (layout.split(theta), layout.split_mut(d))
+            let (Some((zh, a, b, c)), Some((dz, da, db, dc))) =
+                (layout.split(theta), layout.split_mut(d))
             else {
                 return 0;
             };
@@ -173,6 +178,7 @@ impl<'a, T: Real> DiscreteController<'a, T> {
                     z_hat: zh,
                     a_hat: a,
                     b_hat: b,
+                    c_hat: c,
                 },
                 h_ro,
                 u,
@@ -180,6 +186,7 @@ impl<'a, T: Real> DiscreteController<'a, T> {
                     z_hat: dz,
                     a_hat: da,
                     b_hat: db,
+                    c_hat: dc,
                 },
             )
             .1
@@ -216,17 +223,12 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         // (even through zero) before the projection sees it: the discrete
         // counterpart of eq. 11 stops it on the band's edge, on its side.
         // (`state` has the checked length: the default is never taken)
-        for ((b, old), bm) in state
-            .get_mut(layout.b_hat())
-            .unwrap_or_default()
-            .iter_mut()
-            .zip(b_old.iter())
-            .zip(self.ctrl.params().b_min)
-        {
-            let side = if *old >= T::ZERO { T::ONE } else { -T::ONE };
-            if *b * side < *bm {
-                *b = side * *bm;
+        // Scheme §11 step 4: the bounds b_hat_max and a_hat_max likewise.
+        if let Some((_, a, b, _)) = layout.split_mut(state) {
+            for o in b_old.iter_mut() {
+                *o = if *o >= T::ZERO { T::ONE } else { -T::ONE };
             }
+            crate::robust::clip(self.ctrl.options(), self.ctrl.params().b_min, b_old, a, b);
         }
         Ok(DiscreteOutput { u, v, s, projected })
     }
@@ -330,6 +332,7 @@ mod tests {
                     z_hat: &theta0[..2],
                     a_hat: &theta0[2..6],
                     b_hat: &theta0[6..],
+                    c_hat: &[],
                 },
                 &hh,
                 u,
@@ -337,6 +340,7 @@ mod tests {
                     z_hat: dz,
                     a_hat: da,
                     b_hat: db,
+                    c_hat: &mut [],
                 },
             );
         }
@@ -418,6 +422,7 @@ mod tests {
                 z_hat: &zh,
                 a_hat: &a,
                 b_hat: &b,
+                c_hat: &[],
             };
             assert_eq!(paper.check_estimates(&e).is_ok(), paper_ok, "{b:?}");
             assert_eq!(ce.check_estimates(&e).is_ok(), ce_ok, "{b:?}");

@@ -26,7 +26,9 @@ pub fn adaptation_signal<T: Real>(p1: &[T], z: &[T], z_hat: &[T]) -> T {
 }
 
 /// `z_hat'` of eq. 8 into `dz_hat`, given the normalized weights `h` at the
-/// measured `z` and the model's output `phi_hat = Phi_hat(u)`.
+/// measured `z` and the model's output `phi_hat = Phi_hat(u)`. With affine
+/// consequents (scheme §12, `c_hat` not empty) each rule's model adds its
+/// `c_hat_i`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn z_hat_derivative<T: Real>(
@@ -34,8 +36,7 @@ pub fn z_hat_derivative<T: Real>(
     z: &[T],
     z_hat: &[T],
     h: &[T],
-    a_hat: &[T],
-    b_hat: &[T],
+    (a_hat, b_hat, c_hat): (&[T], &[T], &[T]),
     phi_hat: T,
     dz_hat: &mut [T],
 ) {
@@ -51,13 +52,22 @@ pub fn z_hat_derivative<T: Real>(
     let mut last = crate::dot(a_d, z_hat);
     let mut corr = T::ZERO;
     let mut bsum = T::ZERO;
-    for ((hi, ai), bi) in h.iter().zip(a_hat.chunks_exact(n.max(1))).zip(b_hat) {
+    let affine = !c_hat.is_empty();
+    for (i, ((hi, ai), bi)) in h
+        .iter()
+        .zip(a_hat.chunks_exact(n.max(1)))
+        .zip(b_hat)
+        .enumerate()
+    {
         if *hi == T::ZERO {
             continue; // an idle rule adds nothing
         }
         let mut d = T::ZERO;
         for ((&a, &ad), &zj) in ai.iter().zip(a_d).zip(z) {
             d += (a - ad) * zj;
+        }
+        if affine {
+            d += c_hat.get(i).copied().unwrap_or(T::ZERO);
         }
         corr += *hi * d;
         bsum += *hi * *bi;
@@ -144,7 +154,7 @@ mod tests {
         let a_hat = [1.0, 0.0, 0.0, 1.0];
         let b_hat = [2.0, 4.0];
         let mut d = [0.0; 2];
-        z_hat_derivative(&a_d, &z, &zh, &h, &a_hat, &b_hat, 0.5, &mut d);
+        z_hat_derivative(&a_d, &z, &zh, &h, (&a_hat, &b_hat, &[]), 0.5, &mut d);
         assert_eq!(d[0], -1.0);
         // a_d.zh = -1 + 3 = 2; corr = 0.25 (3*1 + 3*2) + 0.75 (2*1 + 4*2) = 2.25 + 7.5
         // bsum = 0.5 + 3 = 3.5 -> 3.5 * 0.5 = 1.75

@@ -20,6 +20,7 @@
 //! | [`linalg`] | small dense kernels (LU, Cholesky, Jacobi) | |
 //! | [`real`] | the float type: `f32` or `f64` | |
 //! | [`layout`] | §5 where `z_hat`, `a_hat`, `b_hat` sit in `theta` | |
+//! | [`robust`] | §11 robust laws (modifications, dead-zone, bounds), §12 affine consequents | |
 //! | [`state`] | the estimator state as a `Copy` value (serde with the `serde` feature) | |
 //!
 //! The run-time pieces (membership to [`discrete`]) are generic over
@@ -56,6 +57,7 @@ pub mod lyapunov;
 pub mod membership;
 pub mod real;
 pub mod rk4;
+pub mod robust;
 pub mod rules;
 pub mod state;
 

@@ -95,11 +95,13 @@ impl<T: Real, const L: usize> State<T, L> {
     pub fn estimates(&self) -> Estimates<'_, T> {
         let theta = self.theta();
         let (z_hat, rest) = theta.split_at(self.n.min(theta.len()));
-        let (a_hat, b_hat) = rest.split_at(self.r.saturating_mul(self.n).min(rest.len()));
+        let (a_hat, rest) = rest.split_at(self.r.saturating_mul(self.n).min(rest.len()));
+        let (b_hat, c_hat) = rest.split_at(self.r.min(rest.len()));
         Estimates {
             z_hat,
             a_hat,
             b_hat,
+            c_hat,
         }
     }
 }

@@ -107,6 +107,7 @@ unsafe fn set_estimates<T: Magic>(
             z_hat: zh,
             a_hat: a,
             b_hat: b,
+            c_hat: &[],
         })?;
         for (t, x) in theta.iter_mut().zip(zh.iter().chain(a).chain(b)) {
             *t = *x;

@@ -216,7 +216,7 @@ impl<T: Magic> Inner<T> {
 /// storage layout gives `theta` exactly `layout.len()` values) if its
 /// length differs.
 pub(crate) fn estimates_in<T>(layout: Layout, theta: &[T]) -> Result<Estimates<'_, T>, CoreError> {
-    let (z_hat, a_hat, b_hat) = layout.split(theta).ok_or(CoreError::Length {
+    let (z_hat, a_hat, b_hat, c_hat) = layout.split(theta).ok_or(CoreError::Length {
         what: "estimates",
         expected: layout.len(),
         got: theta.len(),
@@ -225,6 +225,7 @@ pub(crate) fn estimates_in<T>(layout: Layout, theta: &[T]) -> Result<Estimates<'
         z_hat,
         a_hat,
         b_hat,
+        c_hat,
     })
 }
 

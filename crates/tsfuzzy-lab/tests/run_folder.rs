@@ -18,12 +18,15 @@ fn a_run_that_reaches_infinity_keeps_a_readable_summary() {
     assert!(s.diverged);
     let data = tsfuzzy_lab::rundata::RunData::load(&dir).expect("summary.json reads back");
     assert!(data.summary.diverged);
+    // a non-finite number was written (as JSON null) and read back (as NaN)
+    assert!(!s.final_z_norm.is_finite() || s.final_z.iter().any(|v| !v.is_finite()));
     assert!(data
         .summary
         .final_z
         .iter()
         .chain(&data.summary.final_e)
-        .any(|v| !v.is_finite()));
+        .chain([&data.summary.final_z_norm])
+        .any(|v| v.is_nan()));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -10,7 +10,8 @@
 use tsfuzzy_core::controller::ControllerParams;
 use tsfuzzy_core::membership::Shape;
 use tsfuzzy_core::real::Real;
-use tsfuzzy_core::{Controller, CoreError, DeadZone, Inverse, Law, RuleBase};
+use tsfuzzy_core::robust::{Modification, Options};
+use tsfuzzy_core::{Controller, CoreError, DeadZone, Inverse, Law, Layout, RuleBase};
 
 /// The controller's parameters and initial estimates, owned, in `T`.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,8 +48,20 @@ pub struct ControllerData<T> {
     pub b_min: Vec<T>,
     /// Whether the estimates adapt.
     pub adapt: bool,
-    /// `theta_0 = [z_hat0 | a_hat0 (rule-major) | b_hat0]`.
+    /// `theta_0 = [z_hat0 | a_hat0 (rule-major) | b_hat0 | c_hat0]` in the
+    /// layout of [`ControllerData::layout`] (`c_hat0` with affine
+    /// consequents only).
     pub theta0: Vec<T>,
+    /// The leakage of the adaptive laws (scheme §11).
+    pub modification: Modification<T>,
+    /// The adaptation dead-zone `delta` (0: none).
+    pub adapt_deadzone: T,
+    /// The bound on every `|a_hat_ij|`, if any.
+    pub a_hat_max: Option<T>,
+    /// Bounds on `|b_hat_i|` (empty: none).
+    pub b_hat_max: Vec<T>,
+    /// Gains of `c_hat_i` (empty: linear consequents, scheme §12).
+    pub gamma_c: Vec<T>,
 }
 
 fn conv<T: Real>(v: &[f64]) -> Vec<T> {
@@ -69,6 +82,27 @@ impl<T: Real> ControllerData<T> {
         )
     }
 
+    /// Where the estimates sit in `theta0` (and in any estimator state of
+    /// this controller).
+    pub fn layout(&self) -> Layout {
+        Layout::with_affine(self.n, self.gamma_b.len(), !self.gamma_c.is_empty())
+    }
+
+    /// The estimator options of scheme §11 and §12 over this storage.
+    pub fn options(&self) -> Options<'_, T> {
+        let l = self.layout();
+        Options {
+            modification: self.modification,
+            adapt_deadzone: self.adapt_deadzone,
+            a_hat_max: self.a_hat_max,
+            b_hat_max: &self.b_hat_max,
+            a_hat0: self.theta0.get(l.a_hat()).unwrap_or_default(),
+            b_hat0: self.theta0.get(l.b_hat()).unwrap_or_default(),
+            gamma_c: &self.gamma_c,
+            c_hat0: self.theta0.get(l.c_hat()).unwrap_or_default(),
+        }
+    }
+
     /// The core controller over this storage (checked again in `T`: a
     /// bound that rounds to zero in `f32` is refused here).
     pub fn controller(&self) -> Result<Controller<'_, T>, CoreError> {
@@ -85,7 +119,8 @@ impl<T: Real> ControllerData<T> {
                 b_min: &self.b_min,
                 adapt: self.adapt,
             },
-        )
+        )?
+        .with_options(self.options())
     }
 }
 
@@ -121,6 +156,15 @@ impl ControllerData<f64> {
             b_min: conv(&self.b_min),
             adapt: self.adapt,
             theta0: conv(&self.theta0),
+            modification: match self.modification {
+                Modification::None => Modification::None,
+                Modification::Sigma(x) => Modification::Sigma(T::from_f64(x)),
+                Modification::E(x) => Modification::E(T::from_f64(x)),
+            },
+            adapt_deadzone: T::from_f64(self.adapt_deadzone),
+            a_hat_max: self.a_hat_max.map(T::from_f64),
+            b_hat_max: conv(&self.b_hat_max),
+            gamma_c: conv(&self.gamma_c),
         }
     }
 }

@@ -119,6 +119,12 @@ impl<W: Write> RowSink for CsvSink<W> {
 /// `b_hat_<i>`, `h_<i>`, and `x1..xn` when the plant has its own
 /// coordinates. Indices are 1-based.
 pub fn columns(n: usize, r: usize, physical: bool) -> Vec<String> {
+    columns_affine(n, r, physical, false)
+}
+
+/// [`columns`] with `c_hat_<i>` right after the `b_hat_<i>` when the
+/// consequents are affine (scheme §12).
+pub fn columns_affine(n: usize, r: usize, physical: bool, affine: bool) -> Vec<String> {
     let mut c = vec!["t".to_string()];
     for prefix in ["z", "zhat", "e"] {
         c.extend((1..=n).map(|j| format!("{prefix}{j}")));
@@ -128,6 +134,9 @@ pub fn columns(n: usize, r: usize, physical: bool) -> Vec<String> {
         c.extend((1..=n).map(|j| format!("a_hat_{i}_{j}")));
     }
     c.extend((1..=r).map(|i| format!("b_hat_{i}")));
+    if affine {
+        c.extend((1..=r).map(|i| format!("c_hat_{i}")));
+    }
     c.extend((1..=r).map(|i| format!("h_{i}")));
     if physical {
         c.extend((1..=n).map(|j| format!("x{j}")));

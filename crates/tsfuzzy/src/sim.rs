@@ -8,7 +8,7 @@
 use crate::controller_data::ControllerData;
 use crate::error::RunError;
 use crate::metrics::Metrics;
-use crate::output::{columns, RowSink};
+use crate::output::{columns_affine, RowSink};
 use crate::scenario::{ControlMode, ControllerKind, Precision};
 use crate::setup::Setup;
 pub use crate::summary::Summary;
@@ -27,16 +27,15 @@ fn command(
     ctrl: &Controller<'_>,
     z: &[f64],
     h: &[f64],
-    a_hat: &[f64],
-    b_hat: &[f64],
+    est: (&[f64], &[f64], &[f64]),
     yd: Option<&[f64]>,
 ) -> (f64, f64) {
     let m = &setup.model();
     let a_d = &setup.design().a_d;
     let v = match (setup.kind(), yd) {
-        (ControllerKind::AdaptiveFuzzy, None) => return ctrl.command(z, h, a_hat, b_hat),
+        (ControllerKind::AdaptiveFuzzy, None) => return ctrl.command_affine(z, h, est),
         (ControllerKind::AdaptiveFuzzy, Some(yd)) => {
-            return ctrl.command_tracking(z, h, a_hat, b_hat, yd)
+            return ctrl.command_tracking_affine(z, h, est, yd)
         }
         (ControllerKind::LinearFeedback, None) => {
             let (a0, b0) = (&setup.origin_model().0, setup.origin_model().1);
@@ -60,15 +59,36 @@ fn command(
     (m.inverse(setup.inverse(), v), v)
 }
 
-/// `(x, z_hat, a_hat, b_hat)` of the simulated state `[x | theta]`, with
-/// `theta` in the estimate layout ([`Layout`]).
+/// The parts of the simulated state `[x | theta]`, with `theta` in the
+/// estimate layout ([`Layout`]).
+struct Parts<'y> {
+    x: &'y [f64],
+    zhat: &'y [f64],
+    a_hat: &'y [f64],
+    b_hat: &'y [f64],
+    c_hat: &'y [f64],
+}
+
+impl<'y> Parts<'y> {
+    /// `(a_hat, b_hat, c_hat)`.
+    fn est(&self) -> (&'y [f64], &'y [f64], &'y [f64]) {
+        (self.a_hat, self.b_hat, self.c_hat)
+    }
+}
+
 #[inline]
-fn split_state(y: &[f64], nx: usize, n: usize, r: usize) -> (&[f64], &[f64], &[f64], &[f64]) {
-    let l = Layout::new(n, r);
+fn split_state(y: &[f64], nx: usize, l: Layout) -> Parts<'_> {
     let (x, rest) = y.split_at(nx);
     let (zhat, rest) = rest.split_at(l.z_hat().len());
-    let (a_hat, b_hat) = rest.split_at(l.a_hat().len());
-    (x, zhat, a_hat, b_hat)
+    let (a_hat, rest) = rest.split_at(l.a_hat().len());
+    let (b_hat, c_hat) = rest.split_at(l.b_hat().len());
+    Parts {
+        x,
+        zhat,
+        a_hat,
+        b_hat,
+        c_hat,
+    }
 }
 
 /// Name of component `c` of the simulated state.
@@ -79,7 +99,8 @@ fn component_name(setup: &Setup, c: usize) -> String {
     } else {
         "z"
     };
-    let l = Layout::new(n, r);
+    let l = setup.layout();
+    let _ = r;
     match c.checked_sub(nx) {
         None => format!("{letter}{}", c + 1),
         Some(k) if l.z_hat().contains(&k) => format!("zhat{}", k + 1),
@@ -87,7 +108,8 @@ fn component_name(setup: &Setup, c: usize) -> String {
             let k = k - l.a_hat().start;
             format!("a_hat_{}_{}", k / n + 1, k % n + 1)
         }
-        Some(k) => format!("b_hat_{}", k - l.b_hat().start + 1),
+        Some(k) if l.b_hat().contains(&k) => format!("b_hat_{}", k - l.b_hat().start + 1),
+        Some(k) => format!("c_hat_{}", k - l.c_hat().start + 1),
     }
 }
 
@@ -118,6 +140,8 @@ pub struct ClosedLoop<'s> {
     /// Measurement noise (scheme §13): the generator and the draw in force.
     rng: Option<crate::noise::NormalSource>,
     w: Vec<f64>,
+    /// `sign(b_hat_i)` at the start of the current step (scheme §11 step 4).
+    side: Vec<f64>,
 }
 
 /// The `f32` controller of `controller_precision = "f32"` and its buffers.
@@ -201,6 +225,7 @@ impl<'s> ClosedLoop<'s> {
         y.extend_from_slice(setup.zhat0());
         y.extend_from_slice(setup.a_hat0());
         y.extend_from_slice(setup.b_hat0());
+        y.extend_from_slice(setup.c_hat0());
         let mut cl = ClosedLoop {
             setup,
             ctrl,
@@ -236,6 +261,7 @@ impl<'s> ClosedLoop<'s> {
                 .noise()
                 .map(|ns| crate::noise::NormalSource::new(ns.seed)),
             w: vec![0.0; n],
+            side: vec![0.0; r],
         };
         if cl.single.is_some() {
             // the f32 controller starts from theta_0 rounded to f32
@@ -313,8 +339,8 @@ impl<'s> ClosedLoop<'s> {
             return;
         }
         if self.sampled() && self.k.is_multiple_of(self.sample_every) {
-            let (n, r) = (self.setup.n(), self.setup.r());
-            let (x, _, a_hat, b_hat) = split_state(&self.y, self.nx, n, r);
+            let parts = split_state(&self.y, self.nx, self.setup.layout());
+            let x = parts.x;
             self.setup.plant_at(self.time()).measure(x, &mut self.z);
             if let (Some(_), z, w) = (&self.rng, &mut self.z, &self.w) {
                 z.iter_mut().zip(w).for_each(|(z, w)| *z += w);
@@ -329,8 +355,7 @@ impl<'s> ClosedLoop<'s> {
                 &self.ctrl,
                 &self.z,
                 &self.held_h,
-                a_hat,
-                b_hat,
+                parts.est(),
                 yd,
             );
         }
@@ -373,7 +398,8 @@ impl<'s> ClosedLoop<'s> {
     pub fn advance(&mut self) {
         let setup = self.setup;
         let plant = setup.plant();
-        let (n, r, nx) = (setup.n(), setup.r(), self.nx);
+        let (n, nx) = (setup.n(), self.nx);
+        let layout = setup.layout();
         let ctrl = &self.ctrl;
         let (noisy, w) = (self.rng.is_some(), &self.w);
         let changes = setup.has_changes();
@@ -383,10 +409,17 @@ impl<'s> ClosedLoop<'s> {
         let (z, h, yd_buf) = (&mut self.z, &mut self.h, &mut self.yd);
         let reference = setup.reference();
         let mut rhs = |t: f64, ys: &[f64], dy: &mut [f64]| {
-            let (x, zhat, a_hat, b_hat) = split_state(ys, nx, n, r);
+            let Parts {
+                x,
+                zhat,
+                a_hat,
+                b_hat,
+                c_hat,
+            } = split_state(ys, nx, layout);
             let (dx, drest) = dy.split_at_mut(nx);
             let (dzhat, drest) = drest.split_at_mut(n);
-            let (da, db) = drest.split_at_mut(r * n);
+            let (da, drest) = drest.split_at_mut(layout.a_hat().len());
+            let (db, dc) = drest.split_at_mut(layout.b_hat().len());
             let plant = if changes { setup.plant_at(t) } else { plant };
             plant.measure(x, z);
             if noisy {
@@ -401,7 +434,7 @@ impl<'s> ClosedLoop<'s> {
                     rf.eval(t, yd_buf);
                     &yd_buf[..]
                 });
-                command(setup, ctrl, z, h, a_hat, b_hat, yd).0
+                command(setup, ctrl, z, h, (a_hat, b_hat, c_hat), yd).0
             };
             plant.derivative_at(t, x, ClosedLoop::plant_input(setup, t, u), dx);
             if discrete {
@@ -410,6 +443,7 @@ impl<'s> ClosedLoop<'s> {
                     .iter_mut()
                     .chain(da.iter_mut())
                     .chain(db.iter_mut())
+                    .chain(dc.iter_mut())
                     .for_each(|d| *d = 0.0);
                 return;
             }
@@ -419,6 +453,7 @@ impl<'s> ClosedLoop<'s> {
                     z_hat: zhat,
                     a_hat,
                     b_hat,
+                    c_hat,
                 },
                 h,
                 u,
@@ -426,13 +461,26 @@ impl<'s> ClosedLoop<'s> {
                     z_hat: dzhat,
                     a_hat: da,
                     b_hat: db,
+                    c_hat: dc,
                 },
             );
         };
         let t = self.k as f64 * setup.step();
         let dim = self.y.len();
+        // scheme §11 step 4 needs sign(b_hat_i) at the start of the step
+        let track_sides = !discrete && setup.adapt();
+        if track_sides {
+            let b = &self.y[nx + layout.b_hat().start..nx + layout.b_hat().end];
+            tsfuzzy_core::robust::sides(b, &mut self.side);
+        }
         if let Ok(mut rk) = Rk4::new(&mut self.work, dim) {
             rk.step(&mut rhs, t, setup.step(), &mut self.y);
+        }
+        if track_sides {
+            let theta = &mut self.y[nx..];
+            if let Some((_, a, b, _)) = layout.split_mut(theta) {
+                tsfuzzy_core::robust::clip(ctrl.options(), setup.b_min(), &self.side, a, b);
+            }
         }
         self.k += 1;
         self.sample_if_due();
@@ -456,15 +504,17 @@ impl<'s> ClosedLoop<'s> {
     /// current state; sampled control reports the held values.
     pub fn fill_row(&mut self, row: &mut [f64]) -> (f64, f64) {
         let setup = self.setup;
-        let (n, r, nx) = (setup.n(), setup.r(), self.nx);
-        let (x, zhat, a_hat, b_hat) = split_state(&self.y, nx, n, r);
+        let (n, nx) = (setup.n(), self.nx);
+        let layout = setup.layout();
+        let now = split_state(&self.y, nx, layout);
+        let x = now.x;
         // discrete control shows theta_k until the next sample
-        let (zhat, a_hat, b_hat) = if self.discrete() {
-            let (_, zh, a, b) = split_state(&self.theta_held, 0, n, r);
-            (zh, a, b)
+        let shown = if self.discrete() {
+            split_state(&self.theta_held, 0, layout)
         } else {
-            (zhat, a_hat, b_hat)
+            split_state(&self.y, nx, layout)
         };
+        let (zhat, a_hat, b_hat, c_hat) = (shown.zhat, shown.a_hat, shown.b_hat, shown.c_hat);
         let t = self.time();
         setup.plant_at(t).measure(x, &mut self.z);
         if let Some(rf) = &setup.reference() {
@@ -480,7 +530,14 @@ impl<'s> ClosedLoop<'s> {
             (self.held_u, self.held_v)
         } else {
             self.ctrl.weights(&self.z, &mut self.h);
-            command(setup, &self.ctrl, &self.z, &self.h, a_hat, b_hat, yd)
+            command(
+                setup,
+                &self.ctrl,
+                &self.z,
+                &self.h,
+                (a_hat, b_hat, c_hat),
+                yd,
+            )
         };
         if self.rng.is_some() {
             // back to the true z (the exact draw is subtracted again)
@@ -503,6 +560,7 @@ impl<'s> ClosedLoop<'s> {
         put(&[u, setup.truth().output(us), v]);
         put(a_hat);
         put(b_hat);
+        put(c_hat);
         put(&self.h);
         if setup.plant().has_own_coordinates() {
             put(x);
@@ -549,7 +607,12 @@ pub fn run_with_progress(
     let mut cl = ClosedLoop::new(setup)?;
     let n = setup.n();
     let tracking = setup.reference().is_some();
-    let mut cols = columns(n, setup.r(), setup.plant().has_own_coordinates());
+    let mut cols = columns_affine(
+        n,
+        setup.r(),
+        setup.plant().has_own_coordinates(),
+        setup.affine(),
+    );
     if tracking {
         cols.extend(["yd".to_string(), "ey".to_string()]);
     }

@@ -77,6 +77,7 @@ fn controller_step_and_rk4_loop_allocate_nothing() {
                 z_hat: setup.zhat0(),
                 a_hat: setup.a_hat0(),
                 b_hat: setup.b_hat0(),
+                c_hat: &[],
             },
             &mut h,
         );

@@ -169,6 +169,7 @@ pub fn run(samples: u32, variant: Variant, step: StepFn) -> Result<([f32; 4], f3
             z_hat: zh,
             a_hat: a,
             b_hat: b,
+            c_hat: &[],
         })?;
     }
     let (mut h, mut scratch) = ([0.0f32; paper::R], [0.0f32; SCRATCH]);

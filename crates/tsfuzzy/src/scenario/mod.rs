@@ -473,6 +473,72 @@ pub struct EstimatorSpec {
     pub gamma_b: Gains,
     /// Projection bounds.
     pub b_min: Gains,
+    /// The leakage of the adaptive laws (scheme §11). Default `"none"`.
+    #[serde(default, skip_serializing_if = "ModificationSpec::is_none")]
+    pub modification: ModificationSpec,
+    /// The sigma of `modification = "sigma"`, > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<f64>,
+    /// The nu of `modification = "e"`, > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nu: Option<f64>,
+    /// The adaptation dead-zone `delta >= 0` (scheme §11).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adapt_deadzone: Option<f64>,
+    /// A bound on every `|a_hat_ij|`, > 0 (scheme §11).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a_hat_max: Option<f64>,
+    /// Bounds on `|b_hat_i|`, one number or `R`, above `b_min` (scheme §11).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_hat_max: Option<Gains>,
+    /// `"linear"` (default, the paper's) or `"affine"` consequents (scheme §12).
+    #[serde(default, skip_serializing_if = "ConsequentsSpec::is_linear")]
+    pub consequents: ConsequentsSpec,
+    /// `c_hat(0)`: `"linearized"` (default with affine consequents) or `R`
+    /// numbers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_hat0: Option<GainsOrLinearized>,
+    /// Adaptation gains of `c_hat_i` (required with affine consequents).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma_c: Option<Gains>,
+}
+
+/// `estimator.modification` (scheme §11).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModificationSpec {
+    /// The paper's pure gradient laws.
+    #[default]
+    None,
+    /// sigma-modification.
+    Sigma,
+    /// e-modification.
+    E,
+}
+
+impl ModificationSpec {
+    /// Whether it is the default.
+    pub fn is_none(&self) -> bool {
+        *self == ModificationSpec::None
+    }
+}
+
+/// `estimator.consequents` (scheme §12).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ConsequentsSpec {
+    /// `a_i . z + b_i u`: the paper's.
+    #[default]
+    Linear,
+    /// `a_i . z + c_i + b_i u`: Takagi and Sugeno's.
+    Affine,
+}
+
+impl ConsequentsSpec {
+    /// Whether it is the default.
+    pub fn is_linear(&self) -> bool {
+        *self == ConsequentsSpec::Linear
+    }
 }
 
 impl Scenario {

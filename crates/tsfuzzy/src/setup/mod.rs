@@ -17,6 +17,7 @@ mod designs;
 mod estimator;
 mod fuzzy;
 mod plant;
+mod robust;
 mod simulation;
 mod world;
 
@@ -120,6 +121,16 @@ impl Setup {
             return Err(ScenarioError::Invalid { issues: c.issues });
         }
         let est = estimator::check(&sc, n, &fz, Some(nominal), ctl.law, &mut c);
+        let rob = robust::check(
+            &sc,
+            n,
+            &fz,
+            Some(nominal),
+            &est.a_hat0,
+            &est.b_hat0,
+            est.b_min.as_deref(),
+            &mut c,
+        );
         if ctl.smooth_fill.is_some() {
             sc.controller.smooth_width = ctl.smooth_fill;
         }
@@ -159,6 +170,7 @@ impl Setup {
         let mut theta0 = sc.estimator.zhat0.clone();
         theta0.extend_from_slice(&est.a_hat0);
         theta0.extend_from_slice(&est.b_hat0);
+        theta0.extend_from_slice(&rob.c_hat0);
         let controller = ControllerData {
             n,
             premises: fz.premises,
@@ -177,6 +189,11 @@ impl Setup {
             b_min,
             adapt: sc.estimator.adapt,
             theta0,
+            modification: rob.modification,
+            adapt_deadzone: rob.adapt_deadzone,
+            a_hat_max: rob.a_hat_max,
+            b_hat_max: rob.b_hat_max,
+            gamma_c: rob.gamma_c,
         };
         let setup = Setup {
             n,
@@ -227,9 +244,15 @@ impl Setup {
         &self.controller
     }
 
-    /// The estimate layout `[z_hat | a_hat | b_hat]` for this set-up.
+    /// The estimate layout `[z_hat | a_hat | b_hat | c_hat]` for this
+    /// set-up (`c_hat` with affine consequents only).
     pub fn layout(&self) -> Layout {
-        Layout::new(self.n, self.r)
+        self.controller.layout()
+    }
+
+    /// Whether the consequents are affine (scheme §12).
+    pub fn affine(&self) -> bool {
+        !self.controller.gamma_c.is_empty()
     }
 
     /// The scenario as it will run, every default filled in.
@@ -340,6 +363,10 @@ impl Setup {
     /// Initial `b_hat`.
     pub fn b_hat0(&self) -> &[f64] {
         &self.controller.theta0[self.layout().b_hat()]
+    }
+    /// Initial `c_hat` (empty for linear consequents).
+    pub fn c_hat0(&self) -> &[f64] {
+        &self.controller.theta0[self.layout().c_hat()]
     }
     /// Control mode.
     pub fn control(&self) -> ControlMode {
