@@ -248,12 +248,13 @@ fn compare_from_the_command_line() {
             .lines()
             .filter(|l| l.starts_with("| ") && !l.starts_with("| variant"))
             .count(),
-        8
+        10
     );
     for f in [
         "compare.csv",
         "compare-z1.svg",
         "compare-u.png",
+        "compare-drift.svg",
         "report.html",
         "adaptive/report.html",
     ] {

@@ -10,13 +10,14 @@ use crate::Error;
 use std::fmt::Write as _;
 use std::path::Path;
 use tsfuzzy::scenario::{
-    ActuatorSpec, ControllerKind, DeadZoneSpec, InverseSpec, LawSpec, Scenario,
+    ActuatorSpec, ConsequentsSpec, ControllerKind, DeadZoneSpec, InverseSpec, LawSpec,
+    ModificationSpec, Scenario,
 };
 use tsfuzzy::setup::{Setup, DEFAULT_SMOOTH_WIDTH};
 use tsfuzzy::sim::Summary;
 
 /// The variants' names, in table order.
-pub const VARIANTS: [&str; 8] = [
+pub const VARIANTS: [&str; 10] = [
     "adaptive",
     "fixed-model",
     "no-compensation",
@@ -25,7 +26,13 @@ pub const VARIANTS: [&str; 8] = [
     "linear-feedback",
     "feedback-linearization",
     "dead-zone-mismatch",
+    "sigma-modification",
+    "affine",
 ];
+
+/// The sigma of the `sigma-modification` variant when the scenario gives
+/// none (scheme §11).
+pub const DEFAULT_SIGMA: f64 = 0.05;
 
 /// The variants of `base`, each differing from it exactly in what its name
 /// says:
@@ -129,7 +136,103 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
     };
     named("dead-zone-mismatch", &mut v);
     out.push(("dead-zone-mismatch".into(), v));
+    out.extend(estimator_variants(base));
     out
+}
+
+/// The robust-law and consequent variants (scheme §11, §12): sigma-
+/// modification (the scenario's `sigma`, else [`DEFAULT_SIGMA`]; "pure-laws"
+/// when the scenario already uses a modification) and affine consequents
+/// (`gamma_c` the scenario's, else `gamma_a`, `c_hat0` linearized;
+/// "linear-consequents" when it is already affine). A variant whose set-up
+/// fails (e.g. a plant without `a(z)` for linearized constants) is left out.
+fn estimator_variants(base: &Scenario) -> Vec<(String, Scenario)> {
+    let named = |label: &str, mut s: Scenario| {
+        s.name = format!("{}-{label}", base.name);
+        (label.to_string(), s)
+    };
+    let mut out = Vec::new();
+    let mut v = base.clone();
+    let label = if v.estimator.modification == ModificationSpec::None {
+        v.estimator.modification = ModificationSpec::Sigma;
+        v.estimator.sigma = Some(base.estimator.sigma.unwrap_or(DEFAULT_SIGMA));
+        v.estimator.nu = None;
+        "sigma-modification"
+    } else {
+        v.estimator.modification = ModificationSpec::None;
+        v.estimator.sigma = None;
+        v.estimator.nu = None;
+        "pure-laws"
+    };
+    out.push(named(label, v));
+    let mut v = base.clone();
+    let label = if v.estimator.consequents == ConsequentsSpec::Linear {
+        v.estimator.consequents = ConsequentsSpec::Affine;
+        if v.estimator.gamma_c.is_none() {
+            v.estimator.gamma_c = Some(base.estimator.gamma_a.clone());
+        }
+        "affine"
+    } else {
+        v.estimator.consequents = ConsequentsSpec::Linear;
+        v.estimator.gamma_c = None;
+        v.estimator.c_hat0 = None;
+        "linear-consequents"
+    };
+    out.push(named(label, v));
+    out.retain(|(_, s)| Setup::new(s).is_ok());
+    out
+}
+
+/// Which laws a variant's scenario uses, in a few words for the table:
+/// the controller kind or the fuzzy law, the inverse, the adaptive laws and
+/// the consequents.
+pub fn laws(s: &Scenario) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    match s.controller.kind {
+        ControllerKind::LinearFeedback => return "linear feedback (nominal model)".into(),
+        ControllerKind::FeedbackLinearization => {
+            return "feedback linearization (nominal model)".into()
+        }
+        ControllerKind::AdaptiveFuzzy => {}
+    }
+    parts.push(
+        match s.controller.law {
+            LawSpec::Paper => "paper law",
+            LawSpec::CertaintyEquivalence => "CE law",
+        }
+        .into(),
+    );
+    parts.push(
+        match s.controller.inverse {
+            InverseSpec::Exact => "exact inverse",
+            InverseSpec::Smooth => "smooth inverse",
+        }
+        .into(),
+    );
+    let e = &s.estimator;
+    if !e.adapt {
+        parts.push("frozen".into());
+    } else {
+        parts.push(match e.modification {
+            ModificationSpec::None => "pure gradient".into(),
+            ModificationSpec::Sigma => format!("sigma {}", e.sigma.unwrap_or(f64::NAN)),
+            ModificationSpec::E => format!("e-mod nu {}", e.nu.unwrap_or(f64::NAN)),
+        });
+        if let Some(d) = e.adapt_deadzone {
+            parts.push(format!("dead-zone {d}"));
+        }
+        if e.a_hat_max.is_some() || e.b_hat_max.is_some() {
+            parts.push("bounds".into());
+        }
+    }
+    parts.push(
+        match e.consequents {
+            ConsequentsSpec::Linear => "linear",
+            ConsequentsSpec::Affine => "affine",
+        }
+        .into(),
+    );
+    parts.join(", ")
 }
 
 /// One variant's outcome.
@@ -137,6 +240,8 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
 pub struct Row {
     /// The variant's name.
     pub variant: String,
+    /// Which laws it used ([`laws`]).
+    pub laws: String,
     /// Its run summary.
     pub summary: Summary,
 }
@@ -156,6 +261,7 @@ pub fn csv_header(n: usize) -> Vec<String> {
             .filter(|m| m.quality)
             .map(|m| m.name.to_string()),
     );
+    c.push("laws".into());
     c
 }
 
@@ -178,13 +284,14 @@ pub fn csv_line(row: &Row) -> String {
             .filter(|m| m.quality)
             .map(|m| m.csv_field(s)),
     );
+    f.push(format!("\"{}\"", row.laws.replace('"', "\"\"")));
     f.join(",")
 }
 
 /// The comparison as a markdown table.
 pub fn markdown_table(rows: &[Row]) -> String {
     let mut t = String::from(
-        "| variant | diverged | final \\|z\\| | max \\|u\\| | IAE z1 | ISE z1 | TV u | settling z1 [s] |\n|---|---|---|---|---|---|---|---|\n",
+        "| variant | diverged | final \\|z\\| | max \\|u\\| | IAE z1 | ISE z1 | TV u | settling z1 [s] | laws |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let s = &r.summary;
@@ -198,7 +305,7 @@ pub fn markdown_table(rows: &[Row]) -> String {
         };
         let _ = writeln!(
             t,
-            "| {} | {div} | {:.3e} | {:.4} | {:.4} | {:.4} | {:.2} | {} |",
+            "| {} | {div} | {:.3e} | {:.4} | {:.4} | {:.4} | {:.2} | {} | {} |",
             r.variant,
             s.final_z_norm,
             s.max_abs_u,
@@ -206,7 +313,8 @@ pub fn markdown_table(rows: &[Row]) -> String {
             s.ise_z1,
             s.total_variation_u,
             s.settling_time_z1
-                .map_or("never".into(), |v| format!("{v:.3}"))
+                .map_or("never".into(), |v| format!("{v:.3}")),
+            r.laws
         );
     }
     t
@@ -223,6 +331,7 @@ pub fn run_compare(base: &Scenario, dir: &Path) -> Result<Vec<Row>, Error> {
         let summary = crate::run_to_dir(&setup, &dir.join(&name))?;
         rows.push(Row {
             variant: name,
+            laws: laws(&scenario),
             summary,
         });
     }
@@ -247,6 +356,7 @@ pub fn run_compare(base: &Scenario, dir: &Path) -> Result<Vec<Row>, Error> {
 pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
     let mut z1 = Vec::new();
     let mut u = Vec::new();
+    let mut drifts = Vec::new();
     for r in rows {
         let Ok(data) = RunData::load(&dir.join(&r.variant)) else {
             continue;
@@ -260,6 +370,27 @@ pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
         };
         z1.push(mk("z1"));
         u.push(mk("u"));
+        // the fuzzy variants' estimates, on a log scale (a burst would
+        // flatten every other line), up to where they left 1e3
+        let fuzzy = data.scenario.controller.kind == ControllerKind::AdaptiveFuzzy;
+        if let (true, Some(d)) = (fuzzy, drift(&data)) {
+            let y = d
+                .iter()
+                .map(|x| {
+                    if *x > 0.0 && *x <= 1e3 {
+                        x.log10()
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect();
+            drifts.push(Series {
+                name: r.variant.clone(),
+                x: t.clone(),
+                y,
+                dashed: false,
+            });
+        }
     }
     let fig = |file: &str, title: &str, y: &str, series| Figure {
         file: file.into(),
@@ -272,5 +403,32 @@ pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
     vec![
         fig("compare-z1", "z1 of every variant", "z1", z1),
         fig("compare-u", "control input u of every variant", "u", u),
+        fig(
+            "compare-drift",
+            "How far the estimates moved: log10 |theta(t) - theta(0)| (cut at 1e3)",
+            "log10 |theta - theta(0)|",
+            drifts,
+        ),
     ]
+}
+
+/// `|theta(t) - theta(0)|` (Euclidean, over every `a_hat`, `b_hat` and
+/// `c_hat` column) of a run, or `None` when nothing adapts in it.
+pub fn drift(data: &RunData) -> Option<Vec<f64>> {
+    let cols: Vec<&[f64]> = data
+        .columns
+        .iter()
+        .filter(|c| c.starts_with("a_hat_") || c.starts_with("b_hat_") || c.starts_with("c_hat_"))
+        .filter_map(|c| data.col(c))
+        .collect();
+    let rows = cols.first()?.len();
+    let d: Vec<f64> = (0..rows)
+        .map(|k| {
+            cols.iter()
+                .map(|c| (c[k] - c[0]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    d.iter().any(|x| *x != 0.0).then_some(d)
 }

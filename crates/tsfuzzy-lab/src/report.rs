@@ -122,7 +122,7 @@ pub fn compare_html(
         "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n\
          <title>tsfuzzy compare: {name}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>tsfuzzy compare: {name}</h1>\n\
          <h2 id=\"table\">Variants</h2>\n<table>\n<tr><th>variant</th><th>diverged</th><th>final |z|</th><th>max |u|</th>\
-         <th>IAE z1</th><th>ISE z1</th><th>TV u</th><th>settling z1 [s]</th></tr>\n"
+         <th>IAE z1</th><th>ISE z1</th><th>TV u</th><th>settling z1 [s]</th><th>laws</th></tr>\n"
     );
     for r in rows {
         let s = &r.summary;
@@ -137,13 +137,14 @@ pub fn compare_html(
         let _ = writeln!(
             h,
             "<tr><td><a href=\"{v}/report.html\">{v}</a></td><td>{div}</td><td>{:.3e}</td><td>{:.4}</td><td>{:.4}</td>\
-             <td>{:.4}</td><td>{:.2}</td><td>{}</td></tr>",
+             <td>{:.4}</td><td>{:.2}</td><td>{}</td><td>{}</td></tr>",
             s.final_z_norm,
             s.max_abs_u,
             s.iae_z1,
             s.ise_z1,
             s.total_variation_u,
             fmt_opt(s.settling_time_z1),
+            escape(&r.laws),
             v = escape(&r.variant),
         );
     }

@@ -1,6 +1,7 @@
 //! `tsfuzzy compare`: every variant differs from the base exactly in what
 //! its name says, reruns of a saved variant reproduce its row, the ideal
-//! feedback-linearization design converges, and the table has eight rows.
+//! feedback-linearization design converges, and the table has a row per
+//! variant.
 
 use std::collections::BTreeSet;
 use tsfuzzy::output::NullSink;
@@ -41,7 +42,7 @@ fn as_value(s: &Scenario) -> toml::Value {
 #[test]
 fn each_variant_differs_from_the_base_exactly_in_its_name() {
     let base = Scenario::paper();
-    let expected: [(&str, &[&str]); 8] = [
+    let expected: [(&str, &[&str]); 10] = [
         ("adaptive", &[]),
         ("fixed-model", &["estimator.adapt"]),
         (
@@ -57,6 +58,11 @@ fn each_variant_differs_from_the_base_exactly_in_its_name() {
         // the paper's model already equals the actuator: only the kind moves
         ("feedback-linearization", &["controller.kind"]),
         ("dead-zone-mismatch", &["deadzone.br", "deadzone.bl"]),
+        (
+            "sigma-modification",
+            &["estimator.modification", "estimator.sigma"],
+        ),
+        ("affine", &["estimator.consequents", "estimator.gamma_c"]),
     ];
     let vs = variants(&base);
     assert_eq!(
@@ -80,6 +86,35 @@ fn each_variant_differs_from_the_base_exactly_in_its_name() {
         Some((1.0, 0.0, 0.0))
     );
     assert_eq!(vs[3].1.controller.smooth_width, Some(0.01));
+    assert_eq!(
+        vs[8].1.estimator.sigma,
+        Some(tsfuzzy_lab::compare::DEFAULT_SIGMA)
+    );
+    // the affine variant adapts c_hat as fast as a_hat
+    assert_eq!(
+        vs[9].1.estimator.gamma_c.as_ref(),
+        Some(&base.estimator.gamma_a)
+    );
+}
+
+#[test]
+fn the_table_says_which_laws_each_variant_used() {
+    let vs = variants(&Scenario::paper());
+    let laws: Vec<String> = vs
+        .iter()
+        .map(|(_, s)| tsfuzzy_lab::compare::laws(s))
+        .collect();
+    assert_eq!(laws[0], "paper law, exact inverse, pure gradient, linear");
+    assert_eq!(laws[1], "paper law, exact inverse, frozen, linear");
+    assert_eq!(laws[8], "paper law, exact inverse, sigma 0.05, linear");
+    assert_eq!(laws[9], "paper law, exact inverse, pure gradient, affine");
+    assert!(laws[5].starts_with("linear feedback"));
+    // a scenario that already uses sigma is compared with the pure laws
+    let mut sig = Scenario::paper();
+    sig.estimator.modification = tsfuzzy::scenario::ModificationSpec::Sigma;
+    sig.estimator.sigma = Some(0.2);
+    let names: Vec<String> = variants(&sig).into_iter().map(|(n, _)| n).collect();
+    assert!(names.contains(&"pure-laws".to_string()), "{names:?}");
 }
 
 #[test]
@@ -90,15 +125,15 @@ fn feedback_linearization_is_the_ideal_and_converges() {
 }
 
 #[test]
-fn compare_writes_eight_reproducible_rows() {
+fn compare_writes_reproducible_rows() {
     let dir = std::env::temp_dir().join(format!("tsfuzzy-compare-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mut base = Scenario::paper();
     base.simulation.duration = 3.0;
     let rows = run_compare(&base, &dir).unwrap();
-    assert_eq!(rows.len(), 8);
+    assert_eq!(rows.len(), VARIANTS.len());
     let table = markdown_table(&rows);
-    assert_eq!(table.lines().count(), 2 + 8);
+    assert_eq!(table.lines().count(), 2 + VARIANTS.len());
     for v in VARIANTS {
         assert!(
             table.contains(&format!("| {v} |")),
@@ -108,7 +143,7 @@ fn compare_writes_eight_reproducible_rows() {
     let csv = std::fs::read_to_string(dir.join("compare.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next().unwrap(), csv_header(4).join(","));
-    assert_eq!(lines.count(), 8);
+    assert_eq!(lines.count(), VARIANTS.len());
     // each variant's saved scenario reproduces its row
     for row in &rows {
         let saved = Scenario::from_path(&dir.join(&row.variant).join("scenario.toml")).unwrap();
@@ -135,10 +170,10 @@ fn mixed_sign_gains_leave_out_the_certainty_equivalence_variant() {
     base = Scenario::from_toml(&text).unwrap();
     let vs = variants(&base);
     let names: Vec<&str> = vs.iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(vs.len(), 7, "{names:?}");
+    assert_eq!(vs.len(), VARIANTS.len() - 1, "{names:?}");
     assert!(!names.contains(&"certainty-equivalence"));
     for (name, sc) in &vs {
         assert!(Setup::new(sc).is_ok(), "{name}");
     }
-    assert_eq!(variants(&Scenario::paper()).len(), 8);
+    assert_eq!(variants(&Scenario::paper()).len(), VARIANTS.len());
 }
