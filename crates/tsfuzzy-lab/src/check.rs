@@ -133,6 +133,9 @@ pub struct Report {
     pub effective_gamma_a: Option<Vec<f64>>,
     /// `gamma_b_i |p1|` per rule.
     pub effective_gamma_b: Option<Vec<f64>>,
+    /// The estimator's laws in words (scheme §5, §11, §12), when valid.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub laws: Option<String>,
 }
 
 const GROUPS: &[(&str, &[&str])] = &[
@@ -173,6 +176,29 @@ fn warn(w: &mut Vec<Issue>, key: &str, msg: String) {
 /// Warnings for a scenario that validated.
 fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
     let mut w = Vec::new();
+    let est = &s.estimator;
+    if !est.adapt
+        && (est.modification != tsfuzzy::scenario::ModificationSpec::None
+            || est.adapt_deadzone.is_some()
+            || est.gamma_c.is_some())
+    {
+        warn(
+            &mut w,
+            "estimator.adapt",
+            "is false: the modification, the adaptation dead-zone and gamma_c have nothing to act on".into(),
+        );
+    }
+    if s.noise.is_some()
+        && est.adapt
+        && est.modification == tsfuzzy::scenario::ModificationSpec::None
+        && est.adapt_deadzone.is_none()
+    {
+        warn(
+            &mut w,
+            "estimator.modification",
+            "the pure gradient laws under measurement noise can let the estimates drift over long runs; consider \"sigma\" or \"e\" (docs/robust-laws.md)".into(),
+        );
+    }
     let sim = &s.simulation;
     let fastest = setup
         .design()
@@ -299,6 +325,7 @@ impl Report {
             p1_norm: None,
             effective_gamma_a: None,
             effective_gamma_b: None,
+            laws: None,
         }
     }
 
@@ -382,9 +409,44 @@ impl Report {
                 r.effective_gamma_b = Some(setup.gamma_b().iter().map(|g| g * norm).collect());
             }
             r.warnings = warnings(s, setup);
+            r.laws = Some(laws_text(setup));
         }
         r
     }
+}
+
+/// The adaptive laws a set-up uses, in words.
+fn laws_text(setup: &Setup) -> String {
+    use tsfuzzy_core::robust::Modification;
+    let d = setup.controller_data();
+    if !d.adapt {
+        return "frozen estimates (adapt = false): z_hat runs, a_hat and b_hat stay at theta(0)"
+            .into();
+    }
+    let mut parts = vec![match d.modification {
+        Modification::None => "pure gradient laws (the paper's)".to_string(),
+        Modification::Sigma(x) => format!("sigma-modification, sigma = {}", num(x)),
+        Modification::E(x) => format!("e-modification, nu = {}", num(x)),
+    }];
+    if d.adapt_deadzone > 0.0 {
+        parts.push(format!(
+            "adaptation dead-zone |s| < {}",
+            num(d.adapt_deadzone)
+        ));
+    }
+    parts.push("b_min projection".into());
+    if let Some(m) = d.a_hat_max {
+        parts.push(format!("|a_hat_ij| <= {}", num(m)));
+    }
+    if !d.b_hat_max.is_empty() {
+        parts.push(format!("|b_hat_i| <= {}", list(&d.b_hat_max)));
+    }
+    parts.push(if d.gamma_c.is_empty() {
+        "linear consequents".into()
+    } else {
+        format!("affine consequents, c_hat0 = {}", list(setup.c_hat0()))
+    });
+    parts.join("; ")
 }
 
 /// A number in 7 significant digits, fixed or scientific as fits, without
@@ -536,6 +598,9 @@ impl fmt::Display for Report {
             writeln!(f, "effective adaptation gains gamma_i |p1|:")?;
             writeln!(f, "  a: {}", list(ga))?;
             writeln!(f, "  b: {}", list(gb))?;
+        }
+        if let Some(l) = &self.laws {
+            writeln!(f, "adaptive laws: {l}")?;
         }
         if !self.warnings.is_empty() {
             writeln!(f, "warnings:")?;
