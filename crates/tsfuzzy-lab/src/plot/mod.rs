@@ -239,6 +239,18 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
         ],
         ..Figure::default()
     });
+    if run.col("c_hat_1").is_some() {
+        out.push(Figure {
+            file: "c-hat".into(),
+            title: "Estimated constants c_hat_i (affine consequents)".into(),
+            x_label: "t [s]".into(),
+            y_label: "c_hat_i".into(),
+            series: (1..=r)
+                .map(|i| series(format!("rule {i}"), &t, col(&format!("c_hat_{i}")), false))
+                .collect(),
+            ..Figure::default()
+        });
+    }
     out.extend(world_figures(run, &t, &zu, &uu));
     out
 }
