@@ -18,6 +18,15 @@
 // `integrator`: one classic RK4 estimator step.
 #define TSFUZZY_INTEGRATOR_RK4 1
 
+// `TsfuzzyConfig::modification`: the paper's pure gradient laws.
+#define TSFUZZY_MODIFICATION_NONE 0
+
+// `TsfuzzyConfig::modification`: sigma-modification, `leakage` = sigma.
+#define TSFUZZY_MODIFICATION_SIGMA 1
+
+// `TsfuzzyConfig::modification`: e-modification, `leakage` = nu.
+#define TSFUZZY_MODIFICATION_E 2
+
 // Largest state dimension (and premise count).
 #define TSFUZZY_MAX_STATES 16
 
@@ -95,6 +104,23 @@ typedef struct TsfuzzyConfig {
   const double *b_hat0;
   // `TSFUZZY_INTEGRATOR_EULER` or `TSFUZZY_INTEGRATOR_RK4`.
   uint32_t integrator;
+  // The robust laws (scheme §11): `TSFUZZY_MODIFICATION_NONE` (0, the
+  // paper's), `_SIGMA` or `_E`. Every field from here on is 0 or NULL
+  // for the paper's scheme: zero-initialize the configuration.
+  uint32_t modification;
+  // sigma (with `_SIGMA`) or nu (with `_E`), > 0; unused with `_NONE`.
+  double leakage;
+  // The adaptation dead-zone delta >= 0 (0: none).
+  double adapt_deadzone;
+  // A bound on every `|a_hat_ij|`, > 0 (0: none).
+  double a_hat_max;
+  // `R` bounds on `|b_hat_i|`, each above `b_min_i`, or NULL for none.
+  const double *b_hat_max;
+  // Affine consequents (scheme §12): `R` gains of `c_hat` (>= 0), or
+  // NULL for the paper's linear consequents.
+  const double *gamma_c;
+  // Initial `c_hat` (`R`; required with `gamma_c`).
+  const double *c_hat0;
 } TsfuzzyConfig;
 
 // A controller: caller-allocated, fixed size, filled by [`tsfuzzy_init`]
@@ -139,7 +165,10 @@ extern "C" {
 // The number of values (`double` or `float`) the storage array of a
 // controller with configuration `cfg` needs, written to `*len`:
 // `sum(counts) + 2n + 3R + (n + R n + R) + R + scratch`, where scratch is
-// `(n + R n + R) + R` for Euler and `5 (n + R n + R) + R` for RK4.
+// `(n + R n + R) + R` for Euler and `5 (n + R n + R) + R` for RK4; the
+// extensions add `R` for `b_hat_max`, `R` for `gamma_c` and `R` in every
+// estimate vector for affine consequents, and a copy of the estimate
+// vector (`theta(0)`) for a modification.
 //
 // # Safety
 // `cfg` is NULL or points to a configuration whose `premises` and

@@ -9,6 +9,7 @@ use core::mem::{align_of, size_of, MaybeUninit};
 use tsfuzzy_core::controller::{ControllerParams, Estimates};
 use tsfuzzy_core::discrete::{DiscreteController, Integrator};
 use tsfuzzy_core::real::Real;
+use tsfuzzy_core::robust::{Modification, Options};
 use tsfuzzy_core::{Controller, CoreError, DeadZone, Inverse, Law, Layout, RuleBase, MAX_STATES};
 
 const MAGIC_F64: u64 = 0x7473_667a_7a79_3634; // "tsfzzy64"
@@ -28,6 +29,8 @@ pub(crate) struct Inner<T: Real> {
     pub(crate) inverse: Inverse<T>,
     pub(crate) adapt: bool,
     pub(crate) integrator: Integrator,
+    /// The estimator's extensions (scheme §11, §12).
+    pub(crate) ext: Extensions<T>,
     pub(crate) storage: *mut T,
     pub(crate) storage_len: usize,
     pub(crate) last_error: Option<CoreError>,
@@ -61,6 +64,52 @@ impl Magic for f32 {
     const FAILED: u64 = FAILED_F32;
 }
 
+/// The estimator's extensions of a configuration (scheme §11, §12): what
+/// the controller words hold; the arrays live in the storage.
+#[derive(Clone, Copy)]
+pub(crate) struct Extensions<T> {
+    pub(crate) modification: Modification<T>,
+    pub(crate) adapt_deadzone: T,
+    pub(crate) a_hat_max: Option<T>,
+    /// `b_hat_max` given (`R` values in the storage).
+    pub(crate) b_max: bool,
+    /// Affine consequents (`gamma_c` in the storage, `c_hat` in theta).
+    pub(crate) affine: bool,
+}
+
+impl<T: Real> Extensions<T> {
+    /// None of them: the paper's scheme.
+    pub(crate) fn none() -> Self {
+        Extensions {
+            modification: Modification::None,
+            adapt_deadzone: T::ZERO,
+            a_hat_max: None,
+            b_max: false,
+            affine: false,
+        }
+    }
+
+    /// What the storage must hold for them.
+    pub(crate) fn sizes(&self) -> ExtSizes {
+        ExtSizes {
+            b_max: self.b_max,
+            affine: self.affine,
+            theta0: !matches!(self.modification, Modification::None),
+        }
+    }
+}
+
+/// Which optional parts the storage holds.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct ExtSizes {
+    /// `b_hat_max` (`R`).
+    pub(crate) b_max: bool,
+    /// `gamma_c` (`R`) and `c_hat` in theta (`R`).
+    pub(crate) affine: bool,
+    /// A copy of `theta(0)` for the modification's leakage.
+    pub(crate) theta0: bool,
+}
+
 /// Where each part lives in the storage array.
 #[derive(Clone, Copy)]
 pub(crate) struct StorageLayout {
@@ -70,7 +119,13 @@ pub(crate) struct StorageLayout {
     pub(crate) gamma_a: usize,
     pub(crate) gamma_b: usize,
     pub(crate) b_min: usize,
-    /// The estimates `[z_hat | a_hat | b_hat]` (see [`Layout`]).
+    /// `b_hat_max` (`R` or none).
+    pub(crate) b_hat_max: usize,
+    /// `gamma_c` (`R` or none).
+    pub(crate) gamma_c: usize,
+    /// `theta(0)` (a whole estimate vector, or none).
+    pub(crate) theta0: usize,
+    /// The estimates `[z_hat | a_hat | b_hat | c_hat]` (see [`Layout`]).
     pub(crate) theta: usize,
     pub(crate) h: usize,
     pub(crate) scratch: usize,
@@ -85,8 +140,10 @@ impl StorageLayout {
         r: usize,
         peaks: usize,
         integrator: Integrator,
+        ext: ExtSizes,
     ) -> Option<StorageLayout> {
-        let theta_len = Layout::checked_len(n, r)?;
+        let c = if ext.affine { r } else { 0 };
+        let theta_len = Layout::checked_len(n, r)?.checked_add(c)?;
         let mut at = 0usize;
         let mut take = |len: usize| -> Option<usize> {
             let start = at;
@@ -100,6 +157,9 @@ impl StorageLayout {
             gamma_a: take(r)?,
             gamma_b: take(r)?,
             b_min: take(r)?,
+            b_hat_max: take(if ext.b_max { r } else { 0 })?,
+            gamma_c: take(c)?,
+            theta0: take(if ext.theta0 { theta_len } else { 0 })?,
             theta: take(theta_len)?,
             h: take(r)?,
             scratch: take(integrator.scratch_len(theta_len, r))?,
@@ -125,6 +185,7 @@ impl<T: Magic> Inner<T> {
             inverse: Inverse::Exact,
             adapt: false,
             integrator: Integrator::Euler,
+            ext: Extensions::none(),
             storage: core::ptr::null_mut(),
             storage_len: 0,
             last_error: Some(error),
@@ -140,7 +201,7 @@ impl<T: Magic> Inner<T> {
 
     /// The layout of the estimates in `theta`.
     pub(crate) fn estimates(&self) -> Layout {
-        Layout::new(self.n, self.r)
+        Layout::with_affine(self.n, self.r, self.ext.affine)
     }
 
     /// The storage as a slice.
@@ -158,6 +219,7 @@ impl<T: Magic> Inner<T> {
             self.r,
             self.counts[..self.np].iter().sum(),
             self.integrator,
+            self.ext.sizes(),
         )
     }
 
@@ -175,13 +237,15 @@ impl<T: Magic> Inner<T> {
         })?;
         let (n, np) = (self.n, self.np);
         let (premises, counts) = (self.premises, self.counts);
-        let (model, law, inverse, adapt, integrator) = (
+        let (model, law, inverse, adapt, integrator, ext) = (
             self.model,
             self.law,
             self.inverse,
             self.adapt,
             self.integrator,
+            self.ext,
         );
+        let est = self.estimates();
         // SAFETY: forwarded from the caller.
         let st = unsafe { self.storage() };
         let (params, rest) = st.split_at_mut(l.theta);
@@ -199,10 +263,22 @@ impl<T: Magic> Inner<T> {
                 inverse,
                 gamma_a: &params[l.gamma_a..l.gamma_b],
                 gamma_b: &params[l.gamma_b..l.b_min],
-                b_min: &params[l.b_min..l.theta],
+                b_min: &params[l.b_min..l.b_hat_max],
                 adapt,
             },
         )?;
+        let theta0 = &params[l.theta0..l.theta];
+        let part = |r: core::ops::Range<usize>| theta0.get(r).unwrap_or_default();
+        let ctrl = ctrl.with_options(Options {
+            modification: ext.modification,
+            adapt_deadzone: ext.adapt_deadzone,
+            a_hat_max: ext.a_hat_max,
+            b_hat_max: &params[l.b_hat_max..l.gamma_c],
+            a_hat0: part(est.a_hat()),
+            b_hat0: part(est.b_hat()),
+            gamma_c: &params[l.gamma_c..l.theta0],
+            c_hat0: part(est.c_hat()),
+        })?;
         Ok(f(
             DiscreteController::new(ctrl, integrator),
             theta,

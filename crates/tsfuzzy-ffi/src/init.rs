@@ -2,15 +2,17 @@
 //! storage size, then the copy of the configuration into the storage.
 
 use crate::boundary::{fill, guard, slice, theta_not_finite};
-use crate::handle::{estimates_in, Inner, Magic, StorageLayout};
+use crate::handle::{estimates_in, Extensions, Inner, Magic, StorageLayout};
 use crate::message::status_of;
 use crate::types::{
     TsfuzzyConfig, TsfuzzyController, TsfuzzyStatus, TSFUZZY_INTEGRATOR_EULER,
     TSFUZZY_INTEGRATOR_RK4, TSFUZZY_LAW_CERTAINTY_EQUIVALENCE, TSFUZZY_LAW_PAPER,
+    TSFUZZY_MODIFICATION_E, TSFUZZY_MODIFICATION_NONE, TSFUZZY_MODIFICATION_SIGMA,
 };
 use core::mem::MaybeUninit;
 use tsfuzzy_core::discrete::Integrator;
 use tsfuzzy_core::real::Real;
+use tsfuzzy_core::robust::Modification;
 use tsfuzzy_core::{CoreError, DeadZone, Inverse, Law, Layout, MAX_STATES};
 
 #[cfg(doc)]
@@ -83,6 +85,31 @@ unsafe fn sizes(cfg: &TsfuzzyConfig) -> Result<(usize, usize, Integrator), Failu
     Ok((r, peaks, integrator))
 }
 
+/// The estimator's extensions of `cfg` (scheme §11, §12), in `T`; their
+/// values are checked when the controller is built.
+fn extensions<T: Real>(cfg: &TsfuzzyConfig) -> Result<Extensions<T>, Failure> {
+    let modification = match cfg.modification {
+        TSFUZZY_MODIFICATION_NONE => Modification::None,
+        TSFUZZY_MODIFICATION_SIGMA => Modification::Sigma(T::from_f64(cfg.leakage)),
+        TSFUZZY_MODIFICATION_E => Modification::E(T::from_f64(cfg.leakage)),
+        _ => {
+            return Err(bad(
+                "modification must be TSFUZZY_MODIFICATION_NONE, _SIGMA or _E",
+            ))
+        }
+    };
+    if !cfg.gamma_c.is_null() && cfg.c_hat0.is_null() {
+        return Err(null("c_hat0 (affine consequents need it with gamma_c)"));
+    }
+    Ok(Extensions {
+        modification,
+        adapt_deadzone: T::from_f64(cfg.adapt_deadzone),
+        a_hat_max: (cfg.a_hat_max != 0.0).then(|| T::from_f64(cfg.a_hat_max)),
+        b_max: !cfg.b_hat_max.is_null(),
+        affine: !cfg.gamma_c.is_null(),
+    })
+}
+
 /// A NULL pointer where `what` is required.
 fn null(what: &'static str) -> Failure {
     (TsfuzzyStatus::NullPointer, CoreError::Value { what })
@@ -96,7 +123,10 @@ fn bad(what: &'static str) -> Failure {
 /// The number of values (`double` or `float`) the storage array of a
 /// controller with configuration `cfg` needs, written to `*len`:
 /// `sum(counts) + 2n + 3R + (n + R n + R) + R + scratch`, where scratch is
-/// `(n + R n + R) + R` for Euler and `5 (n + R n + R) + R` for RK4.
+/// `(n + R n + R) + R` for Euler and `5 (n + R n + R) + R` for RK4; the
+/// extensions add `R` for `b_hat_max`, `R` for `gamma_c` and `R` in every
+/// estimate vector for affine consequents, and a copy of the estimate
+/// vector (`theta(0)`) for a modification.
 ///
 /// # Safety
 /// `cfg` is NULL or points to a configuration whose `premises` and
@@ -113,15 +143,21 @@ pub unsafe extern "C" fn tsfuzzy_storage_len(
         // SAFETY: non-null; the caller's contract covers its arrays.
         let cfg = unsafe { &*cfg };
         // SAFETY: as above.
+        let ext = match extensions::<f64>(cfg) {
+            Ok(e) => e.sizes(),
+            Err((s, _)) => return s,
+        };
         match unsafe { sizes(cfg) } {
-            Ok((r, peaks, integrator)) => match StorageLayout::new(cfg.n, r, peaks, integrator) {
-                Some(l) => {
-                    // SAFETY: non-null, checked above.
-                    unsafe { *len = l.total };
-                    TsfuzzyStatus::Ok
+            Ok((r, peaks, integrator)) => {
+                match StorageLayout::new(cfg.n, r, peaks, integrator, ext) {
+                    Some(l) => {
+                        // SAFETY: non-null, checked above.
+                        unsafe { *len = l.total };
+                        TsfuzzyStatus::Ok
+                    }
+                    None => TsfuzzyStatus::BadDimension,
                 }
-                None => TsfuzzyStatus::BadDimension,
-            },
+            }
             Err((s, _)) => s,
         }
     })
@@ -189,8 +225,9 @@ unsafe fn build<T: Magic>(
     let cfg = unsafe { &*cfg };
     // SAFETY: as above.
     let (r, npeaks, integrator) = unsafe { sizes(cfg) }?;
+    let ext = extensions::<T>(cfg)?;
     let (n, np) = (cfg.n, cfg.premise_count);
-    let Some(layout) = StorageLayout::new(n, r, npeaks, integrator) else {
+    let Some(layout) = StorageLayout::new(n, r, npeaks, integrator, ext.sizes()) else {
         return Err((
             TsfuzzyStatus::BadDimension,
             CoreError::Value {
@@ -231,7 +268,7 @@ unsafe fn build<T: Magic>(
     let st = unsafe { core::slice::from_raw_parts_mut(storage, storage_len) };
     // SAFETY: the arrays are non-null (checked) and, by the caller's
     // contract, of their documented lengths.
-    unsafe { copy_config(cfg, st, &layout, r, npeaks) };
+    unsafe { copy_config(cfg, st, &layout, r, npeaks, ext.affine) };
     if theta_not_finite(&st[layout.theta..layout.h]) {
         return Err(bad("zhat0, a_hat0 and b_hat0 must be finite"));
     }
@@ -252,6 +289,7 @@ unsafe fn build<T: Magic>(
         inverse,
         adapt: cfg.adapt != 0,
         integrator,
+        ext,
         storage,
         storage_len: layout.total,
         last_error: None,
@@ -333,9 +371,10 @@ unsafe fn copy_config<T: Real>(
     layout: &StorageLayout,
     r: usize,
     npeaks: usize,
+    affine: bool,
 ) {
     let n = cfg.n;
-    let est = Layout::new(n, r);
+    let est = Layout::with_affine(n, r, affine);
     // SAFETY: the caller's contract gives each array its documented length.
     unsafe {
         fill(&mut st[layout.peaks..layout.a_d], slice(cfg.peaks, npeaks));
@@ -346,11 +385,31 @@ unsafe fn copy_config<T: Real>(
             slice(cfg.gamma_a, r),
         );
         fill(&mut st[layout.gamma_b..layout.b_min], slice(cfg.gamma_b, r));
-        fill(&mut st[layout.b_min..layout.theta], slice(cfg.b_min, r));
+        fill(&mut st[layout.b_min..layout.b_hat_max], slice(cfg.b_min, r));
+        if layout.gamma_c > layout.b_hat_max {
+            fill(
+                &mut st[layout.b_hat_max..layout.gamma_c],
+                slice(cfg.b_hat_max, r),
+            );
+        }
+        if layout.theta0 > layout.gamma_c {
+            fill(
+                &mut st[layout.gamma_c..layout.theta0],
+                slice(cfg.gamma_c, r),
+            );
+        }
         let th = &mut st[layout.theta..layout.h];
         fill(&mut th[est.z_hat()], slice(cfg.zhat0, est.z_hat().len()));
         fill(&mut th[est.a_hat()], slice(cfg.a_hat0, est.a_hat().len()));
         fill(&mut th[est.b_hat()], slice(cfg.b_hat0, est.b_hat().len()));
+        if affine {
+            fill(&mut th[est.c_hat()], slice(cfg.c_hat0, est.c_hat().len()));
+        }
+    }
+    // theta(0), for the modification's leakage
+    if layout.theta > layout.theta0 {
+        let (head, tail) = st.split_at_mut(layout.theta);
+        head[layout.theta0..layout.theta].copy_from_slice(&tail[..layout.theta - layout.theta0]);
     }
     // the weights and the scratch start at zero
     st[layout.h..layout.total]

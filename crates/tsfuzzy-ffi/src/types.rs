@@ -45,6 +45,12 @@ pub const TSFUZZY_LAW_CERTAINTY_EQUIVALENCE: u32 = 1;
 pub const TSFUZZY_INTEGRATOR_EULER: u32 = 0;
 /// `integrator`: one classic RK4 estimator step.
 pub const TSFUZZY_INTEGRATOR_RK4: u32 = 1;
+/// `TsfuzzyConfig::modification`: the paper's pure gradient laws.
+pub const TSFUZZY_MODIFICATION_NONE: u32 = 0;
+/// `TsfuzzyConfig::modification`: sigma-modification, `leakage` = sigma.
+pub const TSFUZZY_MODIFICATION_SIGMA: u32 = 1;
+/// `TsfuzzyConfig::modification`: e-modification, `leakage` = nu.
+pub const TSFUZZY_MODIFICATION_E: u32 = 2;
 /// Largest state dimension (and premise count).
 pub const TSFUZZY_MAX_STATES: usize = 16;
 /// Size of [`TsfuzzyController`] in 64-bit words.
@@ -102,6 +108,23 @@ pub struct TsfuzzyConfig {
     pub b_hat0: *const f64,
     /// `TSFUZZY_INTEGRATOR_EULER` or `TSFUZZY_INTEGRATOR_RK4`.
     pub integrator: u32,
+    /// The robust laws (scheme §11): `TSFUZZY_MODIFICATION_NONE` (0, the
+    /// paper's), `_SIGMA` or `_E`. Every field from here on is 0 or NULL
+    /// for the paper's scheme: zero-initialize the configuration.
+    pub modification: u32,
+    /// sigma (with `_SIGMA`) or nu (with `_E`), > 0; unused with `_NONE`.
+    pub leakage: f64,
+    /// The adaptation dead-zone delta >= 0 (0: none).
+    pub adapt_deadzone: f64,
+    /// A bound on every `|a_hat_ij|`, > 0 (0: none).
+    pub a_hat_max: f64,
+    /// `R` bounds on `|b_hat_i|`, each above `b_min_i`, or NULL for none.
+    pub b_hat_max: *const f64,
+    /// Affine consequents (scheme §12): `R` gains of `c_hat` (>= 0), or
+    /// NULL for the paper's linear consequents.
+    pub gamma_c: *const f64,
+    /// Initial `c_hat` (`R`; required with `gamma_c`).
+    pub c_hat0: *const f64,
 }
 
 /// What one [`tsfuzzy_step`] produced (`double`).

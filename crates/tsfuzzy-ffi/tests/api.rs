@@ -59,6 +59,13 @@ impl Cfg {
             a_hat0: self.a_hat0.as_ptr(),
             b_hat0: self.b_hat0.as_ptr(),
             integrator,
+            modification: TSFUZZY_MODIFICATION_NONE,
+            leakage: 0.0,
+            adapt_deadzone: 0.0,
+            a_hat_max: 0.0,
+            b_hat_max: null(),
+            gamma_c: null(),
+            c_hat0: null(),
         }
     }
 }
@@ -554,4 +561,97 @@ fn the_tracking_step_is_the_cores_and_checks_its_reference() {
     assert_eq!(s, TsfuzzyStatus::BadValue);
     assert!(message(&ctl).contains("yd"));
     assert_eq!(snapshot(&mut ctl), before);
+}
+
+/// The robust laws and affine consequents through the C API (scheme §11,
+/// §12) step exactly as the core's `DiscreteController` with the same
+/// options, in double; a modification without its leakage is refused.
+#[test]
+fn robust_laws_and_affine_consequents_match_the_core() {
+    use tsfuzzy_core::robust::{Modification, Options};
+    let c = Cfg::new();
+    let (b_max, gamma_c, c_hat0) = ([4.0, 4.0], [1.5, 0.5], [0.2, -0.3]);
+    for integrator in [Integrator::Euler, Integrator::Rk4] {
+        let code = match integrator {
+            Integrator::Euler => TSFUZZY_INTEGRATOR_EULER,
+            Integrator::Rk4 => TSFUZZY_INTEGRATOR_RK4,
+        };
+        let cfg = TsfuzzyConfig {
+            modification: TSFUZZY_MODIFICATION_SIGMA,
+            leakage: 0.3,
+            adapt_deadzone: 1e-4,
+            a_hat_max: 3.0,
+            b_hat_max: b_max.as_ptr(),
+            gamma_c: gamma_c.as_ptr(),
+            c_hat0: c_hat0.as_ptr(),
+            ..c.raw(code)
+        };
+        let mut len = 0;
+        assert_eq!(
+            unsafe { tsfuzzy_storage_len(&cfg, &mut len) },
+            TsfuzzyStatus::Ok
+        );
+        let mut storage = vec![0.0; len];
+        let (mut ctl, s) = init(&cfg, &mut storage);
+        assert_eq!(s, TsfuzzyStatus::Ok, "{}", message(&ctl));
+        // the core twin with the same options, over theta = [z_hat | a | b | c]
+        let theta0 = [c.zhat0.as_slice(), &c.a_hat0, &c.b_hat0, &c_hat0].concat();
+        let twin = core_twin(&c, integrator);
+        let ctrl = twin
+            .controller()
+            .with_options(Options {
+                modification: Modification::Sigma(0.3),
+                adapt_deadzone: 1e-4,
+                a_hat_max: Some(3.0),
+                b_hat_max: &b_max,
+                a_hat0: &c.a_hat0,
+                b_hat0: &c.b_hat0,
+                gamma_c: &gamma_c,
+                c_hat0: &c_hat0,
+            })
+            .unwrap();
+        let dc = DiscreteController::new(ctrl, integrator);
+        let mut theta = theta0.clone();
+        let (mut h, mut scratch) = ([0.0; 2], vec![0.0; integrator.scratch_len(theta.len(), 2)]);
+        for k in 0..200 {
+            let z = [0.8 * (0.05 * k as f64).sin(), 0.3 * (0.07 * k as f64).cos()];
+            let want = dc.step(&z, 0.01, &mut theta, &mut h, &mut scratch).unwrap();
+            let got = step_ok(&mut ctl, &z);
+            assert_eq!((got.u, got.v, got.s), (want.u, want.v, want.s), "step {k}");
+        }
+        // the estimates the C API reports are the core's z_hat, a_hat, b_hat
+        let snap = snapshot(&mut ctl);
+        assert_eq!(&snap[..8], &theta[..8]);
+        // and the bounds held
+        assert!(theta[2..6].iter().all(|a| a.abs() <= 3.0));
+    }
+    // _SIGMA with no leakage, gamma_c without c_hat0, an unknown code
+    let base = c.raw(TSFUZZY_INTEGRATOR_EULER);
+    for (cfg, want) in [
+        (
+            TsfuzzyConfig {
+                modification: TSFUZZY_MODIFICATION_SIGMA,
+                ..base
+            },
+            TsfuzzyStatus::BadValue,
+        ),
+        (
+            TsfuzzyConfig {
+                gamma_c: gamma_c.as_ptr(),
+                ..base
+            },
+            TsfuzzyStatus::NullPointer,
+        ),
+        (
+            TsfuzzyConfig {
+                modification: 9,
+                ..base
+            },
+            TsfuzzyStatus::BadValue,
+        ),
+    ] {
+        let mut storage = vec![0.0; 4096];
+        let (ctl, s) = init(&cfg, &mut storage);
+        assert_eq!(s, want, "{}", message(&ctl));
+    }
 }

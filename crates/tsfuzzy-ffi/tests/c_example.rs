@@ -150,10 +150,24 @@ fn the_c_loop_ends_where_the_rust_discrete_run_ends() {
 /// decimals back exactly).
 #[test]
 fn an_exported_c_header_configures_the_same_controller() {
-    use tsfuzzy::core::discrete::{DiscreteController, Integrator};
     let Some(cc) = compiler() else { return };
-    let setup = Setup::new(&Scenario::paper()).expect("paper");
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("export");
+    // the paper, and the paper with every estimator extension (scheme §11, §12)
+    let robust = Scenario::from_toml(&tsfuzzy::scenario::PAPER_SCENARIO_TOML.replacen(
+        "[estimator]\n",
+        "[estimator]\nmodification = \"sigma\"\nsigma = 0.05\nadapt_deadzone = 1e-6\na_hat_max = 500.0\nb_hat_max = 50.0\nconsequents = \"affine\"\ngamma_c = 2.0\n",
+        1,
+    ))
+    .expect("robust paper");
+    for (tag, sc) in [("paper", Scenario::paper()), ("robust", robust)] {
+        exported_header_matches(&cc, tag, &sc);
+    }
+}
+
+fn exported_header_matches(cc: &str, tag: &str, sc: &Scenario) {
+    use tsfuzzy::core::discrete::{DiscreteController, Integrator};
+    let cc = cc.to_string();
+    let setup = Setup::new(sc).expect("valid");
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("export-{tag}"));
     std::fs::create_dir_all(&dir).unwrap();
     let header = tsfuzzy_lab::export::c_header(&setup, "chen_yu").expect("exportable");
     std::fs::write(dir.join("chen_yu.h"), header).unwrap();
@@ -174,16 +188,11 @@ fn an_exported_c_header_configures_the_same_controller() {
     assert_eq!(nums.len(), 2 + setup.r(), "{text}");
 
     let dc = DiscreteController::new(setup.controller().unwrap(), Integrator::Euler);
-    let mut theta = [
-        setup.zhat0().to_vec(),
-        setup.a_hat0().to_vec(),
-        setup.b_hat0().to_vec(),
-    ]
-    .concat();
+    let mut theta = setup.theta0().to_vec();
     let (mut h, mut scratch) = (vec![0.0; setup.r()], vec![0.0; theta.len() + setup.r()]);
     let o = dc
         .step(&z, setup.step(), &mut theta, &mut h, &mut scratch)
         .unwrap();
-    assert_eq!((nums[0], nums[1]), (o.u, o.v), "{text}");
-    assert_eq!(&nums[2..], &theta[theta.len() - setup.r()..], "{text}");
+    assert_eq!((nums[0], nums[1]), (o.u, o.v), "{tag}: {text}");
+    assert_eq!(&nums[2..], &theta[setup.layout().b_hat()], "{tag}: {text}");
 }

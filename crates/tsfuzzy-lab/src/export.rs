@@ -262,7 +262,68 @@ pub fn rust_module(setup: &Setup) -> Result<String, ExportError> {
             }
         ),
     );
+    rust_extensions(setup, &mut s);
     Ok(s)
+}
+
+/// The estimator's extensions (scheme §11, §12), as constants for
+/// `tsfuzzy_core::robust::Options`, only when the scenario uses them (a
+/// paper controller's module is as before).
+fn rust_extensions(setup: &Setup, s: &mut String) {
+    use tsfuzzy_core::robust::Modification;
+    let d = setup.controller_data();
+    let r = setup.r();
+    let mut item = |doc: &str, decl: String| {
+        let _ = writeln!(s, "/// {doc}\npub const {decl};");
+    };
+    match d.modification {
+        Modification::None => {}
+        Modification::Sigma(x) => item(
+            "The leakage of the adaptive laws (scheme §11).",
+            format!(
+                "MODIFICATION: tsfuzzy_core::robust::Modification<f64> = tsfuzzy_core::robust::Modification::Sigma({})",
+                shortest(x)
+            ),
+        ),
+        Modification::E(x) => item(
+            "The leakage of the adaptive laws (scheme §11).",
+            format!(
+                "MODIFICATION: tsfuzzy_core::robust::Modification<f64> = tsfuzzy_core::robust::Modification::E({})",
+                shortest(x)
+            ),
+        ),
+    }
+    if d.adapt_deadzone > 0.0 {
+        item(
+            "The adaptation dead-zone delta.",
+            format!("ADAPT_DEADZONE: f64 = {}", shortest(d.adapt_deadzone)),
+        );
+    }
+    if let Some(m) = d.a_hat_max {
+        item(
+            "The bound on every |a_hat_ij|.",
+            format!("A_HAT_MAX: f64 = {}", shortest(m)),
+        );
+    }
+    if !d.b_hat_max.is_empty() {
+        item(
+            "The bounds on |b_hat_i|.",
+            format!(
+                "B_HAT_MAX: [f64; {r}] = [{}]",
+                list(&d.b_hat_max, 6, "    ")
+            ),
+        );
+    }
+    if !d.gamma_c.is_empty() {
+        item(
+            "Affine consequents: the gains of c_hat (scheme §12).",
+            format!("GAMMA_C: [f64; {r}] = [{}]", list(&d.gamma_c, 6, "    ")),
+        );
+        item(
+            "Initial c_hat (the estimate vector is [z_hat | a_hat | b_hat | c_hat]).",
+            format!("C_HAT0: [f64; {r}] = [{}]", list(setup.c_hat0(), 6, "    ")),
+        );
+    }
 }
 
 /// A C identifier from a scenario name: `chen-yu` -> `chen_yu`.
@@ -340,6 +401,13 @@ pub fn c_header(setup: &Setup, prefix: &str) -> Result<String, ExportError> {
     arr("zhat0", setup.zhat0(), 6);
     arr("a_hat0", setup.a_hat0(), n.max(1));
     arr("b_hat0", setup.b_hat0(), 6);
+    if !setup.controller_data().b_hat_max.is_empty() {
+        arr("b_hat_max", &setup.controller_data().b_hat_max, 6);
+    }
+    if setup.affine() {
+        arr("gamma_c", &setup.controller_data().gamma_c, 6);
+        arr("c_hat0", setup.c_hat0(), 6);
+    }
     let m = &setup.model();
     let _ = writeln!(
         s,
@@ -351,7 +419,7 @@ pub fn c_header(setup: &Setup, prefix: &str) -> Result<String, ExportError> {
         s,
         "/* the configuration for tsfuzzy_init / tsfuzzy_f32_init */\n\
          static inline TsfuzzyConfig {prefix}_config(void) {{\n    \
-         TsfuzzyConfig c;\n    \
+         TsfuzzyConfig c = {{0}};\n    \
          c.n = {n};\n    \
          c.premise_count = {np};\n    \
          c.premises = {prefix}_premises;\n    \
@@ -371,7 +439,7 @@ pub fn c_header(setup: &Setup, prefix: &str) -> Result<String, ExportError> {
          c.zhat0 = {prefix}_zhat0;\n    \
          c.a_hat0 = {prefix}_a_hat0;\n    \
          c.b_hat0 = {prefix}_b_hat0;\n    \
-         c.integrator = {};\n    \
+         c.integrator = {};\n{}    \
          return c;\n}}\n\n#endif /* {up}_CONFIG_H */",
         shortest(m.m),
         shortest(m.br),
@@ -389,8 +457,45 @@ pub fn c_header(setup: &Setup, prefix: &str) -> Result<String, ExportError> {
             IntegratorSpec::Euler => "TSFUZZY_INTEGRATOR_EULER",
             IntegratorSpec::Rk4 => "TSFUZZY_INTEGRATOR_RK4",
         },
+        c_extension_lines(setup, prefix),
     );
     Ok(s)
+}
+
+/// The `c.` assignments of the estimator's extensions (scheme §11, §12),
+/// only for those the scenario uses (the rest stay 0 / NULL).
+fn c_extension_lines(setup: &Setup, prefix: &str) -> String {
+    use tsfuzzy_core::robust::Modification;
+    let d = setup.controller_data();
+    let mut l = String::new();
+    let mut set = |field: &str, value: String| {
+        let _ = writeln!(l, "    c.{field} = {value};");
+    };
+    match d.modification {
+        Modification::None => {}
+        Modification::Sigma(x) => {
+            set("modification", "TSFUZZY_MODIFICATION_SIGMA".into());
+            set("leakage", shortest(x));
+        }
+        Modification::E(x) => {
+            set("modification", "TSFUZZY_MODIFICATION_E".into());
+            set("leakage", shortest(x));
+        }
+    }
+    if d.adapt_deadzone > 0.0 {
+        set("adapt_deadzone", shortest(d.adapt_deadzone));
+    }
+    if let Some(m) = d.a_hat_max {
+        set("a_hat_max", shortest(m));
+    }
+    if !d.b_hat_max.is_empty() {
+        set("b_hat_max", format!("{prefix}_b_hat_max"));
+    }
+    if !d.gamma_c.is_empty() {
+        set("gamma_c", format!("{prefix}_gamma_c"));
+        set("c_hat0", format!("{prefix}_c_hat0"));
+    }
+    l
 }
 
 #[cfg(test)]

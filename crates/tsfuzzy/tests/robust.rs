@@ -255,3 +255,33 @@ fn bad_values_name_their_keys() {
         assert!(keys.iter().any(|k| k == key), "{extra}: {keys:?}");
     }
 }
+
+/// The discrete controller (f64 and f32) runs the same laws: with every
+/// extension on, the f32 run stays on the f64 one, and both differ from the
+/// pure laws.
+#[test]
+fn discrete_control_runs_the_robust_laws_in_f64_and_f32() {
+    let base = text("chen-yu.toml").replace(
+        "control = \"continuous\"",
+        "control = \"discrete\"\nsample_period = 0.001",
+    );
+    let ext = "modification = \"e\"\nnu = 0.5\nadapt_deadzone = 1e-7\na_hat_max = 500.0\nb_hat_max = 50.0\nconsequents = \"affine\"\ngamma_c = 2.0\n";
+    let (pure, pure_rows) = simulate(&base);
+    let (d64, rows64) = simulate(&with_estimator(&base, ext));
+    let f32_text = with_estimator(&base, ext).replace(
+        "sample_period = 0.001",
+        "sample_period = 0.001\ncontroller_precision = \"f32\"",
+    );
+    let (d32, rows32) = simulate(&f32_text);
+    assert!(!pure.diverged && !d64.diverged && !d32.diverged);
+    assert_ne!(pure_rows.column("z1"), rows64.column("z1"));
+    let (a, b) = (rows64.column("z1").unwrap(), rows32.column("z1").unwrap());
+    let peak = a.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-4 * peak, "f32 drift {worst} against peak {peak}");
+    assert!(rows64.columns.iter().any(|c| c == "c_hat_9"));
+}
