@@ -87,6 +87,8 @@ pub struct Controller<'a, T = f64> {
     rules: RuleBase<'a, T>,
     p: ControllerParams<'a, T>,
     opt: Options<'a, T>,
+    /// The paper's laws exactly (no extension in use): the scheme §5 code.
+    paper: bool,
 }
 
 fn len_check(what: &'static str, expected: usize, got: usize) -> Result<(), CoreError> {
@@ -149,6 +151,7 @@ impl<'a, T: Real> Controller<'a, T> {
             rules,
             p,
             opt: Options::paper(),
+            paper: true,
         })
     }
 
@@ -156,7 +159,11 @@ impl<'a, T: Real> Controller<'a, T> {
     /// (robust laws, affine consequents), checked.
     pub fn with_options(self, opt: Options<'a, T>) -> Result<Self, CoreError> {
         opt.check(self.states(), self.rules(), self.p.b_min)?;
-        Ok(Controller { opt, ..self })
+        Ok(Controller {
+            opt,
+            paper: opt.is_paper_law() && !opt.affine(),
+            ..self
+        })
     }
 
     /// The estimator options (scheme §11, §12).
@@ -298,7 +305,7 @@ impl<'a, T: Real> Controller<'a, T> {
             d.z_hat,
         );
         let s = adaptation_signal(self.p.p1, z, est.z_hat);
-        if self.p.adapt && (self.opt.affine() || !self.opt.is_paper_law()) {
+        if self.p.adapt && !self.paper {
             let held = robust_laws(
                 &self.opt,
                 self.p.gamma_a,
