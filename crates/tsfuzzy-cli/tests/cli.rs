@@ -487,3 +487,41 @@ fn a_reader_that_goes_away_is_not_a_panic() {
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_tracking_run_leads_with_its_tracking_error() {
+    let dir = temp_dir("tracking");
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/inverted-pendulum.toml"
+    );
+    let out = run_in(&dir, &["run", scenario, "--out", "ip"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let second = stdout.lines().nth(1).unwrap_or_default();
+    assert!(
+        second.contains("tracking") && second.contains("RMS ey"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("settling"), "{stdout}");
+    // and a sweep accepts the tracking metrics
+    std::fs::write(
+        dir.join("s.toml"),
+        format!(
+            "base = \"{scenario}\"\nmetrics = [\"rms_ey_last_half\", \"max_abs_ey\"]\n[[axis]]\nkey = \"estimator.gamma_a\"\nvalues = [5.0, 10.0]\n"
+        ),
+    )
+    .unwrap();
+    let out = run_in(&dir, &["sweep", "s.toml", "--out", "sw", "--quiet"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.join("sw/sweep.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("rms_ey"), "{csv}");
+}

@@ -23,12 +23,14 @@ pub fn escape(s: &str) -> String {
     out
 }
 
+/// A number for reading (4 significant digits, no exponent from 1e-3 to
+/// 1e4), or "none".
 fn fmt_opt(v: Option<f64>) -> String {
-    v.map_or("none".into(), |x| format!("{x:.6e}"))
+    v.map_or("none".into(), tsfuzzy::output::readable)
 }
 
 fn fmt_vec(v: &[f64]) -> String {
-    let items: Vec<String> = v.iter().map(|x| format!("{x:.4e}")).collect();
+    let items: Vec<String> = v.iter().map(|x| tsfuzzy::output::readable(*x)).collect();
     format!("[{}]", items.join(", "))
 }
 
@@ -60,22 +62,23 @@ pub fn report_html(run: &RunData) -> Result<String, PlotError> {
         "completed".into()
     };
     let _ = writeln!(h, "<h2 id=\"metrics\">Metrics</h2>\n<table>");
-    let rows: Vec<(&str, String)> = vec![
+    let mut rows: Vec<(&str, String)> = vec![
         ("run", status),
         ("steps / rows", format!("{} / {}", s.steps, s.rows)),
         ("final z", fmt_vec(&s.final_z)),
-        ("final |z|", format!("{:.6e}", s.final_z_norm)),
         ("final e", fmt_vec(&s.final_e)),
-        ("max |u|", format!("{:.6e}", s.max_abs_u)),
-        ("IAE of z1", format!("{:.6e}", s.iae_z1)),
-        ("ISE of z1", format!("{:.6e}", s.ise_z1)),
-        (
-            "total variation of u",
-            format!("{:.6e}", s.total_variation_u),
-        ),
-        ("settling time of z1 (2%)", fmt_opt(s.settling_time_z1)),
-        ("wall time", format!("{:.4} s", s.wall_time_s)),
     ];
+    // the one metrics list; a tracking run leads with its tracking error
+    let tracking = s.rms_ey.is_some();
+    let mut metrics: Vec<&tsfuzzy::MetricDef> = tsfuzzy::METRICS
+        .iter()
+        .filter(|m| m.quality && (tracking || !m.tracking))
+        .collect();
+    metrics.sort_by_key(|m| !(m.tracking && tracking));
+    for m in metrics {
+        rows.push((m.label, fmt_opt(m.value(s))));
+    }
+    rows.push(("wall time", format!("{:.4} s", s.wall_time_s)));
     for (k, v) in rows {
         let _ = writeln!(h, "<tr><th>{}</th><td>{v}</td></tr>", escape(k));
     }
@@ -121,32 +124,28 @@ pub fn compare_html(
         h,
         "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n\
          <title>tsfuzzy compare: {name}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>tsfuzzy compare: {name}</h1>\n\
-         <h2 id=\"table\">Variants</h2>\n<table>\n<tr><th>variant</th><th>diverged</th><th>final |z|</th><th>max |u|</th>\
-         <th>IAE z1</th><th>ISE z1</th><th>TV u</th><th>settling z1 [s]</th><th>laws</th></tr>\n"
+         <h2 id=\"table\">Variants</h2>\n<table>\n"
     );
-    for r in rows {
-        let s = &r.summary;
-        let div = if s.diverged {
-            format!(
-                "<span class=\"bad\">yes</span>, t = {}",
-                fmt_opt(s.diverged_at)
-            )
-        } else {
-            "no".into()
-        };
-        let _ = writeln!(
-            h,
-            "<tr><td><a href=\"{v}/report.html\">{v}</a></td><td>{div}</td><td>{:.3e}</td><td>{:.4}</td><td>{:.4}</td>\
-             <td>{:.4}</td><td>{:.2}</td><td>{}</td><td>{}</td></tr>",
-            s.final_z_norm,
-            s.max_abs_u,
-            s.iae_z1,
-            s.ise_z1,
-            s.total_variation_u,
-            fmt_opt(s.settling_time_z1),
-            escape(&r.laws),
-            v = escape(&r.variant),
-        );
+    let (header, cells) = crate::compare::table(rows);
+    let _ = writeln!(
+        h,
+        "<tr>{}</tr>",
+        header
+            .iter()
+            .map(|c| format!("<th>{}</th>", escape(c)))
+            .collect::<String>()
+    );
+    for (r, row) in rows.iter().zip(cells) {
+        let mut tds = String::new();
+        for (k, c) in row.iter().enumerate() {
+            let cell = match k {
+                0 => format!("<a href=\"{v}/report.html\">{v}</a>", v = escape(c)),
+                1 if r.summary.diverged => format!("<span class=\"bad\">{}</span>", escape(c)),
+                _ => escape(c),
+            };
+            tds.push_str(&format!("<td>{cell}</td>"));
+        }
+        let _ = writeln!(h, "<tr>{tds}</tr>");
     }
     let _ = writeln!(h, "</table>\n<h2 id=\"figures\">Overlays</h2>");
     for fig in overlays {

@@ -60,15 +60,20 @@ impl Metrics {
 }
 
 /// Tracking metrics of `ey = y - y_d` over recorded rows: IAE and ISE by
-/// the trapezoid rule, and the RMS over the rows at or after `half`.
+/// the trapezoid rule, the RMS over the whole recorded span (`sqrt(ISE /
+/// span)`), the largest `|ey|`, and the RMS over the rows at or after
+/// `half`.
 #[derive(Clone, Debug, Default)]
 pub struct Tracking {
     half: f64,
     prev: Option<(f64, f64)>,
+    first_t: Option<f64>,
     /// Integral of `|ey|`.
     pub iae: f64,
     /// Integral of `ey^2`.
     pub ise: f64,
+    /// The largest `|ey|` of a recorded row.
+    pub max_abs: f64,
     sq: f64,
     count: u64,
 }
@@ -84,6 +89,13 @@ impl Tracking {
 
     /// Takes one recorded row.
     pub fn observe(&mut self, t: f64, ey: f64) {
+        self.first_t.get_or_insert(t);
+        // NaN propagates (a diverged row): max would skip it
+        self.max_abs = if ey.is_nan() {
+            f64::NAN
+        } else {
+            self.max_abs.max(ey.abs())
+        };
         if let Some((t0, e0)) = self.prev {
             let dt = t - t0;
             self.iae += 0.5 * (e0.abs() + ey.abs()) * dt;
@@ -99,6 +111,16 @@ impl Tracking {
     /// RMS of `ey` over the second half (NaN when no row fell in it).
     pub fn rms_last_half(&self) -> f64 {
         (self.sq / self.count as f64).sqrt()
+    }
+
+    /// `sqrt` of the trapezoid integral of `ey^2` over the recorded rows
+    /// divided by their time span (NaN for a single row).
+    pub fn rms(&self) -> f64 {
+        let span = match (self.first_t, self.prev) {
+            (Some(t0), Some((t1, _))) => t1 - t0,
+            _ => 0.0,
+        };
+        (self.ise / span).sqrt()
     }
 }
 
@@ -126,5 +148,20 @@ mod tests {
         // a late excursion resets it; ending outside the band means none
         m.observe(2.001, 0.5, 0.0);
         assert_eq!(m.settling_time_z1(), None);
+    }
+
+    #[test]
+    fn tracking_rms_of_a_sine_is_its_amplitude_over_root_two() {
+        // ey = A sin t over whole periods: RMS = A / sqrt 2, max |ey| = A
+        let mut tr = Tracking::new(f64::INFINITY);
+        let (a, n) = (0.3, 200_000);
+        let span = 4.0 * std::f64::consts::PI;
+        for k in 0..=n {
+            let t = span * k as f64 / n as f64;
+            tr.observe(t, a * t.sin());
+        }
+        assert!((tr.rms() - a / 2f64.sqrt()).abs() < 1e-9, "{}", tr.rms());
+        assert!((tr.max_abs - a).abs() < 1e-9);
+        assert!((tr.iae - 8.0 * a).abs() < 1e-6, "{}", tr.iae);
     }
 }

@@ -24,6 +24,34 @@ pub fn shortest(v: f64) -> String {
     ryu::Buffer::new().format(v).to_string()
 }
 
+/// A number for people to read: 4 significant digits, fixed notation from
+/// 1e-3 to 1e4 (`351.1`, `0.004867`), scientific outside (`3.600e-5`,
+/// `9.732e20`); `NaN`, `inf` and `-inf` as such.
+pub fn readable(v: f64) -> String {
+    if v.is_nan() {
+        return "NaN".into();
+    }
+    if v.is_infinite() {
+        return if v > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    // rounding to 4 digits can carry into the next decade (9999.5 -> 1.000e4)
+    let digits = |a: f64| a.log10().floor() as i32;
+    let rounded = {
+        let p = 10f64.powi(3 - digits(a));
+        (a * p).round() / p
+    };
+    if (1e-3..1e4).contains(&rounded) {
+        let decimals = (3 - digits(rounded)).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// Discards rows (benchmarks, metrics-only runs).
 #[derive(Debug, Default)]
 pub struct NullSink;
@@ -154,6 +182,25 @@ mod tests {
             columns(2, 2, true).join(","),
             "t,z1,z2,zhat1,zhat2,e1,e2,u,phi,v,a_hat_1_1,a_hat_1_2,a_hat_2_1,a_hat_2_2,b_hat_1,b_hat_2,h_1,h_2,x1,x2"
         );
+    }
+
+    #[test]
+    fn readable_numbers_have_four_significant_digits() {
+        for (v, want) in [
+            (351.0515, "351.1"),
+            (0.1053, "0.1053"),
+            (0.00486730, "0.004867"),
+            (1.0, "1.000"),
+            (-2.5, "-2.500"),
+            (9999.4, "9999"),
+            (9999.6, "1.000e4"),
+            (3.6e-5, "3.600e-5"),
+            (9.7318e20, "9.732e20"),
+            (0.0, "0"),
+            (f64::NAN, "NaN"),
+        ] {
+            assert_eq!(readable(v), want, "{v}");
+        }
     }
 
     #[test]

@@ -623,6 +623,7 @@ pub fn run_with_progress(
         cols.extend((1..=n).map(|j| format!("zm{j}")));
     }
     let mut track = crate::metrics::Tracking::new(0.5 * big_n_time(setup));
+    let ey_col = cols.iter().position(|c| c == "ey").unwrap_or(0);
     let mut row = vec![0.0; cols.len()];
     let mut metrics = Metrics::new();
     let io = |source: std::io::Error| RunError::Io {
@@ -641,7 +642,7 @@ pub fn run_with_progress(
             sink.row(&row).map_err(io)?;
             metrics.observe(row[0], row[1], u);
             if tracking {
-                track.observe(row[0], row[row.len() - 1]);
+                track.observe(row[0], row[ey_col]);
             }
         }
         if diverged.is_some() || k == big_n {
@@ -683,6 +684,8 @@ pub fn run_with_progress(
         iae_ey: tracking.then_some(track.iae),
         ise_ey: tracking.then_some(track.ise),
         rms_ey_last_half: tracking.then(|| track.rms_last_half()),
+        rms_ey: tracking.then(|| track.rms()),
+        max_abs_ey: tracking.then_some(track.max_abs),
         steps: cl.step_index(),
         rows: metrics.rows,
         t_end: t,

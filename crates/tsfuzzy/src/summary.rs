@@ -66,6 +66,13 @@ pub struct Summary {
     /// run, with a reference.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rms_ey_last_half: Option<f64>,
+    /// RMS of `y - y_d` over the recorded span, `sqrt(ISE / span)`, with a
+    /// reference.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms_ey: Option<f64>,
+    /// The largest `|y - y_d|` of a recorded row, with a reference.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_abs_ey: Option<f64>,
     /// Last row of `P`.
     pub p1: Vec<f64>,
     /// Last row of `A_s`.
@@ -98,6 +105,9 @@ pub struct MetricDef {
     pub quality: bool,
     /// Whether it counts something (written without a fraction).
     pub integer: bool,
+    /// Whether it measures tracking (`ey = y - y_d`; absent without a
+    /// reference).
+    pub tracking: bool,
     get: fn(&Summary) -> Option<f64>,
 }
 
@@ -127,6 +137,7 @@ macro_rules! metric {
             label: $label,
             quality: $quality,
             integer: false,
+            tracking: false,
             get: |$s: &Summary| $get,
         }
     };
@@ -148,6 +159,23 @@ pub const METRICS: &[MetricDef] = &[
         true,
         |s| s.settling_time_z1
     ),
+    MetricDef {
+        tracking: true,
+        ..metric!(iae_ey, "IAE of ey", true, |s| s.iae_ey)
+    },
+    MetricDef {
+        tracking: true,
+        ..metric!(rms_ey, "RMS of ey", true, |s| s.rms_ey)
+    },
+    MetricDef {
+        tracking: true,
+        ..metric!(max_abs_ey, "max |ey|", true, |s| s.max_abs_ey)
+    },
+    MetricDef {
+        tracking: true,
+        ..metric!(rms_ey_last_half, "RMS of ey, second half", true, |s| s
+            .rms_ey_last_half)
+    },
     MetricDef {
         integer: true,
         ..metric!(steps, "steps", false, |s| Some(s.steps as f64))

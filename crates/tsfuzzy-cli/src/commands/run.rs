@@ -32,12 +32,29 @@ fn print_summary(s: &Summary, dir: &Path) {
             s.diverged_component.as_deref().unwrap_or("?")
         );
     }
-    crate::outln!(
-        "  final |z| = {:.3e}   max |u| = {:.4}   settling time of z1 (2%) = {}",
-        s.final_z_norm,
-        s.max_abs_u,
-        settle
-    );
+    if let (Some(rms), Some(max), Some(iae)) = (s.rms_ey, s.max_abs_ey, s.iae_ey) {
+        // a tracking run is judged by its tracking error first
+        let r = tsfuzzy::output::readable;
+        crate::outln!(
+            "  tracking y = z1 -> y_d: RMS ey = {}   max |ey| = {}   IAE ey = {}   RMS ey (second half) = {}",
+            r(rms),
+            r(max),
+            r(iae),
+            s.rms_ey_last_half.map_or("n/a".into(), r)
+        );
+        crate::outln!(
+            "  max |u| = {}   final |z| = {}",
+            r(s.max_abs_u),
+            r(s.final_z_norm)
+        );
+    } else {
+        crate::outln!(
+            "  final |z| = {:.3e}   max |u| = {:.4}   settling time of z1 (2%) = {}",
+            s.final_z_norm,
+            s.max_abs_u,
+            settle
+        );
+    }
     crate::outln!("  wrote {}", dir.display());
 }
 
