@@ -391,3 +391,110 @@ fn heat_maps_draw_boolean_and_list_axes() {
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&dir2);
 }
+
+#[test]
+fn diverged_cells_are_marked_not_averaged() {
+    let dir = temp("diverged-cells");
+    // gamma_b = 1e5 diverges for every br; 100 and 1000 do not
+    let sweep = sweep_in(
+        &dir,
+        "metrics = [\"final_z_norm\", \"diverged\"]\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.25, 0.75]\n\n[[axis]]\nkey = \"estimator.gamma_b\"\nvalues = [100.0, 1000.0, 100000.0]\n",
+    );
+    let out = dir.join("out");
+    go(&sweep, &out, SweepOptions::default());
+    let csv_text = csv(&out);
+    let mut lines = csv_text.lines();
+    let head = split_csv_line(lines.next().unwrap());
+    let (g, d) = (
+        head.iter().position(|h| h == "estimator.gamma_b").unwrap(),
+        head.iter().position(|h| h == "diverged").unwrap(),
+    );
+    let rows: Vec<Vec<String>> = lines.map(split_csv_line).collect();
+    assert!(rows
+        .iter()
+        .filter(|r| r[g] == "100000.0")
+        .all(|r| r[d] == "true"));
+    assert!(rows
+        .iter()
+        .filter(|r| r[g] != "100000.0")
+        .all(|r| r[d] == "false"));
+    let (files, _) = tsfuzzy_lab::sweep::draw_plots_noting(&out).unwrap();
+    let read = |stem: &str| {
+        std::fs::read_to_string(
+            files
+                .iter()
+                .find(|f| f.ends_with(format!("{stem}.svg")))
+                .unwrap(),
+        )
+        .unwrap()
+    };
+    let (r, gr, b) = tsfuzzy_lab::plot::DIVERGED_COLOUR;
+    let red = format!("#{r:02X}{gr:02X}{b:02X}");
+    let fills = cell_fills(&read("sweep-final_z_norm"));
+    assert!(fills.contains(&red), "{fills:?}");
+    // the four surviving cells have their own colours, none of them the mark
+    assert!(
+        fills.iter().filter(|f| **f != red).count() >= 4,
+        "{fills:?}"
+    );
+    // the share of diverged runs is a number, not a mark
+    assert!(!cell_fills(&read("sweep-diverged")).contains(&red));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn one_value_axis_with_draws_shows_the_median_and_spread_and_skips_are_said() {
+    let dir = temp("spread");
+    let sweep = sweep_in(
+        &dir,
+        "seed = 5\nsamples = 6\nmetrics = [\"iae_z1\"]\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, 1.0]\n\n[[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n",
+    );
+    let out = dir.join("out");
+    go(&sweep, &out, SweepOptions::default());
+    let pics = tsfuzzy_lab::sweep::sweep_figures(
+        &out,
+        &["deadzone.br".to_string(), "plant.params.k".to_string()],
+        &[true, false],
+        &["iae_z1".to_string(), "no_such_metric".to_string()],
+    )
+    .unwrap();
+    assert_eq!(pics.figures.len(), 1);
+    let names: Vec<&str> = pics.figures[0]
+        .series
+        .iter()
+        .map(|s| s.name.as_str())
+        .collect();
+    assert_eq!(names.len(), 3, "{names:?}");
+    let (med, lo, hi) = (
+        &pics.figures[0].series[0].y,
+        &pics.figures[0].series[1].y,
+        &pics.figures[0].series[2].y,
+    );
+    for k in 0..2 {
+        assert!(lo[k] <= med[k] && med[k] <= hi[k] && lo[k] < hi[k]);
+    }
+    assert!(
+        pics.notes.iter().any(|n| n.contains("no_such_metric")),
+        "{:?}",
+        pics.notes
+    );
+    // three value axes: nothing drawn, and it says why
+    let pics = tsfuzzy_lab::sweep::sweep_figures(
+        &out,
+        &[
+            "deadzone.br".to_string(),
+            "plant.params.k".to_string(),
+            "run".to_string(),
+        ],
+        &[true, true, true],
+        &["iae_z1".to_string()],
+    )
+    .unwrap();
+    assert!(pics.figures.is_empty() && pics.heat_maps.is_empty());
+    assert!(
+        pics.notes.iter().any(|n| n.contains("3 value axes")),
+        "{:?}",
+        pics.notes
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

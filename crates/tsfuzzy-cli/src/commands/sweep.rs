@@ -67,11 +67,19 @@ pub fn run(a: SweepArgs<'_>) -> Result<Done, Failure> {
         b.finish_and_clear();
     }
     let mut drew = 0;
+    let mut notes = Vec::new();
     if shard.1 == 1 {
-        match tsfuzzy_lab::sweep::draw_plots(&dir) {
-            Ok(files) => drew = files.len() / 2,
+        match tsfuzzy_lab::sweep::draw_plots_noting(&dir) {
+            Ok((files, n)) => {
+                drew = files.len() / 2;
+                notes = n;
+            }
             Err(e) => eprintln!("warning: could not draw the sweep's pictures: {e}"),
         }
+    } else {
+        notes.push(
+            "a shard draws no pictures: merge the shards (tsfuzzy sweep merge) to draw them".into(),
+        );
     }
     if !a.quiet {
         crate::outln!(
@@ -84,6 +92,9 @@ pub fn run(a: SweepArgs<'_>) -> Result<Done, Failure> {
             dir.display(),
             if drew > 0 { format!(" and {drew} pictures") } else { String::new() }
         );
+        for n in &notes {
+            crate::outln!("  pictures: {n}");
+        }
     }
     Ok(Done::Success)
 }
@@ -92,11 +103,15 @@ pub fn run(a: SweepArgs<'_>) -> Result<Done, Failure> {
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Done, Failure> {
     match tsfuzzy_lab::sweep::merge(dirs, out) {
         Ok(rows) => {
-            let drew = tsfuzzy_lab::sweep::draw_plots(out).map_or(0, |f| f.len() / 2);
+            let (files, notes) = tsfuzzy_lab::sweep::draw_plots_noting(out).unwrap_or_default();
             crate::outln!(
-                "merged {rows} runs into {}/sweep.csv ({drew} pictures)",
-                out.display()
+                "merged {rows} runs into {}/sweep.csv ({} pictures)",
+                out.display(),
+                files.len() / 2
             );
+            for n in &notes {
+                crate::outln!("  pictures: {n}");
+            }
             Ok(Done::Success)
         }
         Err(e) => Err(Failure::Other(e.to_string())),

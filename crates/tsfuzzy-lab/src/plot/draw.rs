@@ -286,7 +286,16 @@ fn draw_heat_on<DB: DrawingBackend>(
     let (w, _) = root.dim_in_pixel();
     let (chart_area, legend_area) = root.split_horizontally(w - 160);
     let (nx, ny) = (hm.xs.len().max(1) as i32, hm.ys.len().max(1) as i32);
-    let (lo, hi) = finite_range(hm.values.iter().copied()).unwrap_or((0.0, 1.0));
+    // the colour coordinate: the value, or its log10 on a log scale
+    let coord = |v: f64| if hm.log { v.log10() } else { v };
+    let (lo, hi) = finite_range(
+        hm.values
+            .iter()
+            .copied()
+            .filter(|v| !hm.log || *v > 0.0)
+            .map(coord),
+    )
+    .unwrap_or((0.0, 1.0));
     let span = if hi > lo { hi - lo } else { 1.0 };
     // one equal cell per grid value, whatever their spacing (log-spaced
     // gains included), labelled with the values themselves
@@ -316,8 +325,11 @@ fn draw_heat_on<DB: DrawingBackend>(
         .map_err(err)?;
     let cells = hm.values.iter().enumerate().map(|(k, v)| {
         let (ix, iy) = ((k as i32) % nx, (k as i32) / nx);
-        let color = if v.is_finite() {
-            ramp((v - lo) / span)
+        let (dr, dg, db) = super::DIVERGED_COLOUR;
+        let color = if hm.diverged.get(k).copied().unwrap_or(false) {
+            RGBColor(dr, dg, db)
+        } else if v.is_finite() && (!hm.log || *v > 0.0) {
+            ramp((coord(*v) - lo) / span)
         } else {
             RGBColor(200, 200, 200)
         };
@@ -343,8 +355,30 @@ fn draw_heat_on<DB: DrawingBackend>(
         .map_err(err)?;
     for (t, v) in [(0.0, lo), (0.5, lo + 0.5 * span), (1.0, hi)] {
         let y = bottom - (t * (bottom - top) as f64) as i32;
+        let shown = if hm.log { 10f64.powf(v) } else { v };
         legend_area
-            .draw(&Text::new(format!("{v:.3e}"), (50, y - 7), (FAMILY, 13)))
+            .draw(&Text::new(
+                tsfuzzy::output::readable(shown),
+                (50, y - 7),
+                (FAMILY, 13),
+            ))
+            .map_err(err)?;
+    }
+    if hm.log {
+        legend_area
+            .draw(&Text::new("(log scale)", (10, bottom + 16), (FAMILY, 13)))
+            .map_err(err)?;
+    }
+    if hm.diverged.iter().any(|d| *d) {
+        let (dr, dg, db) = super::DIVERGED_COLOUR;
+        legend_area
+            .draw(&Rectangle::new(
+                [(20, bottom + 36), (44, bottom + 52)],
+                RGBColor(dr, dg, db).filled(),
+            ))
+            .map_err(err)?;
+        legend_area
+            .draw(&Text::new("all diverged", (50, bottom + 37), (FAMILY, 13)))
             .map_err(err)?;
     }
     root.present().map_err(err)?;

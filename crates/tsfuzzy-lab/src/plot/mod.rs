@@ -71,7 +71,16 @@ pub struct HeatMap {
     pub ys: Vec<String>,
     /// The values, row-major; NaN is drawn grey.
     pub values: Vec<f64>,
+    /// Cells whose every run diverged (row-major, or empty): drawn in
+    /// [`DIVERGED_COLOUR`], never averaged into a number.
+    pub diverged: Vec<bool>,
+    /// A log colour scale (positive values spanning over two decades).
+    pub log: bool,
 }
+
+/// The colour of a heat-map cell whose runs all diverged (a red no value
+/// of the palette takes).
+pub const DIVERGED_COLOUR: (u8, u8, u8) = (214, 39, 40);
 
 /// Default figure size in pixels.
 pub const SIZE: (u32, u32) = (960, 540);

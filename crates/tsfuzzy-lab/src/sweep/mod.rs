@@ -408,23 +408,29 @@ impl Sweep {
 }
 
 /// Draws the sweep's pictures into `dir` from its `sweep.csv` and
-/// `sweep.json`: metrics against a single axis, or heat maps over two value
-/// axes. Returns the files written (none for other axis counts).
+/// `sweep.json`: metrics against a single value axis, or heat maps over two
+/// value axes ([`sweep_figures`]). Returns the files written.
 pub fn draw_plots(dir: &Path) -> Result<Vec<std::path::PathBuf>, crate::Error> {
+    draw_plots_noting(dir).map(|(files, _)| files)
+}
+
+/// [`draw_plots`], also returning why any picture was not drawn.
+pub fn draw_plots_noting(
+    dir: &Path,
+) -> Result<(Vec<std::path::PathBuf>, Vec<String>), crate::Error> {
     let manifest = dir.join("sweep.json");
     let text = std::fs::read_to_string(&manifest).map_err(|e| crate::Error::io(&manifest, e))?;
     let m: exec::Manifest = serde_json::from_str(&text)
         .map_err(|e| crate::Error::sweep(format!("{}: {e}", manifest.display())))?;
-    let (figs, heats) =
-        sweep_figures(dir, &m.axes, &m.grid, &m.metrics).map_err(crate::Error::sweep)?;
+    let pics = sweep_figures(dir, &m.axes, &m.grid, &m.metrics).map_err(crate::Error::sweep)?;
     let mut files = Vec::new();
-    for f in &figs {
+    for f in &pics.figures {
         files.extend(crate::plot::save(f, dir, crate::plot::SIZE)?);
     }
-    for h in &heats {
+    for h in &pics.heat_maps {
         files.extend(crate::plot::save_heat(h, dir, crate::plot::SIZE)?);
     }
-    Ok(files)
+    Ok((files, pics.notes))
 }
 
 /// A scenario from a TOML tree (errors with key paths, no positions).

@@ -65,101 +65,307 @@ fn categories(rows: &[Vec<String>], j: usize) -> (Vec<String>, Vec<String>) {
 /// The default metrics to draw.
 pub const DEFAULT_METRICS: [&str; 4] = ["iae_z1", "final_z_norm", "settling_time_z1", "diverged"];
 
-/// Line figures (one axis) and heat maps (two value axes) of the sweep in
-/// `dir`. `grid` says for each axis whether it is a value axis.
+/// What [`sweep_figures`] drew, and why it drew nothing else.
+#[derive(Debug, Default)]
+pub struct SweepPictures {
+    /// Metric-against-value figures (one value axis).
+    pub figures: Vec<Figure>,
+    /// Heat maps (two value axes).
+    pub heat_maps: Vec<HeatMap>,
+    /// Why a picture was not drawn, for the user.
+    pub notes: Vec<String>,
+}
+
+/// The `p`-quantile (0..=1) of sorted finite values, linearly interpolated.
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let x = p * (sorted.len() - 1) as f64;
+    let (i, f) = (x.floor() as usize, x - x.floor());
+    let next = sorted.get(i + 1).copied().unwrap_or(sorted[i]);
+    sorted[i] + f * (next - sorted[i])
+}
+
+/// Pictures of the sweep in `dir`: with one value axis (any distribution
+/// axes drawn over it), each metric against the axis, the median over the
+/// draws with their 10-90 % spread; with two value axes a heat map per
+/// metric (the mean over the draws of each cell). A diverged run is never
+/// averaged in: a cell whose runs all diverged is drawn in its own colour,
+/// and the lines say how many runs they left out. A metric whose positive
+/// values span more than two decades gets a log colour scale. `grid` says
+/// for each axis whether it is a value axis; `notes` say what was skipped.
 pub fn sweep_figures(
     dir: &Path,
     axes: &[String],
     grid: &[bool],
     metrics: &[String],
-) -> Result<(Vec<Figure>, Vec<HeatMap>), String> {
+) -> Result<SweepPictures, String> {
     let text = std::fs::read_to_string(dir.join("sweep.csv")).map_err(|e| e.to_string())?;
     let mut lines = text.lines();
     let header = split_csv_line(lines.next().unwrap_or(""));
     let col = |name: &str| header.iter().position(|h| h == name);
     let rows: Vec<Vec<String>> = lines.map(split_csv_line).collect();
-    let axis_cols: Vec<usize> = axes.iter().filter_map(|a| col(a)).collect();
-    let numeric = |row: &Vec<String>, j: usize| row.get(j).and_then(|v| v.parse::<f64>().ok());
-    let mut figs = Vec::new();
-    let mut heats = Vec::new();
-    match axis_cols.as_slice() {
-        [a] => {
-            for m in metrics {
-                let Some(mj) = col(m) else { continue };
-                let mut pts: Vec<(f64, f64)> = rows
+    let div_col = col("diverged");
+    let diverged = |r: &Vec<String>| div_col.and_then(|j| r.get(j)).is_some_and(|v| v == "true");
+    let value_axes: Vec<(usize, &String)> = axes
+        .iter()
+        .zip(grid)
+        .filter(|(_, g)| **g)
+        .filter_map(|(a, _)| col(a).map(|j| (j, a)))
+        .collect();
+    let mut out = SweepPictures::default();
+    let metrics: Vec<(&String, usize)> = metrics
+        .iter()
+        .filter_map(|m| match col(m) {
+            Some(j) => Some((m, j)),
+            None => {
+                out.notes
+                    .push(format!("no column {m} in sweep.csv: not drawn"));
+                None
+            }
+        })
+        .collect();
+    match value_axes.as_slice() {
+        [] if axes.len() == 1 => {
+            // one distribution axis: each run a point
+            let a = col(&axes[0]).unwrap_or(0);
+            for (m, mj) in &metrics {
+                let pts: Vec<(f64, f64)> = rows
                     .iter()
-                    .filter_map(|r| Some((numeric(r, *a)?, metric_value(m, r.get(mj)?))))
+                    .filter(|r| !diverged(r) || *m == "diverged")
+                    .filter_map(|r| Some((r.get(a)?.parse().ok()?, metric_value(m, r.get(*mj)?))))
                     .collect();
-                pts.sort_by(|p, q| p.0.total_cmp(&q.0));
-                figs.push(Figure {
+                out.figures.push(Figure {
                     file: format!("sweep-{m}"),
-                    title: format!("{m} against {}", axes[0]),
+                    title: format!("{m} against {} (one point per run)", axes[0]),
                     x_label: axes[0].clone(),
-                    y_label: m.clone(),
+                    y_label: (*m).clone(),
                     series: vec![Series {
-                        name: m.clone(),
+                        name: (*m).clone(),
                         x: pts.iter().map(|p| p.0).collect(),
                         y: pts.iter().map(|p| p.1).collect(),
                         dashed: false,
                     }],
-                    band: None,
-                    stacked: false,
-                    scatter: !grid.first().copied().unwrap_or(true),
+                    scatter: true,
+                    ..Figure::default()
                 });
             }
         }
-        [a, b] if grid.len() == 2 && grid.iter().all(|g| *g) => {
+        [] => out.notes.push(
+            "no value axis: the pictures need one or two axes with values = [...]; the draws are in sweep.csv".into(),
+        ),
+        [(a, name)] => {
+            let (xs, _) = categories(&rows, *a);
+            let nums: Option<Vec<f64>> = xs.iter().map(|v| v.parse().ok()).collect();
+            let Some(nums) = nums else {
+                out.notes.push(format!(
+                    "{name} is not a numeric axis: a line needs numbers (add a second value axis for a heat map)"
+                ));
+                return Ok(out);
+            };
+            for (m, mj) in &metrics {
+                out.figures.push(line_figure(&rows, *a, name, m, *mj, &xs, &nums, &diverged));
+            }
+        }
+        [(a, an), (b, bn)] => {
             let (xs, x_names) = categories(&rows, *a);
             let (ys, y_names) = categories(&rows, *b);
-            for m in metrics {
-                let Some(mj) = col(m) else { continue };
-                let mut sum = vec![0.0; xs.len() * ys.len()];
-                let mut count = vec![0u32; xs.len() * ys.len()];
-                for r in &rows {
-                    let (Some(x), Some(y)) = (r.get(*a), r.get(*b)) else {
-                        continue;
-                    };
-                    let v = metric_value(m, r.get(mj).map_or("", String::as_str));
-                    let (Some(ix), Some(iy)) = (
-                        xs.iter().position(|p| p == x),
-                        ys.iter().position(|p| p == y),
-                    ) else {
-                        continue;
-                    };
-                    if v.is_finite() {
-                        sum[iy * xs.len() + ix] += v;
-                        count[iy * xs.len() + ix] += 1;
-                    }
-                }
-                let values = sum
-                    .iter()
-                    .zip(&count)
-                    .map(|(s, c)| if *c > 0 { s / *c as f64 } else { f64::NAN })
-                    .collect();
-                heats.push(HeatMap {
-                    file: format!("sweep-{m}"),
-                    title: format!("{m} over {} and {}", axes[0], axes[1]),
-                    x_label: axes[0].clone(),
-                    y_label: axes[1].clone(),
-                    z_label: if m == "diverged" {
-                        "diverged (share)".into()
-                    } else {
-                        format!("mean {m}")
-                    },
-                    xs: x_names.clone(),
-                    ys: y_names.clone(),
-                    values,
-                });
+            for (m, mj) in &metrics {
+                let mut h = heat_map(&rows, (*a, &xs), (*b, &ys), m, *mj, &diverged);
+                h.title = format!("{m} over {an} and {bn}");
+                h.x_label = (*an).clone();
+                h.y_label = (*bn).clone();
+                h.xs = x_names.clone();
+                h.ys = y_names.clone();
+                out.heat_maps.push(h);
             }
         }
-        _ => {}
+        more => out.notes.push(format!(
+            "{} value axes: the pictures take one (lines) or two (heat maps); the runs are in sweep.csv",
+            more.len()
+        )),
     }
-    Ok((figs, heats))
+    Ok(out)
+}
+
+/// One metric against one numeric value axis: the median over the other
+/// axes' draws, with the 10 % and 90 % quantiles when there are several.
+#[allow(clippy::too_many_arguments)]
+fn line_figure(
+    rows: &[Vec<String>],
+    a: usize,
+    axis: &str,
+    m: &str,
+    mj: usize,
+    xs: &[String],
+    nums: &[f64],
+    diverged: &dyn Fn(&Vec<String>) -> bool,
+) -> Figure {
+    let mut med = Vec::new();
+    let (mut p10, mut p90) = (Vec::new(), Vec::new());
+    let mut left_out = 0;
+    let mut many = false;
+    for x in xs {
+        let mut v: Vec<f64> = Vec::new();
+        for r in rows.iter().filter(|r| r.get(a) == Some(x)) {
+            if diverged(r) && m != "diverged" {
+                left_out += 1;
+                continue;
+            }
+            let y = metric_value(m, r.get(mj).map_or("", String::as_str));
+            if y.is_finite() {
+                v.push(y);
+            }
+        }
+        v.sort_by(f64::total_cmp);
+        many |= v.len() > 1;
+        med.push(quantile(&v, 0.5));
+        p10.push(quantile(&v, 0.1));
+        p90.push(quantile(&v, 0.9));
+    }
+    let mut series = vec![Series {
+        name: if many {
+            format!("{m} (median)")
+        } else {
+            m.to_string()
+        },
+        x: nums.to_vec(),
+        y: med,
+        dashed: false,
+    }];
+    if many {
+        for (name, y) in [("10 %", p10), ("90 %", p90)] {
+            series.push(Series {
+                name: format!("{m} ({name} of the draws)"),
+                x: nums.to_vec(),
+                y,
+                dashed: true,
+            });
+        }
+    }
+    let title = if left_out > 0 {
+        format!("{m} against {axis} ({left_out} diverged runs left out)")
+    } else {
+        format!("{m} against {axis}")
+    };
+    Figure {
+        file: format!("sweep-{m}"),
+        title,
+        x_label: axis.to_string(),
+        y_label: m.to_string(),
+        series,
+        ..Figure::default()
+    }
+}
+
+/// A heat map of metric `m` over the categories of two value axes: the
+/// mean over each cell's runs that did not diverge; cells whose runs all
+/// diverged marked.
+fn heat_map(
+    rows: &[Vec<String>],
+    (a, xs): (usize, &[String]),
+    (b, ys): (usize, &[String]),
+    m: &str,
+    mj: usize,
+    diverged: &dyn Fn(&Vec<String>) -> bool,
+) -> HeatMap {
+    let cells = xs.len() * ys.len();
+    let (mut sum, mut count, mut runs, mut div) = (
+        vec![0.0; cells],
+        vec![0u32; cells],
+        vec![0u32; cells],
+        vec![0u32; cells],
+    );
+    for r in rows {
+        let (Some(x), Some(y)) = (r.get(a), r.get(b)) else {
+            continue;
+        };
+        let (Some(ix), Some(iy)) = (
+            xs.iter().position(|p| p == x),
+            ys.iter().position(|p| p == y),
+        ) else {
+            continue;
+        };
+        let k = iy * xs.len() + ix;
+        runs[k] += 1;
+        if diverged(r) && m != "diverged" {
+            div[k] += 1;
+            continue;
+        }
+        let v = metric_value(m, r.get(mj).map_or("", String::as_str));
+        if v.is_finite() {
+            sum[k] += v;
+            count[k] += 1;
+        }
+    }
+    let values: Vec<f64> = sum
+        .iter()
+        .zip(&count)
+        .map(|(s, c)| if *c > 0 { s / *c as f64 } else { f64::NAN })
+        .collect();
+    let positive: Vec<f64> = values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .collect();
+    let (lo, hi) = positive
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), v| (l.min(*v), h.max(*v)));
+    let finite = values.iter().filter(|v| v.is_finite()).count();
+    let log = m != "diverged" && finite > 0 && positive.len() == finite && hi / lo > 100.0;
+    HeatMap {
+        file: format!("sweep-{m}"),
+        title: String::new(),
+        x_label: String::new(),
+        y_label: String::new(),
+        z_label: if m == "diverged" {
+            "diverged (share)".into()
+        } else {
+            format!("mean {m}")
+        },
+        xs: Vec::new(),
+        ys: Vec::new(),
+        values,
+        diverged: runs
+            .iter()
+            .zip(&div)
+            .map(|(r, d)| *r > 0 && d == r)
+            .collect(),
+        log,
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_metric_over_more_than_two_decades_gets_a_log_scale() {
+        let row = |x: &str, v: &str, d: &str| {
+            vec![x.to_string(), "a".to_string(), v.to_string(), d.to_string()]
+        };
+        let never = |_: &Vec<String>| false;
+        let xs = ["1".to_string(), "2".to_string()];
+        let ys = ["a".to_string()];
+        let wide = [row("1", "3.6e-5", "false"), row("2", "2.6e3", "false")];
+        let h = heat_map(&wide, (0, &xs), (1, &ys), "final_z_norm", 2, &never);
+        assert!(h.log);
+        let narrow = [row("1", "1.0", "false"), row("2", "50.0", "false")];
+        assert!(!heat_map(&narrow, (0, &xs), (1, &ys), "final_z_norm", 2, &never).log);
+        // a diverged run is left out of its cell's mean, and a cell of only
+        // diverged runs is marked
+        let div = |r: &Vec<String>| r[3] == "true";
+        let mixed = [
+            row("1", "1.0", "false"),
+            row("1", "1e9", "true"),
+            row("2", "5.0", "true"),
+        ];
+        let h = heat_map(&mixed, (0, &xs), (1, &ys), "final_z_norm", 2, &div);
+        assert_eq!(h.values[0], 1.0);
+        assert!(h.values[1].is_nan());
+        assert_eq!(h.diverged, vec![false, true]);
+    }
 
     #[test]
     fn csv_quotes() {
