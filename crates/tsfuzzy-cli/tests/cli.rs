@@ -255,6 +255,7 @@ fn compare_from_the_command_line() {
         "compare-z1.svg",
         "compare-u.png",
         "compare-drift.svg",
+        "compare-z1-log.svg",
         "report.html",
         "adaptive/report.html",
     ] {

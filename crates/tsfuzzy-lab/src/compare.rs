@@ -415,6 +415,9 @@ pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
     let mut z1 = Vec::new();
     let mut u = Vec::new();
     let mut drifts = Vec::new();
+    let mut errors = Vec::new();
+    let mut yd: Option<Series> = None;
+    let mut tracking = false;
     for r in rows {
         let Ok(data) = RunData::load(&dir.join(&r.variant)) else {
             continue;
@@ -428,6 +431,26 @@ pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
         };
         z1.push(mk("z1"));
         u.push(mk("u"));
+        // the error on a log scale, where variants that overlap in z1 differ
+        tracking = data.col("ey").is_some();
+        let e = if tracking { "ey" } else { "z1" };
+        errors.push(Series {
+            y: data
+                .col(e)
+                .unwrap_or(&[])
+                .iter()
+                .map(|v| if *v != 0.0 { v.abs().log10() } else { f64::NAN })
+                .collect(),
+            ..mk(e)
+        });
+        if yd.is_none() {
+            yd = data.col("yd").map(|y| Series {
+                name: "y_d (reference)".into(),
+                x: t.clone(),
+                y: y.to_vec(),
+                dashed: true,
+            });
+        }
         // the fuzzy variants' estimates, on a log scale (a burst would
         // flatten every other line), up to where they left 1e3
         let fuzzy = data.scenario.controller.kind == ControllerKind::AdaptiveFuzzy;
@@ -458,8 +481,35 @@ pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
         series,
         ..Figure::default()
     };
+    // the scheme itself drawn last, on top of the others
+    for v in [&mut z1, &mut u, &mut errors, &mut drifts] {
+        if let Some(i) = v.iter().position(|s| s.name == "adaptive") {
+            let a = v.remove(i);
+            v.push(a);
+        }
+    }
+    let z1_title = if let Some(yd) = yd {
+        z1.push(yd);
+        "z1 of every variant and the reference y_d"
+    } else {
+        "z1 of every variant"
+    };
+    let (err_file, err_title, err_label) = if tracking {
+        (
+            "compare-ey-log",
+            "Tracking error of every variant: log10 |ey| = log10 |z1 - y_d|",
+            "log10 |ey|",
+        )
+    } else {
+        (
+            "compare-z1-log",
+            "log10 |z1| of every variant",
+            "log10 |z1|",
+        )
+    };
     vec![
-        fig("compare-z1", "z1 of every variant", "z1", z1),
+        fig("compare-z1", z1_title, "z1", z1),
+        fig(err_file, err_title, err_label, errors),
         fig("compare-u", "control input u of every variant", "u", u),
         fig(
             "compare-drift",

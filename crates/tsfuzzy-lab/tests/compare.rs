@@ -177,3 +177,36 @@ fn mixed_sign_gains_leave_out_the_certainty_equivalence_variant() {
     }
     assert_eq!(variants(&Scenario::paper()).len(), VARIANTS.len());
 }
+
+#[test]
+fn tracking_overlays_show_the_reference_and_the_error_on_a_log_scale() {
+    let dir = std::env::temp_dir().join(format!("tsfuzzy-compare-track-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/inverted-pendulum.toml"
+    ))
+    .unwrap()
+    .replace("duration = 20.0", "duration = 2.0");
+    let base = Scenario::from_toml(&text).unwrap();
+    let rows = run_compare(&base, &dir).unwrap();
+    // the table leads with the tracking error
+    let table = markdown_table(&rows);
+    assert!(
+        table
+            .lines()
+            .next()
+            .unwrap()
+            .starts_with("| variant | diverged | RMS ey"),
+        "{table}"
+    );
+    let figs = tsfuzzy_lab::compare::overlay_figures(&dir, &rows);
+    let z1 = figs.iter().find(|f| f.file == "compare-z1").unwrap();
+    let names: Vec<&str> = z1.series.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names.last(), Some(&"y_d (reference)"), "{names:?}");
+    // the scheme itself is drawn on top of the other variants
+    assert_eq!(names[names.len() - 2], "adaptive", "{names:?}");
+    let err = figs.iter().find(|f| f.file == "compare-ey-log").unwrap();
+    assert_eq!(err.series.len(), rows.len());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -52,7 +52,7 @@ pub fn run(
         crate::outln!("wrote {}", path.display());
     }
     crate::outln!(
-        "wrote {} (compare.csv, compare-z1, compare-u and compare-drift figures, one folder per variant)",
+        "wrote {} (compare.csv, the overlay figures compare-*.svg and .png, one folder per variant)",
         dir.display()
     );
     Ok(Done::Success)
