@@ -194,7 +194,8 @@ fn plot_and_report_from_the_command_line() {
     assert!(dir.join("r/figures/fig14-z4.png").is_file());
     let out = run_in(&dir, &["plot", "r", "--out", "figs"]);
     assert!(out.status.success());
-    assert_eq!(std::fs::read_dir(dir.join("figs")).unwrap().count(), 26);
+    // the paper's 13 figures and 2 after-transient details, SVG and PNG
+    assert_eq!(std::fs::read_dir(dir.join("figs")).unwrap().count(), 30);
     let out = run_in(&dir, &["report", "r"]);
     assert!(out.status.success());
     assert!(std::fs::read_to_string(dir.join("r/report.html"))

@@ -84,7 +84,13 @@ pub fn certainty_equivalence_from<T: Real>(
     m_hat: T,
     z: &[T],
 ) -> T {
-    let n = z.len();
+    // n from the estimates themselves (R x n and R): a longer z buffer
+    // changes nothing
+    let n = if b_hat.is_empty() {
+        z.len()
+    } else {
+        a_hat.len() / b_hat.len()
+    };
     let affine = !c_hat.is_empty();
     let mut bsum = T::ZERO;
     for (i, ((hi, ai), bi)) in h

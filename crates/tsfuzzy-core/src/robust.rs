@@ -223,7 +223,12 @@ pub fn robust_laws<T: Real>(
             .for_each(|d| *d = T::ZERO);
         return 0;
     }
-    for (i, ((dai, ga), hi)) in da.chunks_exact_mut(n).zip(gamma_a).zip(h).enumerate() {
+    for (i, ((dai, ga), hi)) in da
+        .chunks_exact_mut(n.max(1))
+        .zip(gamma_a)
+        .zip(h)
+        .enumerate()
+    {
         let g = *hi * s;
         let ai = a.get(i * n..(i + 1) * n).unwrap_or_default();
         let a0 = opt.a_hat0.get(i * n..(i + 1) * n).unwrap_or_default();

@@ -103,11 +103,13 @@ unsafe fn set_estimates<T: Magic>(
                 what: "estimates must be finite",
             });
         }
+        // affine consequents: c_hat is not set here and keeps its value
+        let c_hat = theta.get(layout.c_hat()).unwrap_or_default();
         dc.controller().check_estimates(&Estimates {
             z_hat: zh,
             a_hat: a,
             b_hat: b,
-            c_hat: &[],
+            c_hat,
         })?;
         for (t, x) in theta.iter_mut().zip(zh.iter().chain(a).chain(b)) {
             *t = *x;

@@ -272,6 +272,24 @@ unsafe fn build<T: Magic>(
     if theta_not_finite(&st[layout.theta..layout.h]) {
         return Err(bad("zhat0, a_hat0 and b_hat0 must be finite"));
     }
+    // the bounds must contain the initial estimates (scheme §11)
+    let est = Layout::with_affine(n, r, ext.affine);
+    let theta = &st[layout.theta..layout.h];
+    if let Some(m) = ext.a_hat_max {
+        if theta[est.a_hat()].iter().any(|a| a.abs() > m) {
+            return Err(bad("a_hat_max is below a starting |a_hat_ij|"));
+        }
+    }
+    if ext.b_max {
+        let bounds = &st[layout.b_hat_max..layout.gamma_c];
+        if theta[est.b_hat()]
+            .iter()
+            .zip(bounds)
+            .any(|(b, m)| b.abs() > *m)
+        {
+            return Err(bad("b_hat_max is below a starting |b_hat_i|"));
+        }
+    }
     // `st` is not used below: `inner.with` makes its own view of storage
     let mut inner = Inner::<T> {
         magic: T::MAGIC,

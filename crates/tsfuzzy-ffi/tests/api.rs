@@ -655,3 +655,41 @@ fn robust_laws_and_affine_consequents_match_the_core() {
         assert_eq!(s, want, "{}", message(&ctl));
     }
 }
+
+/// With affine consequents the estimates can still be saved and restored
+/// (`c_hat` is kept), and bounds below the starting estimates are refused.
+#[test]
+fn affine_estimates_restore_and_bounds_must_contain_the_start() {
+    let c = Cfg::new();
+    let (gamma_c, c_hat0) = ([1.5, 0.5], [0.2, -0.3]);
+    let cfg = TsfuzzyConfig {
+        gamma_c: gamma_c.as_ptr(),
+        c_hat0: c_hat0.as_ptr(),
+        ..c.raw(TSFUZZY_INTEGRATOR_EULER)
+    };
+    let mut storage = vec![0.0; 4096];
+    let (mut ctl, s) = init(&cfg, &mut storage);
+    assert_eq!(s, TsfuzzyStatus::Ok, "{}", message(&ctl));
+    let before = snapshot(&mut ctl);
+    step_ok(&mut ctl, &[0.4, -0.2]);
+    let moved = snapshot(&mut ctl);
+    assert_ne!(before, moved);
+    let s = unsafe {
+        tsfuzzy_set_estimates(
+            &mut ctl,
+            c.zhat0.as_ptr(),
+            c.a_hat0.as_ptr(),
+            c.b_hat0.as_ptr(),
+        )
+    };
+    assert_eq!(s, TsfuzzyStatus::Ok, "{}", message(&ctl));
+    assert_eq!(&snapshot(&mut ctl)[..8], &before[..8]);
+    // a_hat0 holds 2.0: a bound of 1.5 cannot contain it
+    let tight = TsfuzzyConfig {
+        a_hat_max: 1.5,
+        ..c.raw(TSFUZZY_INTEGRATOR_EULER)
+    };
+    let (ctl, s) = init(&tight, &mut storage);
+    assert_eq!(s, TsfuzzyStatus::BadValue);
+    assert!(message(&ctl).contains("a_hat_max"), "{}", message(&ctl));
+}

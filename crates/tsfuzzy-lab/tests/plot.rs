@@ -32,6 +32,9 @@ const PAPER_SET: [&str; 13] = [
     "deadzone-characteristic",
 ];
 
+/// The paper run's plots drawn again after their initial transient.
+const DETAILS: [&str; 2] = ["fig10-control-input-detail", "fig14-z4-detail"];
+
 fn svg_texts(svg: &str) -> Vec<String> {
     let doc = roxmltree::Document::parse(svg).expect("SVG parses as XML");
     assert_eq!(doc.root_element().tag_name().name(), "svg");
@@ -53,7 +56,12 @@ fn the_paper_figure_set_is_complete_and_every_file_is_sound() {
     let dir = run_folder("paper", &Scenario::paper());
     let figs = dir.join("figures");
     let files = plot_run(&dir, &figs).unwrap();
-    assert_eq!(files.len(), 2 * PAPER_SET.len());
+    // the paper's set, and the plots whose initial transient dwarfs the
+    // rest again after it: u (the |u(0)| = 351 spike) and z4
+    assert_eq!(files.len(), 2 * (PAPER_SET.len() + DETAILS.len()));
+    for stem in DETAILS {
+        assert!(figs.join(format!("{stem}.svg")).is_file(), "{stem}");
+    }
     for stem in PAPER_SET {
         let svg = std::fs::read_to_string(figs.join(format!("{stem}.svg"))).unwrap();
         let texts = svg_texts(&svg);
@@ -147,7 +155,7 @@ fn the_report_holds_every_figure_and_parses() {
         .filter(|n| n.tag_name().name() == "figure")
         .filter_map(|n| n.attribute("id"))
         .collect();
-    assert_eq!(ids, PAPER_SET.to_vec());
+    assert_eq!(ids, [PAPER_SET.as_slice(), DETAILS.as_slice()].concat());
     for section in ["metrics", "check", "figures", "scenario"] {
         assert!(
             doc.descendants()
@@ -160,7 +168,7 @@ fn the_report_holds_every_figure_and_parses() {
         doc.descendants()
             .filter(|n| n.tag_name().name() == "svg")
             .count(),
-        PAPER_SET.len()
+        PAPER_SET.len() + DETAILS.len()
     );
 }
 
@@ -207,5 +215,55 @@ fn an_uncertain_world_adds_its_figures() {
         texts.iter().any(|t| t.contains("zm1 (measured)")),
         "{texts:?}"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every text of every figure of the paper run lies inside the image: an
+/// upper bound of its box (0.6 em a character, from the text's anchor)
+/// within the width, the title included.
+#[test]
+fn no_text_runs_past_the_image() {
+    let dir = run_folder("bounds", &Scenario::paper());
+    let data = RunData::load(&dir).unwrap();
+    for fig in figures(&data) {
+        let svg = render_svg(&fig, SIZE).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        for n in doc.descendants().filter(|n| n.tag_name().name() == "text") {
+            let text = n
+                .descendants()
+                .find(|d| d.is_text())
+                .and_then(|d| d.text())
+                .unwrap_or_default()
+                .trim();
+            if text.is_empty() {
+                continue;
+            }
+            let num = |a: &str| n.attribute(a).and_then(|v| v.parse::<f64>().ok());
+            let (Some(x), Some(size)) = (
+                num("x"),
+                n.attribute("font-size")
+                    .and_then(|v| v.trim_end_matches("px").parse::<f64>().ok()),
+            ) else {
+                continue;
+            };
+            let width = 0.6 * size * text.chars().count() as f64;
+            let (left, right) = match n.attribute("text-anchor") {
+                Some("middle") => (x - width / 2.0, x + width / 2.0),
+                Some("end") => (x - width, x),
+                _ => (x, x + width),
+            };
+            // rotated axis labels run vertically: only their anchor counts
+            let rotated = n
+                .attribute("transform")
+                .is_some_and(|t| t.contains("rotate"));
+            let (left, right) = if rotated { (x, x) } else { (left, right) };
+            assert!(
+                left >= -1.0 && right <= f64::from(SIZE.0) + 1.0,
+                "{}: `{text}` spans {left:.0}..{right:.0} of {}",
+                fig.file,
+                SIZE.0
+            );
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -91,8 +91,12 @@ fn draw_legend<DB: DrawingBackend>(
                 .draw(&PathElement::new(pts, color.stroke_width(3)))
                 .map_err(err)?;
         }
+        // a long name shrinks rather than run past the image
+        let (lw, _) = legend_area.dim_in_pixel();
+        let room = f64::from(lw.saturating_sub(40).max(40));
+        let size = (room / (0.56 * name.chars().count().max(1) as f64)).clamp(8.0, 14.0);
         legend_area
-            .draw(&Text::new(name.to_string(), (36, y - 8), (FAMILY, 14)))
+            .draw(&Text::new(name.to_string(), (36, y - 8), (FAMILY, size)))
             .map_err(err)?;
         y += 22;
     }
@@ -138,8 +142,12 @@ fn draw_on<DB: DrawingBackend>(
     } else {
         padded(y_range)
     };
+    // a long title shrinks rather than run past the image
+    let chart_w = f64::from(w - legend_w);
+    let chars = fig.title.chars().count().max(1) as f64;
+    let caption = (chart_w / (0.56 * chars)).clamp(10.0, 20.0);
     let mut chart = ChartBuilder::on(&chart_area)
-        .caption(&fig.title, (FAMILY, 20))
+        .caption(&fig.title, (FAMILY, caption))
         .margin(12)
         .x_label_area_size(48)
         .y_label_area_size(84)

@@ -118,10 +118,34 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
     let time = "t [s]".to_string();
     let mut out = Vec::new();
     let mut num = 4;
+    // the paper's figure numbers for the paper's plant (4 states) only;
+    // other plants' figures are named, not numbered
+    let paper = n == 4;
+    let name = |num: usize, stem: &str, title: &str| {
+        if paper {
+            (
+                format!("fig{num:02}-{stem}"),
+                format!("Fig. {num}: {title}"),
+            )
+        } else {
+            (stem.to_string(), {
+                let mut t = title.to_string();
+                if let Some(c) = t.get(..1) {
+                    t.replace_range(..1, &c.to_uppercase());
+                }
+                t
+            })
+        }
+    };
     for j in 1..=n {
+        let (file, title) = name(
+            num,
+            &format!("a-hat-{j}"),
+            &format!("estimated a_hat_(i,{j}) of every rule"),
+        );
         out.push(Figure {
-            file: format!("fig{num:02}-a-hat-{j}"),
-            title: format!("Fig. {num}: estimated a_hat_(i,{j}) of every rule"),
+            file,
+            title,
             x_label: time.clone(),
             y_label: format!("a_hat_(i,{j})"),
             series: (1..=r)
@@ -138,9 +162,10 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
         });
         num += 1;
     }
+    let (file, title) = name(num, "b-hat", "estimated input gains b_hat_i");
     out.push(Figure {
-        file: format!("fig{num:02}-b-hat"),
-        title: format!("Fig. {num}: estimated input gains b_hat_i"),
+        file,
+        title,
         x_label: time.clone(),
         y_label: "b_hat_i".into(),
         series: (1..=r)
@@ -149,9 +174,10 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
         ..Figure::default()
     });
     num += 1;
+    let (file, title) = name(num, "estimation-error", "estimation errors e = z - zhat");
     out.push(Figure {
-        file: format!("fig{num:02}-estimation-error"),
-        title: format!("Fig. {num}: estimation errors e = z - zhat"),
+        file,
+        title,
         x_label: time.clone(),
         y_label: "e_j".into(),
         series: (1..=n)
@@ -168,9 +194,14 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
     });
     num += 1;
     let dz = run.scenario.deadzone;
+    let (file, title) = name(
+        num,
+        "control-input",
+        "control input u and actuator output Phi(u)",
+    );
     out.push(Figure {
-        file: format!("fig{num:02}-control-input"),
-        title: format!("Fig. {num}: control input u and actuator output Phi(u)"),
+        file,
+        title,
         x_label: time.clone(),
         y_label: format!("u, Phi(u){uu}"),
         series: vec![
@@ -182,11 +213,25 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
     });
     num += 1;
     for j in 1..=n {
+        let tracked = j == 1 && run.col("yd").is_some();
+        let (file, title) = if tracked {
+            name(num, "z1", "z1, its estimate zhat1 and the reference y_d")
+        } else {
+            name(
+                num,
+                &format!("z{j}"),
+                &format!("z{j} and its estimate zhat{j}"),
+            )
+        };
         out.push(Figure {
-            file: format!("fig{num:02}-z{j}"),
-            title: format!("Fig. {num}: z{j} and its estimate zhat{j}"),
+            file,
+            title,
             x_label: time.clone(),
-            y_label: format!("z{j}, zhat{j}{}", zu[j - 1]),
+            y_label: if tracked {
+                format!("z1, zhat1, y_d{}", zu[0])
+            } else {
+                format!("z{j}, zhat{j}{}", zu[j - 1])
+            },
             series: {
                 let mut v = vec![
                     series(format!("z{j}"), &t, col(&format!("z{j}")), false),
@@ -261,7 +306,133 @@ pub fn figures(run: &RunData) -> Vec<Figure> {
         });
     }
     out.extend(world_figures(run, &t, &zu, &uu));
+    for f in &mut out {
+        if f.file.contains("hat") && !f.file.contains("zhat") {
+            changes_from_start(f);
+            merge_equal_series(f);
+        }
+    }
+    let details: Vec<Figure> = out.iter().filter_map(after_transient).collect();
+    out.extend(details);
     out
+}
+
+/// Estimates that move little next to their spread (every line would look
+/// flat) drawn as their change from the start, `x(t) - x(0)`, each named
+/// with its start value.
+fn changes_from_start(fig: &mut Figure) {
+    let finite = |s: &Series| {
+        s.y.iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect::<Vec<_>>()
+    };
+    let range = |v: &[f64]| {
+        v.iter().fold(0.0f64, |m, x| m.max(*x)) - v.iter().fold(0.0f64, |m, x| m.min(*x))
+    };
+    let all: Vec<f64> = fig.series.iter().flat_map(finite).collect();
+    let spread = all.iter().fold(f64::NEG_INFINITY, |m, x| m.max(*x))
+        - all.iter().fold(f64::INFINITY, |m, x| m.min(*x));
+    let moved = fig
+        .series
+        .iter()
+        .map(|s| {
+            let v = finite(s);
+            let start = v.first().copied().unwrap_or(0.0);
+            range(&v.iter().map(|x| x - start).collect::<Vec<_>>())
+        })
+        .fold(0.0, f64::max);
+    if !(spread > 0.0 && moved < 0.1 * spread) {
+        return;
+    }
+    for s in &mut fig.series {
+        let start = s.y.first().copied().unwrap_or(0.0);
+        s.y.iter_mut().for_each(|y| *y -= start);
+        s.name = format!("{} (from {})", s.name, tsfuzzy::output::readable(start));
+    }
+    fig.title = format!("{}: change from the start", fig.title);
+    fig.y_label = format!("{}(t) - {}(0)", fig.y_label, fig.y_label);
+}
+
+/// Rules whose estimates move identically (often by symmetry) drawn as one
+/// line, named by the rules that share it ("rules 1, 3, 7").
+fn merge_equal_series(fig: &mut Figure) {
+    let mut groups: Vec<(Vec<String>, Series)> = Vec::new();
+    for s in fig.series.drain(..) {
+        let short = s.name.trim_start_matches("rule ").to_string();
+        match groups.iter_mut().find(|(_, g)| g.y == s.y) {
+            Some((names, _)) => names.push(short),
+            None => groups.push((vec![short], s)),
+        }
+    }
+    fig.series = groups
+        .into_iter()
+        .map(|(names, mut s)| {
+            s.name = if names.len() == 1 {
+                format!("rule {}", names[0])
+            } else {
+                // the rule numbers alone: their start values may differ
+                let numbers: Vec<&str> = names
+                    .iter()
+                    .map(|n| n.split(' ').next().unwrap_or(n))
+                    .collect();
+                format!("rules {}", numbers.join(", "))
+            };
+            s
+        })
+        .collect();
+}
+
+/// When an initial transient dwarfs the rest of a time plot (its peak over
+/// the first tenth of the run is over five times the peak after it), the
+/// same plot after the transient, on its own scale: `<file>-detail`.
+pub fn after_transient(fig: &Figure) -> Option<Figure> {
+    if fig.stacked || fig.scatter || fig.x_label != "t [s]" {
+        return None;
+    }
+    let t = &fig.series.first()?.x;
+    let (t0, t1) = (*t.first()?, *t.last()?);
+    let split = t0 + 0.1 * (t1 - t0);
+    let peak = |after: bool| {
+        fig.series
+            .iter()
+            .flat_map(|s| s.x.iter().zip(&s.y))
+            .filter(|(x, y)| (**x >= split) == after && y.is_finite())
+            .map(|(_, y)| y.abs())
+            .fold(0.0, f64::max)
+    };
+    let (early, late) = (peak(false), peak(true));
+    if !(late > 0.0 && early > 5.0 * late) {
+        return None;
+    }
+    let series = fig
+        .series
+        .iter()
+        .map(|s| {
+            let (x, y) =
+                s.x.iter()
+                    .zip(&s.y)
+                    .filter(|(x, _)| **x >= split)
+                    .map(|(x, y)| (*x, *y))
+                    .unzip();
+            Series {
+                name: s.name.clone(),
+                x,
+                y,
+                dashed: s.dashed,
+            }
+        })
+        .collect();
+    Some(Figure {
+        file: format!("{}-detail", fig.file),
+        title: format!(
+            "{} after the initial transient (t >= {})",
+            fig.title,
+            tsfuzzy::output::readable(split)
+        ),
+        series,
+        ..fig.clone()
+    })
 }
 
 /// The uncertain world's figures (scheme §13), when the run has one: the
