@@ -84,7 +84,7 @@ fn check_exportable(setup: &Setup) -> Result<(), ExportError> {
     if setup.reference().is_some() {
         return Err(ExportError::Unsupported {
             key: "reference",
-            what: "tracking cannot be exported yet (the discrete controller regulates to zero)",
+            what: "a reference is a signal of the target, not part of the controller: export the scenario without [reference] and pass y_d and its n derivatives to tsfuzzy_step_tracking (C) or DiscreteController::step_tracking (Rust) at each sample",
         });
     }
     Ok(())

@@ -16,7 +16,7 @@ fn run_folder(name: &str, scenario: &Scenario) -> PathBuf {
     dir
 }
 
-const PAPER_SET: [&str; 13] = [
+const PAPER_SET: [&str; 16] = [
     "fig04-a-hat-1",
     "fig05-a-hat-2",
     "fig06-a-hat-3",
@@ -30,6 +30,9 @@ const PAPER_SET: [&str; 13] = [
     "fig14-z4",
     "rule-activation",
     "deadzone-characteristic",
+    "fig02-membership-z1",
+    "fig03-membership-z2",
+    "model-quality",
 ];
 
 /// The paper run's plots drawn again after their initial transient.
@@ -66,9 +69,10 @@ fn the_paper_figure_set_is_complete_and_every_file_is_sound() {
         let svg = std::fs::read_to_string(figs.join(format!("{stem}.svg"))).unwrap();
         let texts = svg_texts(&svg);
         assert!(
-            texts
-                .iter()
-                .any(|t| t.starts_with("Fig.") || t.contains("Rule") || t.contains("Dead-zone")),
+            texts.iter().any(|t| t.starts_with("Fig.")
+                || t.contains("Rule")
+                || t.contains("Dead-zone")
+                || t.contains("T-S model")),
             "{stem}: no title"
         );
         let png = std::fs::File::open(figs.join(format!("{stem}.png"))).unwrap();
@@ -265,5 +269,40 @@ fn no_text_runs_past_the_image() {
             );
         }
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The model-quality figure at a rule centre, where only that rule fires:
+/// the linearized start model is the tangent through the origin,
+/// `a_i . z_c`, while the plant has `a(z_c)`: at `z1 = pi` (the other
+/// states 0) `a = 0`, and the tangent of the rule at `(pi, 0)` (scheme §10:
+/// `a_8 = [200, 0, -75, 0]`) gives `200 pi`, the offset that affine
+/// consequents carry as their constant.
+#[test]
+fn the_model_quality_figure_shows_the_tangent_models_offset() {
+    let dir = run_folder("quality", &Scenario::paper());
+    let data = RunData::load(&dir).unwrap();
+    let fig = figures(&data)
+        .into_iter()
+        .find(|f| f.file == "model-quality")
+        .unwrap();
+    let get = |name: &str| fig.series.iter().find(|s| s.name == name).unwrap();
+    let (plant, model) = (get("plant, u = 0"), get("model at the start, u = 0"));
+    let last = plant.x.len() - 1;
+    assert!((plant.x[last] - std::f64::consts::PI).abs() < 1e-12);
+    assert!(
+        plant.y[last].abs() < 1e-9,
+        "a(pi, 0, 0, 0) = {}",
+        plant.y[last]
+    );
+    let want = 200.0 * std::f64::consts::PI;
+    assert!(
+        (model.y[last] - want).abs() < 1e-3,
+        "{} vs {want}",
+        model.y[last]
+    );
+    // with u = 1 the plant adds b = k/(IJ) = 40
+    let plant1 = get("plant, u = 1");
+    assert!((plant1.y[last] - plant.y[last] - 40.0).abs() < 1e-9);
     let _ = std::fs::remove_dir_all(&dir);
 }
