@@ -40,10 +40,20 @@ pub enum Command {
         /// Where to write the figures [default: RUN_DIR/figures].
         #[arg(long, short)]
         out: Option<PathBuf>,
+        /// Draw the time plots from this time on, s.
+        #[arg(long, value_name = "T")]
+        from: Option<f64>,
+        /// Draw the time plots up to this time, s.
+        #[arg(long, value_name = "T")]
+        to: Option<f64>,
+        /// Draw log10 |y| instead of y.
+        #[arg(long)]
+        log: bool,
     },
     /// Run the scenario's variants side by side: adaptive, fixed-model,
     /// no-compensation, smooth-inverse, the other law, linear-feedback,
-    /// feedback-linearization, dead-zone-mismatch. Writes DIR/<variant>/,
+    /// feedback-linearization, dead-zone-mismatch, sigma-modification,
+    /// affine consequents. Writes DIR/<variant>/,
     /// DIR/compare.csv and overlay figures, and prints a markdown table.
     Compare {
         /// The scenario TOML file; without it, the built-in paper scenario.

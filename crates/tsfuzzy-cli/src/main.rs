@@ -83,7 +83,17 @@ fn dispatch(command: Command) -> Result<exit::Done, exit::Failure> {
             out,
             prefix,
         } => commands::export::run(scenario.as_deref(), lang, out.as_deref(), prefix.as_deref()),
-        Command::Plot { run_dir, out } => commands::plot::run(&run_dir, out.as_deref()),
+        Command::Plot {
+            run_dir,
+            out,
+            from,
+            to,
+            log,
+        } => commands::plot::run(
+            &run_dir,
+            out.as_deref(),
+            tsfuzzy_lab::plot::View { from, to, log },
+        ),
         Command::Compare {
             scenario,
             out,

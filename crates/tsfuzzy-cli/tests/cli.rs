@@ -528,3 +528,41 @@ fn a_tracking_run_leads_with_its_tracking_error() {
     let csv = std::fs::read_to_string(dir.join("sw/sweep.csv")).unwrap();
     assert!(csv.lines().next().unwrap().contains("rms_ey"), "{csv}");
 }
+
+#[test]
+fn plot_views_a_window_on_a_log_scale_and_refuses_a_backward_one() {
+    let dir = temp_dir("plot-view");
+    assert!(run_in(&dir, &["run", "--out", "r", "--quiet"])
+        .status
+        .success());
+    let out = run_in(
+        &dir,
+        &[
+            "plot", "r", "--out", "v", "--from", "2", "--to", "8", "--log",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(dir.join("v/fig11-z1.svg")).unwrap();
+    assert!(svg.contains("log10 |z1, zhat1"), "no log label");
+    // the tick labels: the window's ends, nothing outside it
+    let texts: Vec<&str> = svg
+        .split('<')
+        .filter_map(|part| part.split_once('>').map(|(_, t)| t.trim()))
+        .filter(|t| !t.is_empty())
+        .collect();
+    assert!(
+        texts.contains(&"2.0") && texts.contains(&"8.0"),
+        "{texts:?}"
+    );
+    assert!(
+        !texts.contains(&"9.0") && !texts.contains(&"1.0"),
+        "{texts:?}"
+    );
+    let bad = run_in(&dir, &["plot", "r", "--from", "8", "--to", "2"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--from"));
+}

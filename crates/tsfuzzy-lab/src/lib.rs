@@ -35,9 +35,16 @@ use std::path::{Path, PathBuf};
 /// Draws every figure of the run in `run_dir` into `out` (SVG and PNG);
 /// returns the files written.
 pub fn plot_run(run_dir: &Path, out: &Path) -> Result<Vec<PathBuf>, Error> {
+    plot_run_view(run_dir, out, plot::View::default())
+}
+
+/// [`plot_run`] with the time plots cut to a window and/or on a log scale
+/// ([`plot::View`]).
+pub fn plot_run_view(run_dir: &Path, out: &Path, view: plot::View) -> Result<Vec<PathBuf>, Error> {
     let data = rundata::RunData::load(run_dir)?;
     let mut files = Vec::new();
     for fig in plot::figures(&data) {
+        let fig = view.apply(fig);
         files.extend(plot::save(&fig, out, plot::SIZE)?);
     }
     Ok(files)

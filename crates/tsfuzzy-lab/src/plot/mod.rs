@@ -82,6 +82,58 @@ pub struct HeatMap {
 /// of the palette takes).
 pub const DIVERGED_COLOUR: (u8, u8, u8) = (214, 39, 40);
 
+/// A view of the time plots: a window `[from, to]` (either end open) and
+/// a log scale (`log10 |y|`). Figures over other axes (the dead-zone,
+/// membership functions, model quality) are drawn as they are.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct View {
+    /// Start of the window, s.
+    pub from: Option<f64>,
+    /// End of the window, s.
+    pub to: Option<f64>,
+    /// Draw `log10 |y|`.
+    pub log: bool,
+}
+
+impl View {
+    /// `fig` seen through this view.
+    pub fn apply(&self, mut fig: Figure) -> Figure {
+        if fig.x_label != "t [s]" || fig.stacked || *self == View::default() {
+            return fig;
+        }
+        let (lo, hi) = (
+            self.from.unwrap_or(f64::NEG_INFINITY),
+            self.to.unwrap_or(f64::INFINITY),
+        );
+        for s in &mut fig.series {
+            let (x, y): (Vec<f64>, Vec<f64>) =
+                s.x.iter()
+                    .zip(&s.y)
+                    .filter(|(x, _)| (lo..=hi).contains(*x))
+                    .map(|(x, y)| {
+                        let y = if self.log {
+                            if *y != 0.0 {
+                                y.abs().log10()
+                            } else {
+                                f64::NAN
+                            }
+                        } else {
+                            *y
+                        };
+                        (*x, y)
+                    })
+                    .unzip();
+            s.x = x;
+            s.y = y;
+        }
+        if self.log {
+            fig.band = None;
+            fig.y_label = format!("log10 |{}|", fig.y_label);
+        }
+        fig
+    }
+}
+
 /// Default figure size in pixels.
 pub const SIZE: (u32, u32) = (960, 540);
 
