@@ -507,7 +507,7 @@ pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
             "log10 |z1|",
         )
     };
-    vec![
+    let mut figs = vec![
         fig("compare-z1", z1_title, "z1", z1),
         fig(err_file, err_title, err_label, errors),
         fig("compare-u", "control input u of every variant", "u", u),
@@ -517,7 +517,14 @@ pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
             "log10 |theta - theta(0)|",
             drifts,
         ),
-    ]
+    ];
+    // u's first spike (and z1's) would hide the rest: drawn again after it
+    let details: Vec<Figure> = figs
+        .iter()
+        .filter_map(crate::plot::after_transient)
+        .collect();
+    figs.extend(details);
+    figs
 }
 
 /// `|theta(t) - theta(0)|` (Euclidean, over every `a_hat`, `b_hat` and

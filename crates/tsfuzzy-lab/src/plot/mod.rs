@@ -594,7 +594,8 @@ fn merge_equal_series(fig: &mut Figure) {
 /// the first tenth of the run is over five times the peak after it), the
 /// same plot after the transient, on its own scale: `<file>-detail`.
 pub fn after_transient(fig: &Figure) -> Option<Figure> {
-    if fig.stacked || fig.scatter || fig.x_label != "t [s]" {
+    // (a log scale already shows every decade)
+    if fig.stacked || fig.scatter || fig.x_label != "t [s]" || fig.y_label.starts_with("log10") {
         return None;
     }
     let t = &fig.series.first()?.x;
