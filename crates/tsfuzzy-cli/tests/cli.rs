@@ -194,9 +194,9 @@ fn plot_and_report_from_the_command_line() {
     assert!(dir.join("r/figures/fig14-z4.png").is_file());
     let out = run_in(&dir, &["plot", "r", "--out", "figs"]);
     assert!(out.status.success());
-    // the paper's Figs. 2-14, rule activation, dead-zone, model quality and
-    // 2 after-transient details, SVG and PNG
-    assert_eq!(std::fs::read_dir(dir.join("figs")).unwrap().count(), 36);
+    // the paper's Figs. 2-14, rule activation, dead-zone, model quality,
+    // 2 after-transient details and 2 model-error maps, SVG and PNG
+    assert_eq!(std::fs::read_dir(dir.join("figs")).unwrap().count(), 40);
     let out = run_in(&dir, &["report", "r"]);
     assert!(out.status.success());
     assert!(std::fs::read_to_string(dir.join("r/report.html"))

@@ -47,6 +47,9 @@ pub fn plot_run_view(run_dir: &Path, out: &Path, view: plot::View) -> Result<Vec
         let fig = view.apply(fig);
         files.extend(plot::save(&fig, out, plot::SIZE)?);
     }
+    for map in plot::model_error_maps(&data) {
+        files.extend(plot::save_heat(&map, out, plot::SIZE)?);
+    }
     Ok(files)
 }
 

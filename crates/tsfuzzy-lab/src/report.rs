@@ -3,7 +3,7 @@
 //! its design (eigenvalues, `P`, `p1`), the metrics, and every figure.
 
 use crate::check::Report;
-use crate::plot::{figures, render_svg, PlotError, SIZE};
+use crate::plot::{figures, model_error_maps, render_heat_svg, render_svg, PlotError, SIZE};
 use crate::rundata::RunData;
 use std::fmt::Write;
 
@@ -101,6 +101,16 @@ pub fn report_html(run: &RunData) -> Result<String, PlotError> {
             "<figure id=\"{}\">\n{svg}\n<figcaption>{}</figcaption>\n</figure>",
             escape(&fig.file),
             escape(&fig.title)
+        );
+    }
+    for map in model_error_maps(run) {
+        let svg = render_heat_svg(&map, SIZE)?;
+        let svg = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+        let _ = writeln!(
+            h,
+            "<figure id=\"{}\">\n{svg}\n<figcaption>{}</figcaption>\n</figure>",
+            escape(&map.file),
+            escape(&map.title)
         );
     }
     let _ = writeln!(

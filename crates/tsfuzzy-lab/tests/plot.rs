@@ -35,6 +35,9 @@ const PAPER_SET: [&str; 16] = [
     "model-quality",
 ];
 
+/// The model's error over the premise grid, at the start and at the end.
+const MAPS: [&str; 2] = ["model-error-start", "model-error-end"];
+
 /// The paper run's plots drawn again after their initial transient.
 const DETAILS: [&str; 2] = ["fig10-control-input-detail", "fig14-z4-detail"];
 
@@ -61,7 +64,13 @@ fn the_paper_figure_set_is_complete_and_every_file_is_sound() {
     let files = plot_run(&dir, &figs).unwrap();
     // the paper's set, and the plots whose initial transient dwarfs the
     // rest again after it: u (the |u(0)| = 351 spike) and z4
-    assert_eq!(files.len(), 2 * (PAPER_SET.len() + DETAILS.len()));
+    assert_eq!(
+        files.len(),
+        2 * (PAPER_SET.len() + DETAILS.len() + MAPS.len())
+    );
+    for stem in MAPS {
+        assert!(figs.join(format!("{stem}.png")).is_file(), "{stem}");
+    }
     for stem in DETAILS {
         assert!(figs.join(format!("{stem}.svg")).is_file(), "{stem}");
     }
@@ -159,7 +168,10 @@ fn the_report_holds_every_figure_and_parses() {
         .filter(|n| n.tag_name().name() == "figure")
         .filter_map(|n| n.attribute("id"))
         .collect();
-    assert_eq!(ids, [PAPER_SET.as_slice(), DETAILS.as_slice()].concat());
+    assert_eq!(
+        ids,
+        [PAPER_SET.as_slice(), DETAILS.as_slice(), MAPS.as_slice()].concat()
+    );
     for section in ["metrics", "check", "figures", "scenario"] {
         assert!(
             doc.descendants()
@@ -172,7 +184,7 @@ fn the_report_holds_every_figure_and_parses() {
         doc.descendants()
             .filter(|n| n.tag_name().name() == "svg")
             .count(),
-        PAPER_SET.len() + DETAILS.len()
+        PAPER_SET.len() + DETAILS.len() + MAPS.len()
     );
 }
 
@@ -188,7 +200,7 @@ fn a_diverged_runs_partial_trajectory_draws() {
     let figs = figures(&data);
     assert_eq!(figs.len(), PAPER_SET.len());
     let files = plot_run(&dir, &dir.join("figures")).unwrap();
-    assert_eq!(files.len(), 2 * PAPER_SET.len());
+    assert_eq!(files.len(), 2 * (PAPER_SET.len() + MAPS.len()));
     let path = report_run(&dir).unwrap();
     assert!(std::fs::read_to_string(path).unwrap().contains("diverged"));
 }
@@ -304,5 +316,22 @@ fn the_model_quality_figure_shows_the_tangent_models_offset() {
     // with u = 1 the plant adds b = k/(IJ) = 40
     let plant1 = get("plant, u = 1");
     assert!((plant1.y[last] - plant.y[last] - 40.0).abs() < 1e-9);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The model-error map at the start is, at each rule centre, the tangent's
+/// offset: 0 at the origin, `200 pi` at `(pi, 0)` (scheme §10's rule 8),
+/// and the grid's corner values bound it.
+#[test]
+fn the_model_error_map_is_zero_at_the_origin_and_the_offset_at_a_centre() {
+    let dir = run_folder("error-map", &Scenario::paper());
+    let data = RunData::load(&dir).unwrap();
+    let maps = tsfuzzy_lab::plot::model_error_maps(&data);
+    assert_eq!(maps.len(), 2);
+    let m = &maps[0];
+    let (nx, ny) = (m.xs.len(), m.ys.len());
+    let at = |ix: usize, iy: usize| m.values[iy * nx + ix];
+    assert!(at(nx / 2, ny / 2).abs() < 1e-9, "{}", at(nx / 2, ny / 2));
+    assert!((at(nx - 1, ny / 2) - 200.0 * std::f64::consts::PI).abs() < 1e-6);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -314,8 +314,13 @@ fn draw_heat_on<DB: DrawingBackend>(
         .y_label_area_size(84)
         .build_cartesian_2d((0..nx - 1).into_segmented(), (0..ny - 1).into_segmented())
         .map_err(err)?;
+    // at most about ten labels an axis, so that they never overlap
     let label = |values: &[String], v: &SegmentValue<i32>| match v {
-        SegmentValue::CenterOf(k) => values.get(*k as usize).cloned().unwrap_or_default(),
+        SegmentValue::CenterOf(k)
+            if (*k as usize).is_multiple_of(values.len().div_ceil(10).max(1)) =>
+        {
+            values.get(*k as usize).cloned().unwrap_or_default()
+        }
         _ => String::new(),
     };
     chart

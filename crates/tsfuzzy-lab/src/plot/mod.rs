@@ -524,6 +524,91 @@ fn model_quality_figures(run: &RunData, setup: &tsfuzzy::Setup, zu: &[String]) -
     }]
 }
 
+/// The T-S model's error over a grid of the first two premise variables
+/// (the other states 0, `u = 0`): `|model z_n' - plant z_n'|` with the
+/// estimates at the start and at the end of the run, one heat map each.
+/// Needs a plant that knows its `a(z)` and `b(z)` and two premises.
+pub fn model_error_maps(run: &RunData) -> Vec<HeatMap> {
+    let Ok(setup) = tsfuzzy::Setup::new(&run.scenario) else {
+        return Vec::new();
+    };
+    let (n, r) = (setup.n(), setup.r());
+    let plant = setup.plant();
+    let Ok(ctrl) = setup.controller() else {
+        return Vec::new();
+    };
+    let [p0, p1, ..] = setup.premises() else {
+        return Vec::new();
+    };
+    if plant.normal_form_affine(&vec![0.0; n]).is_none() {
+        return Vec::new();
+    }
+    let (c0, c1) = (setup.counts()[0], setup.counts()[1]);
+    let peaks = setup.peaks();
+    let axis = |part: &[f64]| -> Vec<f64> {
+        let (lo, hi) = (part[0], part[part.len() - 1]);
+        (0..=24).map(|k| lo + (hi - lo) * k as f64 / 24.0).collect()
+    };
+    let (g0, g1) = (axis(&peaks[..c0]), axis(&peaks[c0..c0 + c1]));
+    let affine = setup.affine();
+    let at = |row: usize| -> Option<Vec<f64>> {
+        let names = (1..=r)
+            .flat_map(|i| (1..=n).map(move |j| format!("a_hat_{i}_{j}")))
+            .chain((1..=r).map(|i| format!("b_hat_{i}")))
+            .chain((1..=if affine { r } else { 0 }).map(|i| format!("c_hat_{i}")));
+        names.map(|c| run.col(&c)?.get(row).copied()).collect()
+    };
+    let rows = run.col("t").map_or(0, <[f64]>::len);
+    let mut out = Vec::new();
+    for (label, row) in [("start", 0), ("end", rows.saturating_sub(1))] {
+        let Some(theta) = at(row) else {
+            continue;
+        };
+        let (a, rest) = theta.split_at(r * n);
+        let (_, c) = rest.split_at(r);
+        let mut h = vec![0.0; r];
+        let mut values = Vec::with_capacity(g0.len() * g1.len());
+        for y in &g1 {
+            for x in &g0 {
+                let mut z = vec![0.0; n];
+                z[*p0] = *x;
+                z[*p1] = *y;
+                ctrl.weights(&z, &mut h);
+                let model: f64 = (0..r)
+                    .map(|i| {
+                        let ai: f64 = a[i * n..(i + 1) * n]
+                            .iter()
+                            .zip(&z)
+                            .map(|(p, q)| p * q)
+                            .sum();
+                        h[i] * (ai + c.get(i).copied().unwrap_or(0.0))
+                    })
+                    .sum();
+                let (truth, _) = plant.normal_form_affine(&z).unwrap_or((f64::NAN, f64::NAN));
+                values.push((model - truth).abs());
+            }
+        }
+        let num = |v: &f64| tsfuzzy::output::readable(*v);
+        out.push(HeatMap {
+            file: format!("model-error-{label}"),
+            title: format!(
+                "|T-S model - plant| of z{n}' (u = 0) over z{} and z{}, estimates at the {label}",
+                p0 + 1,
+                p1 + 1
+            ),
+            x_label: format!("z{}", p0 + 1),
+            y_label: format!("z{}", p1 + 1),
+            z_label: format!("|error| of z{n}'"),
+            xs: g0.iter().map(num).collect(),
+            ys: g1.iter().map(num).collect(),
+            values,
+            diverged: Vec::new(),
+            log: false,
+        });
+    }
+    out
+}
+
 /// Estimates that move little next to their spread (every line would look
 /// flat) drawn as their change from the start, `x(t) - x(0)`, each named
 /// with its start value.
