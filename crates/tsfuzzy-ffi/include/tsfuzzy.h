@@ -291,6 +291,34 @@ enum TsfuzzyStatus tsfuzzy_f32_set_estimates(struct TsfuzzyController *ctl,
                                              const float *a_hat,
                                              const float *b_hat);
 
+// Copies `c_hat` (`R` values) of a controller with affine consequents
+// (scheme §12) into `c_hat`; `TSFUZZY_STATUS_BAD_VALUE` for linear
+// consequents. With [`tsfuzzy_estimates`] it saves the whole state.
+//
+// # Safety
+// `ctl` from [`tsfuzzy_init`]; `c_hat` holds `R` doubles.
+enum TsfuzzyStatus tsfuzzy_c_hat(struct TsfuzzyController *ctl, double *c_hat);
+
+// Replaces `c_hat` (`R` finite values) of a controller with affine
+// consequents; on error nothing changes. With [`tsfuzzy_set_estimates`]
+// it restores the whole state.
+//
+// # Safety
+// `ctl` from [`tsfuzzy_init`]; `c_hat` holds `R` doubles.
+enum TsfuzzyStatus tsfuzzy_set_c_hat(struct TsfuzzyController *ctl, const double *c_hat);
+
+// [`tsfuzzy_c_hat`] for a `float` controller.
+//
+// # Safety
+// As [`tsfuzzy_c_hat`], with `float` values.
+enum TsfuzzyStatus tsfuzzy_f32_c_hat(struct TsfuzzyController *ctl, float *c_hat);
+
+// [`tsfuzzy_set_c_hat`] for a `float` controller.
+//
+// # Safety
+// As [`tsfuzzy_set_c_hat`], with `float` values.
+enum TsfuzzyStatus tsfuzzy_f32_set_c_hat(struct TsfuzzyController *ctl, const float *c_hat);
+
 // The state dimension `n` and rule count `R` of an initialized
 // controller (either float type).
 //

@@ -185,3 +185,111 @@ pub unsafe extern "C" fn tsfuzzy_f32_set_estimates(
     // SAFETY: forwarded.
     guard(|| unsafe { set_estimates::<f32>(ctl, z_hat, a_hat, b_hat) })
 }
+
+/// Copies `c_hat` (affine consequents) out of, or into, the controller.
+///
+/// # Safety
+/// The caller's contract of [`tsfuzzy_c_hat`] / [`tsfuzzy_set_c_hat`].
+unsafe fn c_hat_io<T: Magic>(
+    ctl: *mut TsfuzzyController,
+    out: *mut T,
+    input: *const T,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    let Some(c) = (unsafe { inner::<T>(ctl) }) else {
+        return TsfuzzyStatus::NotInitialized;
+    };
+    if out.is_null() && input.is_null() {
+        c.last_error = Some(CoreError::Value {
+            what: "c_hat is required",
+        });
+        return TsfuzzyStatus::NullPointer;
+    }
+    let layout = c.estimates();
+    if layout.c == 0 {
+        c.last_error = Some(CoreError::Value {
+            what: "the controller has linear consequents: no c_hat (set gamma_c and c_hat0)",
+        });
+        return TsfuzzyStatus::BadValue;
+    }
+    let body = |_: DiscreteController<'_, T>, theta: &mut [T], _: &[T]| {
+        let range = layout.c_hat();
+        let Some(c_hat) = theta.get_mut(range.clone()) else {
+            return Err(CoreError::Value {
+                what: "corrupt controller",
+            });
+        };
+        if !out.is_null() {
+            // SAFETY: `out` holds R values by contract.
+            unsafe { core::ptr::copy_nonoverlapping(c_hat.as_ptr(), out, c_hat.len()) };
+        } else {
+            // SAFETY: `input` is non-null and holds R values by contract.
+            let new = unsafe { slice(input, range.len()) };
+            if theta_not_finite(new) {
+                return Err(CoreError::Value {
+                    what: "c_hat must be finite",
+                });
+            }
+            c_hat.copy_from_slice(new);
+        }
+        Ok(())
+    };
+    // SAFETY: c came from init.
+    unsafe { with_theta(c, body) }
+}
+
+/// Copies `c_hat` (`R` values) of a controller with affine consequents
+/// (scheme §12) into `c_hat`; `TSFUZZY_STATUS_BAD_VALUE` for linear
+/// consequents. With [`tsfuzzy_estimates`] it saves the whole state.
+///
+/// # Safety
+/// `ctl` from [`tsfuzzy_init`]; `c_hat` holds `R` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_c_hat(
+    ctl: *mut TsfuzzyController,
+    c_hat: *mut f64,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { c_hat_io::<f64>(ctl, c_hat, core::ptr::null()) })
+}
+
+/// Replaces `c_hat` (`R` finite values) of a controller with affine
+/// consequents; on error nothing changes. With [`tsfuzzy_set_estimates`]
+/// it restores the whole state.
+///
+/// # Safety
+/// `ctl` from [`tsfuzzy_init`]; `c_hat` holds `R` doubles.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_set_c_hat(
+    ctl: *mut TsfuzzyController,
+    c_hat: *const f64,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { c_hat_io::<f64>(ctl, core::ptr::null_mut(), c_hat) })
+}
+
+/// [`tsfuzzy_c_hat`] for a `float` controller.
+///
+/// # Safety
+/// As [`tsfuzzy_c_hat`], with `float` values.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_f32_c_hat(
+    ctl: *mut TsfuzzyController,
+    c_hat: *mut f32,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { c_hat_io::<f32>(ctl, c_hat, core::ptr::null()) })
+}
+
+/// [`tsfuzzy_set_c_hat`] for a `float` controller.
+///
+/// # Safety
+/// As [`tsfuzzy_set_c_hat`], with `float` values.
+#[no_mangle]
+pub unsafe extern "C" fn tsfuzzy_f32_set_c_hat(
+    ctl: *mut TsfuzzyController,
+    c_hat: *const f32,
+) -> TsfuzzyStatus {
+    // SAFETY: forwarded.
+    guard(|| unsafe { c_hat_io::<f32>(ctl, core::ptr::null_mut(), c_hat) })
+}

@@ -64,7 +64,8 @@ mod boundary;
 
 pub use design::{tsfuzzy_a_d_from_poles, tsfuzzy_lyapunov_p1, tsfuzzy_lyapunov_work_len};
 pub use estimates::{
-    tsfuzzy_estimates, tsfuzzy_f32_estimates, tsfuzzy_f32_set_estimates, tsfuzzy_set_estimates,
+    tsfuzzy_c_hat, tsfuzzy_estimates, tsfuzzy_f32_c_hat, tsfuzzy_f32_estimates,
+    tsfuzzy_f32_set_c_hat, tsfuzzy_f32_set_estimates, tsfuzzy_set_c_hat, tsfuzzy_set_estimates,
 };
 pub use handle::tsfuzzy_dims;
 pub use init::{tsfuzzy_f32_init, tsfuzzy_f32_storage_len, tsfuzzy_init, tsfuzzy_storage_len};

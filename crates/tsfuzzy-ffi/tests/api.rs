@@ -684,6 +684,39 @@ fn affine_estimates_restore_and_bounds_must_contain_the_start() {
     };
     assert_eq!(s, TsfuzzyStatus::Ok, "{}", message(&ctl));
     assert_eq!(&snapshot(&mut ctl)[..8], &before[..8]);
+    // c_hat moved with the step and is read and written on its own
+    let mut c_now = [0.0; 2];
+    assert_eq!(
+        unsafe { tsfuzzy_c_hat(&mut ctl, c_now.as_mut_ptr()) },
+        TsfuzzyStatus::Ok
+    );
+    assert_ne!(c_now, c_hat0);
+    assert_eq!(
+        unsafe { tsfuzzy_set_c_hat(&mut ctl, c_hat0.as_ptr()) },
+        TsfuzzyStatus::Ok
+    );
+    assert_eq!(
+        unsafe { tsfuzzy_c_hat(&mut ctl, c_now.as_mut_ptr()) },
+        TsfuzzyStatus::Ok
+    );
+    assert_eq!(c_now, c_hat0);
+    let nan = [f64::NAN, 0.0];
+    assert_eq!(
+        unsafe { tsfuzzy_set_c_hat(&mut ctl, nan.as_ptr()) },
+        TsfuzzyStatus::BadValue
+    );
+    assert_eq!(
+        unsafe { tsfuzzy_c_hat(&mut ctl, c_now.as_mut_ptr()) },
+        TsfuzzyStatus::Ok
+    );
+    assert_eq!(c_now, c_hat0, "a refused c_hat changed nothing");
+    // a linear controller has none
+    let mut lin_storage = vec![0.0; 4096];
+    let (mut lin, _) = init(&c.raw(TSFUZZY_INTEGRATOR_EULER), &mut lin_storage);
+    assert_eq!(
+        unsafe { tsfuzzy_c_hat(&mut lin, c_now.as_mut_ptr()) },
+        TsfuzzyStatus::BadValue
+    );
     // a_hat0 holds 2.0: a bound of 1.5 cannot contain it
     let tight = TsfuzzyConfig {
         a_hat_max: 1.5,
