@@ -224,26 +224,8 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         // counterpart of eq. 11 stops it on the band's edge, on its side.
         // (`state` has the checked length: the default is never taken)
         // Scheme §11 step 4: the bounds b_hat_max and a_hat_max likewise.
-        let opt = self.ctrl.options();
-        if opt.a_hat_max.is_none() && opt.b_hat_max.is_empty() {
-            // the band alone, in one pass (the common case)
-            for ((b, old), bm) in state
-                .get_mut(layout.b_hat())
-                .unwrap_or_default()
-                .iter_mut()
-                .zip(b_old.iter())
-                .zip(self.ctrl.params().b_min)
-            {
-                let side = if *old >= T::ZERO { T::ONE } else { -T::ONE };
-                if *b * side < *bm {
-                    *b = side * *bm;
-                }
-            }
-        } else if let Some((_, a, b, _)) = layout.split_mut(state) {
-            for o in b_old.iter_mut() {
-                *o = if *o >= T::ZERO { T::ONE } else { -T::ONE };
-            }
-            crate::robust::clip(opt, self.ctrl.params().b_min, b_old, a, b);
+        if let Some((_, a, b, _)) = layout.split_mut(state) {
+            crate::robust::clip(self.ctrl.options(), self.ctrl.params().b_min, b_old, a, b);
         }
         Ok(DiscreteOutput { u, v, s, projected })
     }

@@ -173,7 +173,7 @@ impl<T: Real> Options<'_, T> {
 
 /// `sign(x)` with `sign(0) = +1` (scheme §5, §11).
 #[inline]
-fn sign<T: Real>(x: T) -> T {
+pub fn sign<T: Real>(x: T) -> T {
     if x >= T::ZERO {
         T::ONE
     } else {
@@ -283,23 +283,25 @@ pub fn robust_laws<T: Real>(
     held
 }
 
-/// Step 4 of scheme §11, after an integration step: `side[i]` is
-/// `sign(b_hat_i)` at the start of the step. A `b_hat_i` that crossed into
-/// the band (`b_hat_i side_i < b_min_i`) goes back to `side_i b_min_i`; a
-/// `|b_hat_i| > b_hat_max_i` to `sign(b_hat_i) b_hat_max_i`; every
-/// `a_hat_ij` is clipped to `[-a_hat_max, a_hat_max]`. Returns how many
-/// values it moved.
+/// Step 4 of scheme §11, after an integration step: `b_start` holds the
+/// `b_hat_i` at the start of the step, whose signs are the sides. A
+/// `b_hat_i` that crossed into the band (`b_hat_i side_i < b_min_i`) goes
+/// back to `side_i b_min_i`; a `|b_hat_i| > b_hat_max_i` to
+/// `sign(b_hat_i) b_hat_max_i`; every `a_hat_ij` is clipped to
+/// `[-a_hat_max, a_hat_max]`. Returns how many values it moved. With no
+/// bound set this is the band alone, one pass.
 pub fn clip<T: Real>(
     opt: &Options<'_, T>,
     b_min: &[T],
-    side: &[T],
+    b_start: &[T],
     a: &mut [T],
     b: &mut [T],
 ) -> usize {
     let mut moved = 0;
-    for ((x, &bm), &sd) in b.iter_mut().zip(b_min).zip(side) {
-        if *x * sd < bm {
-            *x = sd * bm;
+    for ((x, &bm), &start) in b.iter_mut().zip(b_min).zip(b_start) {
+        let side = sign(start);
+        if *x * side < bm {
+            *x = side * bm;
             moved += 1;
         }
     }
@@ -318,13 +320,6 @@ pub fn clip<T: Real>(
         }
     }
     moved
-}
-
-/// `sign(b_hat_i)` for each rule into `side` (for [`clip`]).
-pub fn sides<T: Real>(b: &[T], side: &mut [T]) {
-    for (s, &x) in side.iter_mut().zip(b) {
-        *s = sign(x);
-    }
 }
 
 #[cfg(test)]
@@ -480,7 +475,8 @@ mod tests {
             b_hat_max: &[3.0, 3.0],
             ..Options::paper()
         };
-        let moved = clip(&o2, &[0.5, 0.5], &[1.0, -1.0], &mut a, &mut b);
+        // started on the positive and the negative side
+        let moved = clip(&o2, &[0.5, 0.5], &[0.7, -3.5], &mut a, &mut b);
         assert_eq!((a, b, moved), ([2.0, -2.0], [0.5, -3.0], 4));
     }
 

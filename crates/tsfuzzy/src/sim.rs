@@ -140,8 +140,8 @@ pub struct ClosedLoop<'s> {
     /// Measurement noise (scheme §13): the generator and the draw in force.
     rng: Option<crate::noise::NormalSource>,
     w: Vec<f64>,
-    /// `sign(b_hat_i)` at the start of the current step (scheme §11 step 4).
-    side: Vec<f64>,
+    /// `b_hat` at the start of the current step (scheme §11 step 4).
+    b_start: Vec<f64>,
 }
 
 /// The `f32` controller of `controller_precision = "f32"` and its buffers.
@@ -261,7 +261,7 @@ impl<'s> ClosedLoop<'s> {
                 .noise()
                 .map(|ns| crate::noise::NormalSource::new(ns.seed)),
             w: vec![0.0; n],
-            side: vec![0.0; r],
+            b_start: vec![0.0; r],
         };
         if cl.single.is_some() {
             // the f32 controller starts from theta_0 rounded to f32
@@ -467,11 +467,11 @@ impl<'s> ClosedLoop<'s> {
         };
         let t = self.k as f64 * setup.step();
         let dim = self.y.len();
-        // scheme §11 step 4 needs sign(b_hat_i) at the start of the step
+        // scheme §11 step 4 needs b_hat at the start of the step
         let track_sides = !discrete && setup.adapt();
         if track_sides {
             let b = &self.y[nx + layout.b_hat().start..nx + layout.b_hat().end];
-            tsfuzzy_core::robust::sides(b, &mut self.side);
+            self.b_start.copy_from_slice(b);
         }
         if let Ok(mut rk) = Rk4::new(&mut self.work, dim) {
             rk.step(&mut rhs, t, setup.step(), &mut self.y);
@@ -479,7 +479,7 @@ impl<'s> ClosedLoop<'s> {
         if track_sides {
             let theta = &mut self.y[nx..];
             if let Some((_, a, b, _)) = layout.split_mut(theta) {
-                tsfuzzy_core::robust::clip(ctrl.options(), setup.b_min(), &self.side, a, b);
+                tsfuzzy_core::robust::clip(ctrl.options(), setup.b_min(), &self.b_start, a, b);
             }
         }
         self.k += 1;
