@@ -59,6 +59,14 @@ fn command(
     (m.inverse(setup.inverse(), v), v)
 }
 
+/// `z += w` when there is noise (`on`); without, `z` is left bit for bit.
+#[inline]
+fn add_noise(on: bool, z: &mut [f64], w: &[f64]) {
+    if on {
+        z.iter_mut().zip(w).for_each(|(z, w)| *z += w);
+    }
+}
+
 /// The parts of the simulated state `[x | theta]`, with `theta` in the
 /// estimate layout ([`Layout`]).
 struct Parts<'y> {
@@ -140,6 +148,8 @@ pub struct ClosedLoop<'s> {
     /// Measurement noise (scheme §13): the generator and the draw in force.
     rng: Option<crate::noise::NormalSource>,
     w: Vec<f64>,
+    /// The measured `z + w` of the current row.
+    zm: Vec<f64>,
     /// `b_hat` at the start of the current step (scheme §11 step 4).
     b_start: Vec<f64>,
 }
@@ -261,6 +271,7 @@ impl<'s> ClosedLoop<'s> {
                 .noise()
                 .map(|ns| crate::noise::NormalSource::new(ns.seed)),
             w: vec![0.0; n],
+            zm: vec![0.0; n],
             b_start: vec![0.0; r],
         };
         if cl.single.is_some() {
@@ -307,7 +318,7 @@ impl<'s> ClosedLoop<'s> {
             self.setup
                 .plant_at(self.time())
                 .measure(&self.y[..nx], &mut self.z);
-            self.add_noise();
+            add_noise(self.rng.is_some(), &mut self.z, &self.w);
             self.theta_held.copy_from_slice(&self.y[nx..]);
             let dt = self.sample_every as f64 * self.setup.step();
             // the reference at t_k, held with z_k
@@ -342,9 +353,7 @@ impl<'s> ClosedLoop<'s> {
             let parts = split_state(&self.y, self.nx, self.setup.layout());
             let x = parts.x;
             self.setup.plant_at(self.time()).measure(x, &mut self.z);
-            if let (Some(_), z, w) = (&self.rng, &mut self.z, &self.w) {
-                z.iter_mut().zip(w).for_each(|(z, w)| *z += w);
-            }
+            add_noise(self.rng.is_some(), &mut self.z, &self.w);
             self.ctrl.weights(&self.z, &mut self.held_h);
             let yd = self.setup.reference().map(|rf| {
                 rf.eval(self.k as f64 * self.setup.step(), &mut self.yd);
@@ -369,13 +378,6 @@ impl<'s> ClosedLoop<'s> {
             for (w, sd) in self.w.iter_mut().zip(&ns.std) {
                 *w = sd * rng.normal();
             }
-        }
-    }
-
-    /// `z += w` when there is noise (without noise `z` is left bit for bit).
-    fn add_noise(&mut self) {
-        if self.rng.is_some() {
-            self.z.iter_mut().zip(&self.w).for_each(|(z, w)| *z += w);
         }
     }
 
@@ -422,9 +424,7 @@ impl<'s> ClosedLoop<'s> {
             let (db, dc) = drest.split_at_mut(layout.b_hat().len());
             let plant = if changes { setup.plant_at(t) } else { plant };
             plant.measure(x, z);
-            if noisy {
-                z.iter_mut().zip(w).for_each(|(z, w)| *z += w);
-            }
+            add_noise(noisy, z, w);
             ctrl.weights(z, h);
             let u = if sampled {
                 held_u
@@ -504,7 +504,7 @@ impl<'s> ClosedLoop<'s> {
     /// current state; sampled control reports the held values.
     pub fn fill_row(&mut self, row: &mut [f64]) -> (f64, f64) {
         let setup = self.setup;
-        let (n, nx) = (setup.n(), self.nx);
+        let nx = self.nx;
         let layout = setup.layout();
         let now = split_state(&self.y, nx, layout);
         let x = now.x;
@@ -522,27 +522,19 @@ impl<'s> ClosedLoop<'s> {
         }
         let yd = setup.reference().map(|_| &self.yd[..]);
         // the controller sees z_m = z + w; the row's z and e are the truth
-        if self.rng.is_some() {
-            self.z.iter_mut().zip(&self.w).for_each(|(z, w)| *z += w);
+        let noisy = self.rng.is_some();
+        if noisy {
+            self.zm.copy_from_slice(&self.z);
+            add_noise(true, &mut self.zm, &self.w);
         }
+        let seen = if noisy { &self.zm } else { &self.z };
         let (u, v) = if self.sampled() {
             self.h.copy_from_slice(&self.held_h);
             (self.held_u, self.held_v)
         } else {
-            self.ctrl.weights(&self.z, &mut self.h);
-            command(
-                setup,
-                &self.ctrl,
-                &self.z,
-                &self.h,
-                (a_hat, b_hat, c_hat),
-                yd,
-            )
+            self.ctrl.weights(seen, &mut self.h);
+            command(setup, &self.ctrl, seen, &self.h, (a_hat, b_hat, c_hat), yd)
         };
-        if self.rng.is_some() {
-            // back to the true z (the exact draw is subtracted again)
-            setup.plant_at(t).measure(x, &mut self.z);
-        }
         let mut i = 0;
         let mut put = |vals: &[f64]| {
             if let Some(dst) = row.get_mut(i..i + vals.len()) {
@@ -572,10 +564,8 @@ impl<'s> ClosedLoop<'s> {
         if let Some(d) = setup.disturbance() {
             put(&[d.value(t)]);
         }
-        if self.rng.is_some() {
-            for j in 0..n {
-                put(&[self.z[j] + self.w[j]]);
-            }
+        if noisy {
+            put(&self.zm);
         }
         (u, v)
     }
