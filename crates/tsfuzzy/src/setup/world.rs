@@ -25,19 +25,20 @@ pub(super) struct World {
     pub(super) noise: Option<Noise>,
 }
 
-/// The plant of `sc` with `params` in place of its own, problems reported
-/// under `key` (`model.params`, `plant.changes[i].params`).
+/// The plant of `sc` with the parameters `in_force` updated by `params`
+/// (whose names must be the plant's), problems reported under `key`
+/// (`model.params`, `plant.changes[i].params`).
 fn plant_with(
     sc: &Scenario,
-    base: &BTreeMap<String, f64>,
+    in_force: &BTreeMap<String, f64>,
     params: &BTreeMap<String, f64>,
     key: &str,
     c: &mut Checker,
 ) -> Option<Box<dyn Plant>> {
     let mut ok = true;
     for name in params.keys() {
-        if !base.contains_key(name) {
-            let known: Vec<&str> = base.keys().map(String::as_str).collect();
+        if !in_force.contains_key(name) {
+            let known: Vec<&str> = in_force.keys().map(String::as_str).collect();
             c.bad(
                 format!("{key}.{name}"),
                 format!(
@@ -52,7 +53,7 @@ fn plant_with(
         return None;
     }
     let mut s = sc.clone();
-    s.plant.params = base.clone();
+    s.plant.params = in_force.clone();
     s.plant
         .params
         .extend(params.iter().map(|(k, v)| (k.clone(), *v)));
@@ -101,13 +102,12 @@ pub(super) fn check(sc: &Scenario, n: usize, own_plant: bool, c: &mut Checker) -
                 );
             }
             last = last.max(ch.t);
-            // a change holds until the next one changes it again
-            let p = plant_with(sc, base, &ch.params, &format!("{key}.params"), c);
-            params.extend(ch.params.iter().map(|(k, v)| (k.clone(), *v)));
-            if p.is_some() {
-                if let Some(p) = plant_with(sc, base, &params, &format!("{key}.params"), c) {
-                    w.changes.push((ch.t, p));
-                }
+            // a change holds until the next one changes it again; one that
+            // is refused leaves the parameters as they were (its problems
+            // are reported once, under its own key)
+            if let Some(p) = plant_with(sc, &params, &ch.params, &format!("{key}.params"), c) {
+                params.extend(ch.params.iter().map(|(k, v)| (k.clone(), *v)));
+                w.changes.push((ch.t, p));
             }
         }
     }
