@@ -92,36 +92,16 @@ pub(super) fn model_quality_figures(
     let xs: Vec<f64> = (0..=200)
         .map(|k| lo + (hi - lo) * k as f64 / 200.0)
         .collect();
-    let layout = setup.layout();
-    let r = setup.r();
     // the estimates at the start and at the end, from the recorded rows
-    let at = |row: usize| -> Option<Vec<f64>> {
-        let names = (1..=r)
-            .flat_map(|i| (1..=n).map(move |j| format!("a_hat_{i}_{j}")))
-            .chain((1..=r).map(|i| format!("b_hat_{i}")))
-            .chain((1..=layout.c).map(|i| format!("c_hat_{i}")));
-        names.map(|c| run.col(&c)?.get(row).copied()).collect()
-    };
     let rows = run.col("t").map_or(0, <[f64]>::len);
-    let (Some(first), Some(last)) = (at(0), at(rows.saturating_sub(1))) else {
+    let (Some(first), Some(last)) = (
+        estimates_at(run, setup, 0),
+        estimates_at(run, setup, rows.saturating_sub(1)),
+    ) else {
         return Vec::new();
     };
-    let model = |theta: &[f64], z: &[f64], u: f64| {
-        let (a, rest) = theta.split_at(r * n);
-        let (b, c) = rest.split_at(r);
-        let mut h = vec![0.0; r];
-        ctrl.weights(z, &mut h);
-        (0..r)
-            .map(|i| {
-                let ai: f64 = a[i * n..(i + 1) * n]
-                    .iter()
-                    .zip(z)
-                    .map(|(x, y)| x * y)
-                    .sum();
-                h[i] * (ai + c.get(i).copied().unwrap_or(0.0) + b[i] * u)
-            })
-            .sum::<f64>()
-    };
+    let mut h = vec![0.0; setup.r()];
+    let mut model = |theta: &[f64], z: &[f64], u: f64| fuzzy_z_n_dot(&ctrl, theta, z, u, &mut h);
     let j = state + 1;
     let mut series = Vec::new();
     for u in [0.0, 1.0] {
@@ -190,22 +170,12 @@ pub fn model_error_maps(run: &RunData) -> Vec<HeatMap> {
         (0..=24).map(|k| lo + (hi - lo) * k as f64 / 24.0).collect()
     };
     let (g0, g1) = (axis(&peaks[..c0]), axis(&peaks[c0..c0 + c1]));
-    let affine = setup.affine();
-    let at = |row: usize| -> Option<Vec<f64>> {
-        let names = (1..=r)
-            .flat_map(|i| (1..=n).map(move |j| format!("a_hat_{i}_{j}")))
-            .chain((1..=r).map(|i| format!("b_hat_{i}")))
-            .chain((1..=if affine { r } else { 0 }).map(|i| format!("c_hat_{i}")));
-        names.map(|c| run.col(&c)?.get(row).copied()).collect()
-    };
     let rows = run.col("t").map_or(0, <[f64]>::len);
     let mut out = Vec::new();
     for (label, row) in [("start", 0), ("end", rows.saturating_sub(1))] {
-        let Some(theta) = at(row) else {
+        let Some(theta) = estimates_at(run, &setup, row) else {
             continue;
         };
-        let (a, rest) = theta.split_at(r * n);
-        let (_, c) = rest.split_at(r);
         let mut h = vec![0.0; r];
         let mut values = Vec::with_capacity(g0.len() * g1.len());
         for y in &g1 {
@@ -213,17 +183,7 @@ pub fn model_error_maps(run: &RunData) -> Vec<HeatMap> {
                 let mut z = vec![0.0; n];
                 z[*p0] = *x;
                 z[*p1] = *y;
-                ctrl.weights(&z, &mut h);
-                let model: f64 = (0..r)
-                    .map(|i| {
-                        let ai: f64 = a[i * n..(i + 1) * n]
-                            .iter()
-                            .zip(&z)
-                            .map(|(p, q)| p * q)
-                            .sum();
-                        h[i] * (ai + c.get(i).copied().unwrap_or(0.0))
-                    })
-                    .sum();
+                let model = fuzzy_z_n_dot(&ctrl, &theta, &z, 0.0, &mut h);
                 let (truth, _) = plant.normal_form_affine(&z).unwrap_or((f64::NAN, f64::NAN));
                 values.push((model - truth).abs());
             }
@@ -247,4 +207,42 @@ pub fn model_error_maps(run: &RunData) -> Vec<HeatMap> {
         });
     }
     out
+}
+
+/// The estimates `[a_hat | b_hat | c_hat]` of a run at recorded row `row`,
+/// read back from its columns (`c_hat` with affine consequents only).
+fn estimates_at(run: &RunData, setup: &tsfuzzy::Setup, row: usize) -> Option<Vec<f64>> {
+    let (n, r, c) = (setup.n(), setup.r(), setup.layout().c);
+    let names = (1..=r)
+        .flat_map(|i| (1..=n).map(move |j| format!("a_hat_{i}_{j}")))
+        .chain((1..=r).map(|i| format!("b_hat_{i}")))
+        .chain((1..=c).map(|i| format!("c_hat_{i}")));
+    names
+        .map(|name| run.col(&name)?.get(row).copied())
+        .collect()
+}
+
+/// The fuzzy model's last row `sum_i h_i(z) (a_hat_i . z + c_hat_i + b_hat_i
+/// u)` for the estimates `theta` of [`estimates_at`]; `h` is scratch (`R`).
+fn fuzzy_z_n_dot(
+    ctrl: &tsfuzzy::core::Controller<'_>,
+    theta: &[f64],
+    z: &[f64],
+    u: f64,
+    h: &mut [f64],
+) -> f64 {
+    let (n, r) = (z.len(), h.len());
+    let (a, rest) = theta.split_at(r * n);
+    let (b, c) = rest.split_at(r);
+    ctrl.weights(z, h);
+    (0..r)
+        .map(|i| {
+            let ai: f64 = a[i * n..(i + 1) * n]
+                .iter()
+                .zip(z)
+                .map(|(x, y)| x * y)
+                .sum();
+            h[i] * (ai + c.get(i).copied().unwrap_or(0.0) + b[i] * u)
+        })
+        .sum()
 }
