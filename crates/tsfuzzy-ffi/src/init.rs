@@ -101,6 +101,15 @@ fn extensions<T: Real>(cfg: &TsfuzzyConfig) -> Result<Extensions<T>, Failure> {
     if !cfg.gamma_c.is_null() && cfg.c_hat0.is_null() {
         return Err(null("c_hat0 (affine consequents need it with gamma_c)"));
     }
+    // numbers with nothing to act on are a mistake, not a no-op
+    if cfg.gamma_c.is_null() && !cfg.c_hat0.is_null() {
+        return Err(bad("c_hat0 is only used with gamma_c (affine consequents)"));
+    }
+    if cfg.modification == TSFUZZY_MODIFICATION_NONE && cfg.leakage != 0.0 {
+        return Err(bad(
+            "leakage is only used with TSFUZZY_MODIFICATION_SIGMA or _E",
+        ));
+    }
     Ok(Extensions {
         modification,
         adapt_deadzone: T::from_f64(cfg.adapt_deadzone),

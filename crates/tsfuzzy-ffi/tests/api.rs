@@ -649,6 +649,21 @@ fn robust_laws_and_affine_consequents_match_the_core() {
             },
             TsfuzzyStatus::BadValue,
         ),
+        // numbers with nothing to act on are refused, not ignored
+        (
+            TsfuzzyConfig {
+                c_hat0: c_hat0.as_ptr(),
+                ..base
+            },
+            TsfuzzyStatus::BadValue,
+        ),
+        (
+            TsfuzzyConfig {
+                leakage: 0.1,
+                ..base
+            },
+            TsfuzzyStatus::BadValue,
+        ),
     ] {
         let mut storage = vec![0.0; 4096];
         let (ctl, s) = init(&cfg, &mut storage);
