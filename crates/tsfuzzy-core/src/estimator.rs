@@ -80,7 +80,7 @@ pub fn z_hat_derivative<T: Real>(
 /// derivative to use and whether the projection zeroed it.
 #[inline]
 pub fn project<T: Real>(b_hat: T, db_hat: T, b_min: T) -> (T, bool) {
-    if b_hat.abs() <= b_min && db_hat * crate::robust::sign(b_hat) < T::ZERO {
+    if b_hat.abs() <= b_min && db_hat * crate::sign(b_hat) < T::ZERO {
         (T::ZERO, true)
     } else {
         (db_hat, false)

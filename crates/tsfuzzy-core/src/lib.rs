@@ -80,6 +80,17 @@ pub(crate) fn abs(x: f64) -> f64 {
     libm::fabs(x)
 }
 
+/// `sign(x)` with `sign(0) = +1`, as the projection and the bounds use it
+/// (scheme §5, §11).
+#[inline]
+pub fn sign<T: Real>(x: T) -> T {
+    if x >= T::ZERO {
+        T::ONE
+    } else {
+        -T::ONE
+    }
+}
+
 /// Dot product of two equally long slices (the shorter one bounds it).
 #[inline]
 pub fn dot<T: Real>(a: &[T], b: &[T]) -> T {

@@ -21,6 +21,7 @@
 
 use crate::error::CoreError;
 use crate::real::Real;
+use crate::sign;
 
 /// The leakage of the adaptive laws (scheme §11).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -168,16 +169,6 @@ impl<T: Real> Options<'_, T> {
             }
         }
         Ok(())
-    }
-}
-
-/// `sign(x)` with `sign(0) = +1` (scheme §5, §11).
-#[inline]
-pub fn sign<T: Real>(x: T) -> T {
-    if x >= T::ZERO {
-        T::ONE
-    } else {
-        -T::ONE
     }
 }
 
