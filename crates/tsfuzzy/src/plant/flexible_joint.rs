@@ -92,6 +92,7 @@ struct Coefficients {
 }
 
 impl Coefficients {
+    #[inline(always)]
     fn physical_derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
         let (x1, x2, x3, x4) = (x[0], x[1], x[2], x[3]);
         dx[0] = x2;
@@ -100,11 +101,13 @@ impl Coefficients {
         dx[3] = self.kj * (x1 - x3) + phi / self.j;
     }
 
+    #[inline(always)]
     fn a(&self, z: &[f64]) -> f64 {
         self.g * z[0].sin() * (z[1] * z[1] - self.kj)
             - z[2] * (self.ki + self.kj + self.g * z[0].cos())
     }
 
+    #[inline(always)]
     fn normal_form_derivative(&self, z: &[f64], phi: f64, dz: &mut [f64]) {
         dz[0] = z[1];
         dz[1] = z[2];
@@ -112,6 +115,7 @@ impl Coefficients {
         dz[3] = self.a(z) + self.b * phi;
     }
 
+    #[inline(always)]
     fn t(&self, x: &[f64], z: &mut [f64]) {
         z[0] = x[0];
         z[1] = x[1];
@@ -167,6 +171,7 @@ impl Plant for FlexibleJointPlant {
     fn dim(&self) -> usize {
         4
     }
+    #[inline(always)]
     fn derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
         if self.physical {
             self.c.physical_derivative(x, phi, dx)
@@ -174,6 +179,11 @@ impl Plant for FlexibleJointPlant {
             self.c.normal_form_derivative(x, phi, dx)
         }
     }
+    #[inline(always)]
+    fn derivative_at(&self, _t: f64, x: &[f64], phi: f64, dx: &mut [f64]) {
+        self.derivative(x, phi, dx)
+    }
+    #[inline(always)]
     fn measure(&self, x: &[f64], z: &mut [f64]) {
         if self.physical {
             self.c.t(x, z)
@@ -196,6 +206,9 @@ impl Plant for FlexibleJointPlant {
     }
     fn local_models(&self) -> Option<&dyn LocalModels> {
         Some(&self.params)
+    }
+    fn builtin(&self) -> Option<super::Builtin<'_>> {
+        Some(super::Builtin::FlexibleJoint(self))
     }
 }
 

@@ -49,12 +49,14 @@ impl InvertedPendulum {
     }
 
     /// `a(z)`.
+    #[inline(always)]
     pub fn a(&self, z: &[f64]) -> f64 {
         let (s, c) = (z[0].sin(), z[0].cos());
         (self.g * s - self.m * self.l * z[1] * z[1] * c * s / self.total()) / self.den(z[0])
     }
 
     /// `b(z)`.
+    #[inline(always)]
     pub fn b(&self, z: &[f64]) -> f64 {
         (z[0].cos() / self.total()) / self.den(z[0])
     }
@@ -87,15 +89,23 @@ impl Plant for InvertedPendulum {
     fn dim(&self) -> usize {
         2
     }
+    #[inline(always)]
     fn derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
         dx[0] = x[1];
         dx[1] = self.a(x) + self.b(x) * phi;
+    }
+    #[inline(always)]
+    fn derivative_at(&self, _t: f64, x: &[f64], phi: f64, dx: &mut [f64]) {
+        self.derivative(x, phi, dx)
     }
     fn normal_form_affine(&self, z: &[f64]) -> Option<(f64, f64)> {
         Some((self.a(z), self.b(z)))
     }
     fn local_models(&self) -> Option<&dyn LocalModels> {
         Some(self)
+    }
+    fn builtin(&self) -> Option<super::Builtin<'_>> {
+        Some(super::Builtin::InvertedPendulum(self))
     }
 }
 

@@ -68,6 +68,24 @@ pub trait Plant: Send + Sync {
     fn local_models(&self) -> Option<&dyn LocalModels> {
         None
     }
+
+    /// The built-in plant behind this trait object, if it is one, so that
+    /// an executor can run its hot loop on the concrete type (the
+    /// simulator's kernel does: no virtual call per RK4 stage). Default:
+    /// none, and the executor calls through `dyn Plant`.
+    fn builtin(&self) -> Option<Builtin<'_>> {
+        None
+    }
+}
+
+/// A built-in plant, by type ([`Plant::builtin`]).
+#[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
+pub enum Builtin<'a> {
+    /// The flexible-joint manipulator (either coordinates).
+    FlexibleJoint(&'a FlexibleJointPlant),
+    /// The inverted pendulum on a cart.
+    InvertedPendulum(&'a InvertedPendulum),
 }
 
 /// Local linear models in normal form (scheme §3): at a point `z*`, the

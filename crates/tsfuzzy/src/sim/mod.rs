@@ -5,6 +5,9 @@
 //! every `record_every`-th step and step `N`, and streamed to a
 //! [`RowSink`](crate::output::RowSink); nothing is allocated inside the loop.
 
+mod kernel;
+#[cfg(test)]
+mod kernel_tests;
 mod run;
 
 pub use run::{run, run_cancellable, run_with_progress, PROGRESS_EVERY};
@@ -131,6 +134,8 @@ pub struct ClosedLoop<'s> {
     zm: Vec<f64>,
     /// `b_hat` at the start of the current step (scheme §11 step 4).
     b_start: Vec<f64>,
+    /// The fast path for this structure, if the kernel covers it.
+    fast: Option<Box<dyn kernel::Step + 's>>,
 }
 
 /// The `f32` controller of `controller_precision = "f32"` and its buffers.
@@ -206,6 +211,13 @@ impl Single {
 impl<'s> ClosedLoop<'s> {
     /// The loop at step 0, with the initial state of `setup`.
     pub fn new(setup: &'s Setup) -> Result<ClosedLoop<'s>, RunError> {
+        ClosedLoop::with_kernel(setup, true)
+    }
+
+    /// [`ClosedLoop::new`], with the fast path (`sim/kernel.rs`) only if
+    /// `fast`; without, every step takes the general right-hand side (the
+    /// tests compare the two).
+    fn with_kernel(setup: &'s Setup, fast: bool) -> Result<ClosedLoop<'s>, RunError> {
         let ctrl = setup.controller().map_err(RunError::Core)?;
         let (n, r, nx) = (setup.n(), setup.r(), setup.plant().dim());
         let dim = nx + setup.layout().len();
@@ -252,6 +264,11 @@ impl<'s> ClosedLoop<'s> {
             w: vec![0.0; n],
             zm: vec![0.0; n],
             b_start: vec![0.0; r],
+            fast: if fast {
+                kernel::select(setup, &ctrl)
+            } else {
+                None
+            },
         };
         if cl.single.is_some() {
             // the f32 controller starts from theta_0 rounded to f32
@@ -378,6 +395,35 @@ impl<'s> ClosedLoop<'s> {
     /// One RK4 step from `t_k` to `t_{k+1}` (scheme §7).
     pub fn advance(&mut self) {
         let setup = self.setup;
+        let (nx, layout) = (self.nx, setup.layout());
+        let t = self.k as f64 * setup.step();
+        let discrete = self.discrete();
+        // scheme §11 step 4 needs b_hat at the start of the step
+        let track_sides = !discrete && setup.adapt();
+        if track_sides {
+            let b = &self.y[nx + layout.b_hat().start..nx + layout.b_hat().end];
+            self.b_start.copy_from_slice(b);
+        }
+        let held = self.sampled().then_some(self.held_u);
+        if let Some(fast) = &mut self.fast {
+            fast.advance(t, setup.step(), held, &mut self.y, &mut self.work);
+        } else {
+            self.advance_general(t);
+        }
+        if track_sides {
+            let theta = &mut self.y[nx..];
+            if let Some((_, a, b, _)) = layout.split_mut(theta) {
+                tsfuzzy_core::robust::clip(self.ctrl.options(), setup.b_min(), &self.b_start, a, b);
+            }
+        }
+        self.k += 1;
+        self.sample_if_due();
+    }
+
+    /// The RK4 step of [`ClosedLoop::advance`] with the general right-hand
+    /// side: every controller kind, law, partition and world feature.
+    fn advance_general(&mut self, t: f64) {
+        let setup = self.setup;
         let plant = setup.plant();
         let (n, nx) = (setup.n(), self.nx);
         let layout = setup.layout();
@@ -444,25 +490,10 @@ impl<'s> ClosedLoop<'s> {
                 },
             );
         };
-        let t = self.k as f64 * setup.step();
         let dim = self.y.len();
-        // scheme §11 step 4 needs b_hat at the start of the step
-        let track_sides = !discrete && setup.adapt();
-        if track_sides {
-            let b = &self.y[nx + layout.b_hat().start..nx + layout.b_hat().end];
-            self.b_start.copy_from_slice(b);
-        }
         if let Ok(mut rk) = Rk4::new(&mut self.work, dim) {
             rk.step(&mut rhs, t, setup.step(), &mut self.y);
         }
-        if track_sides {
-            let theta = &mut self.y[nx..];
-            if let Some((_, a, b, _)) = layout.split_mut(theta) {
-                tsfuzzy_core::robust::clip(ctrl.options(), setup.b_min(), &self.b_start, a, b);
-            }
-        }
-        self.k += 1;
-        self.sample_if_due();
     }
 
     /// The first state component that is not finite or beyond the

@@ -1,0 +1,513 @@
+//! The closed loop's fast path: one RK4 step (scheme §7) of the common
+//! structure with everything that does not change during a run fixed at
+//! set-up, so that the compiler sees straight-line code.
+//!
+//! It applies to continuous and sampled control of the adaptive fuzzy
+//! controller with the paper's laws (scheme §5; no §11 modification, no
+//! §12 constants), triangular partitions over at most four premises, a
+//! state dimension of 1 to 6, and none of the uncertain-world features of
+//! scheme §13 (no noise, parameter change, saturation or disturbance),
+//! regulating or tracking a reference. Everything else takes the general right-hand side in
+//! [`super::ClosedLoop`].
+//!
+//! What makes it faster, each keeping every operation of the general path
+//! and its order, so that trajectories are bit for bit the same (the tests
+//! below run every shipped scenario both ways and compare every number):
+//!
+//! - the plant is a type parameter, not a `dyn Plant`: a built-in plant's
+//!   equations are inlined into the stage ([`crate::plant::Builtin`]);
+//! - `n` is a const generic: `z`, `a_d`, `p1` and each rule's `a_hat_i`
+//!   are arrays, and the loops over them unroll;
+//! - the rule weights (paper eq. 1, 2) find each premise's live interval by
+//!   a count of peaks, not a binary search, and compute the two triangular
+//!   grades inline;
+//! - the `2^p` rules that can fire, found by the weights, are carried into
+//!   the control law (eq. 12) and the estimator (eq. 8) instead of a scan
+//!   over all `R` rules. Both still skip a live rule whose `h_i` is 0, as
+//!   the general code does; the adaptive laws (eq. 13, 14) still visit all
+//!   rules, so an idle rule's derivative is the same signed zero.
+
+use crate::plant::{Builtin, Plant};
+use crate::reference::Reference;
+use crate::setup::Setup;
+use tsfuzzy_core::control::{tracking_term, Law};
+use tsfuzzy_core::deadzone::{DeadZone, Inverse};
+use tsfuzzy_core::estimator::{adaptation_signal, project};
+use tsfuzzy_core::membership::{triangular_partition, Shape};
+use tsfuzzy_core::rk4::Rk4;
+use tsfuzzy_core::{dot, Controller, RuleBase};
+
+/// At most this many premises take the kernel (the core's sparse limit).
+const MAX_PREMISES: usize = 4;
+/// The rules that can fire with [`MAX_PREMISES`] premises.
+const MAX_LIVE: usize = 1 << MAX_PREMISES;
+
+/// One RK4 step of the fast path: `y` from `t` to `t + step`, with the
+/// held command `held` of sampled control (`None`: continuous).
+pub(super) trait Step {
+    fn advance(&mut self, t: f64, step: f64, held: Option<f64>, y: &mut [f64], work: &mut [f64]);
+}
+
+/// The fast path for `setup`, if its structure is one the kernel covers.
+pub(super) fn select<'s>(setup: &'s Setup, ctrl: &Controller<'s>) -> Option<Box<dyn Step + 's>> {
+    use crate::scenario::{ControlMode, ControllerKind};
+    let opt = ctrl.options();
+    let covered = setup.kind() == ControllerKind::AdaptiveFuzzy
+        && setup.control() != ControlMode::Discrete
+        && opt.is_paper_law()
+        && !opt.affine()
+        && setup.noise().is_none()
+        && !setup.has_changes()
+        && setup.u_max().is_none()
+        && setup.disturbance().is_none()
+        && setup.shapes().iter().all(|s| *s == Shape::Triangle)
+        && setup.premises().len() <= MAX_PREMISES;
+    if !covered {
+        return None;
+    }
+    select_plant(setup, ctrl)
+}
+
+/// [`select`] by the plant's type and the state dimension.
+fn select_plant<'s>(setup: &'s Setup, ctrl: &Controller<'s>) -> Option<Box<dyn Step + 's>> {
+    let plant = setup.plant();
+    match (plant.builtin(), setup.n()) {
+        (Some(Builtin::FlexibleJoint(p)), 4) => sized::<_, 4>(p, setup, ctrl),
+        (Some(Builtin::InvertedPendulum(p)), 2) => sized::<_, 2>(p, setup, ctrl),
+        (_, 1) => sized::<_, 1>(plant, setup, ctrl),
+        (_, 2) => sized::<_, 2>(plant, setup, ctrl),
+        (_, 3) => sized::<_, 3>(plant, setup, ctrl),
+        (_, 4) => sized::<_, 4>(plant, setup, ctrl),
+        (_, 5) => sized::<_, 5>(plant, setup, ctrl),
+        (_, 6) => sized::<_, 6>(plant, setup, ctrl),
+        _ => None,
+    }
+}
+
+/// Up to this many rules take the kernel.
+const MAX_RULES: usize = 64;
+
+/// The kernel for `N` states: nine rules (two premises of three sets, the
+/// paper's and the most common layout) with a constant rule count, any
+/// other count up to [`MAX_RULES`] with a variable one.
+fn sized<'s, P: Plant + ?Sized, const N: usize>(
+    plant: &'s P,
+    setup: &'s Setup,
+    ctrl: &Controller<'s>,
+) -> Option<Box<dyn Step + 's>> {
+    fn boxed<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>(
+        plant: &'s P,
+        setup: &'s Setup,
+        ctrl: &Controller<'s>,
+    ) -> Option<Box<dyn Step + 's>> {
+        let k = Kernel::<P, N, R, EXACT>::new(plant, setup, ctrl)?;
+        Some(Box::new(k))
+    }
+    match ctrl.rules() {
+        9 => boxed::<P, N, 9, true>(plant, setup, ctrl),
+        _ => boxed::<P, N, MAX_RULES, false>(plant, setup, ctrl),
+    }
+}
+
+/// `v` (length `r <= R`) in an array of `R`, the rest 0.
+fn padded<const R: usize>(v: &[f64]) -> Option<[f64; R]> {
+    let mut out = [0.0; R];
+    out.get_mut(..v.len())?.copy_from_slice(v);
+    Some(out)
+}
+
+/// The rule weights `h` (length `R`) and the rules that may be non-zero.
+struct Weights<const R: usize> {
+    /// `h_i` of the first `r` rules (the rest stay 0).
+    h: [f64; R],
+    r: usize,
+    live: [usize; MAX_LIVE],
+    /// How many of `live` are in use; `None`: every rule (after the
+    /// general code computed `h`, for a NaN premise or a zero sum).
+    nlive: Option<usize>,
+}
+
+impl<const R: usize> Weights<R> {
+    /// Sets every `h_i` of the last call back to 0.
+    #[inline(always)]
+    fn clear(&mut self) {
+        match self.nlive {
+            Some(k) => {
+                for &i in &self.live[..k] {
+                    if let Some(hi) = self.h.get_mut(i) {
+                        *hi = 0.0;
+                    }
+                }
+            }
+            None => self.h.iter_mut().take(self.r).for_each(|x| *x = 0.0),
+        }
+    }
+
+    /// Calls `f(i, h_i)` for every rule that may fire, in rule order.
+    #[inline(always)]
+    fn for_live(&self, mut f: impl FnMut(usize, f64)) {
+        match self.nlive {
+            Some(k) => {
+                for &i in &self.live[..k] {
+                    f(i, self.h.get(i).copied().unwrap_or(0.0));
+                }
+            }
+            None => {
+                for (i, hi) in self.h.iter().take(self.r).enumerate() {
+                    f(i, *hi);
+                }
+            }
+        }
+    }
+}
+
+/// The fast right-hand side for plant type `P`, state dimension `N` and
+/// at most `R` rules; with `EXACT`, exactly `R` rules (the loops over the
+/// rules then have a constant trip count and unroll).
+struct Kernel<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> {
+    plant: &'s P,
+    nx: usize,
+    r: usize,
+    a_d: [f64; N],
+    p1: [f64; N],
+    truth: DeadZone,
+    model: DeadZone,
+    inverse: Inverse,
+    law: Law,
+    adapt: bool,
+    gamma_a: [f64; R],
+    gamma_b: [f64; R],
+    b_min: [f64; R],
+    /// The general weights, for the cases the inline ones hand back.
+    rules: RuleBase<'s>,
+    np: usize,
+    premise: [usize; MAX_PREMISES],
+    /// Where premise `p`'s peaks start in `peaks`, and how many.
+    start: [usize; MAX_PREMISES],
+    count: [usize; MAX_PREMISES],
+    /// The product of the partition sizes after premise `p`.
+    stride: [usize; MAX_PREMISES],
+    peaks: &'s [f64],
+    w: Weights<R>,
+    /// The reference, if the output tracks one.
+    reference: Option<&'s Reference>,
+}
+
+impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
+    Kernel<'s, P, N, R, EXACT>
+{
+    fn new(plant: &'s P, setup: &'s Setup, ctrl: &Controller<'s>) -> Option<Self> {
+        let p = ctrl.params();
+        let (r, np) = (ctrl.rules(), setup.premises().len());
+        let fits = if EXACT { r == R } else { r <= R };
+        if !fits || p.a_d.len() != N || N + 1 > 8 || setup.counts().len() != np || np == 0 {
+            return None;
+        }
+        let mut k = Kernel {
+            plant,
+            nx: plant.dim(),
+            r,
+            a_d: p.a_d.try_into().ok()?,
+            p1: p.p1.try_into().ok()?,
+            truth: setup.truth(),
+            model: p.model,
+            inverse: p.inverse,
+            law: p.law,
+            adapt: p.adapt,
+            gamma_a: padded(p.gamma_a)?,
+            gamma_b: padded(p.gamma_b)?,
+            b_min: padded(p.b_min)?,
+            rules: *ctrl.rule_base(),
+            np,
+            premise: [0; MAX_PREMISES],
+            start: [0; MAX_PREMISES],
+            count: [0; MAX_PREMISES],
+            stride: [1; MAX_PREMISES],
+            peaks: setup.peaks(),
+            w: Weights {
+                h: [0.0; R],
+                r,
+                live: [0; MAX_LIVE],
+                nlive: None,
+            },
+            reference: setup.reference(),
+        };
+        let mut start = 0;
+        for q in 0..np {
+            let c = setup.counts()[q];
+            (k.premise[q], k.start[q], k.count[q]) = (setup.premises()[q], start, c);
+            start += c;
+            k.stride[q] = setup.counts()[q + 1..].iter().product();
+            if c < 2 || k.premise[q] >= N {
+                return None;
+            }
+        }
+        let consistent = start == k.peaks.len()
+            && setup.layout().len() == N + r * N + r
+            && r == setup.counts().iter().product::<usize>();
+        consistent.then_some(k)
+    }
+
+    /// The rule count: `R` itself when `EXACT` (a constant).
+    #[inline(always)]
+    fn rules(&self) -> usize {
+        if EXACT {
+            R
+        } else {
+            self.r.min(R)
+        }
+    }
+
+    /// `h_i(z)` (paper eq. 1, 2, 17), exactly as
+    /// [`RuleBase::normalized_weights`] computes them on its sparse path,
+    /// with the live rules kept in `self.w`.
+    #[inline(always)]
+    fn weights(&mut self, z: &[f64; N]) {
+        match self.np {
+            1 => self.weights_np::<1>(z),
+            2 => self.weights_np::<2>(z),
+            3 => self.weights_np::<3>(z),
+            _ => self.weights_np::<MAX_PREMISES>(z),
+        }
+    }
+
+    /// [`Kernel::weights`] for `NP` premises.
+    #[inline(always)]
+    fn weights_np<const NP: usize>(&mut self, z: &[f64; N]) {
+        let mut lo = [0usize; NP];
+        let mut g_lo = [0.0; NP];
+        let mut g_hi = [0.0; NP];
+        let np = NP.min(MAX_PREMISES);
+        for p in 0..np {
+            let v = z.get(self.premise[p]).copied().unwrap_or(f64::NAN);
+            let Some(part) = self.peaks.get(self.start[p]..self.start[p] + self.count[p]) else {
+                return self.general(z);
+            };
+            if v.is_nan() {
+                return self.general(z);
+            }
+            // the interval [c_j, c_{j+1}) holding v, clamped to the ends:
+            // the number of inner peaks <= v
+            let inner = part.get(1..part.len() - 1).unwrap_or(&[]);
+            let j = inner.iter().map(|c| (*c <= v) as usize).sum::<usize>();
+            lo[p] = j;
+            g_lo[p] = triangular_partition(part, j, v);
+            g_hi[p] = triangular_partition(part, j + 1, v);
+        }
+        self.w.clear();
+        let mut sum = 0.0;
+        let combos = 1usize << np;
+        for (combo, slot) in self.w.live.iter_mut().enumerate().take(combos) {
+            let mut index = 0;
+            let mut prod = 1.0;
+            for p in 0..np {
+                let hi = (combo >> (np - 1 - p)) & 1 == 1;
+                index += (lo[p] + hi as usize) * self.stride[p];
+                let g = if hi { g_hi[p] } else { g_lo[p] };
+                prod = if p == 0 { g } else { prod * g };
+            }
+            if let Some(wi) = self.w.h.get_mut(index) {
+                *wi = prod;
+            }
+            *slot = index;
+            sum += prod;
+        }
+        self.w.nlive = Some(combos);
+        if sum.is_finite() && sum != 0.0 {
+            for &i in &self.w.live[..combos] {
+                if let Some(hi) = self.w.h.get_mut(i) {
+                    *hi /= sum;
+                }
+            }
+        } else {
+            // every h_i divided, as the general code does
+            let r = self.rules();
+            self.w.h.iter_mut().take(r).for_each(|hi| *hi /= sum);
+            self.w.nlive = None;
+        }
+    }
+
+    /// The general weights, every rule live.
+    #[cold]
+    fn general(&mut self, z: &[f64; N]) {
+        let r = self.rules();
+        if let Some(h) = self.w.h.get_mut(..r) {
+            self.rules.normalized_weights(z, h);
+        }
+        self.w.nlive = None;
+    }
+
+    /// `v` (scheme §6, eq. 12 or the certainty-equivalence law; with a
+    /// reference, their tracking forms) over the live rules, and `u`
+    /// through the dead-zone inverse. `yd` is `[y_d, ..., y_d^(n)]`.
+    #[inline(always)]
+    fn command(&self, z: &[f64; N], a_hat: &[[f64; N]], b_hat: &[f64], yd: Option<&[f64]>) -> f64 {
+        let m_hat = self.model.m;
+        let v = match (self.law, yd) {
+            (Law::Paper, None) => {
+                let mut v = 0.0;
+                self.w.for_live(|i, hi| {
+                    if hi == 0.0 {
+                        return;
+                    }
+                    let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
+                        return;
+                    };
+                    let mut num = 0.0;
+                    for j in 0..N {
+                        num += (self.a_d[j] - ai[j]) * z[j];
+                    }
+                    v += hi * num / (m_hat * *bi);
+                });
+                v
+            }
+            (Law::Paper, Some(yd)) => {
+                let r = tracking_term(&self.a_d, z, yd);
+                let mut v = 0.0;
+                self.w.for_live(|i, hi| {
+                    if hi == 0.0 {
+                        return;
+                    }
+                    let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
+                        return;
+                    };
+                    v += hi * (r - dot(ai, z)) / (m_hat * *bi);
+                });
+                v
+            }
+            (Law::CertaintyEquivalence, yd) => {
+                let mut num = match yd {
+                    None => dot(&self.a_d, z),
+                    Some(yd) => tracking_term(&self.a_d, z, yd),
+                };
+                let mut bsum = 0.0;
+                self.w.for_live(|i, hi| {
+                    if hi == 0.0 {
+                        return;
+                    }
+                    let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
+                        return;
+                    };
+                    num -= hi * dot(ai, z);
+                    bsum += hi * *bi;
+                });
+                num / (m_hat * bsum)
+            }
+        };
+        self.model.inverse(self.inverse, v)
+    }
+
+    /// The right-hand side at `(t, ys)` into `dy` (scheme §7): the plant
+    /// driven by `Phi(u)`, the estimator (eq. 8) and the adaptive laws with
+    /// the projection (eq. 11, 13, 14).
+    #[inline(always)]
+    fn rhs(&mut self, t: f64, held: Option<f64>, ys: &[f64], dy: &mut [f64]) {
+        let (nx, r) = (self.nx, self.rules());
+        let (Some(x), Some(theta)) = (ys.get(..nx), ys.get(nx..)) else {
+            return;
+        };
+        let (Some(zhat), Some(a_flat), Some(b_hat)) = (
+            theta.first_chunk::<N>(),
+            theta.get(N..N + r * N),
+            theta.get(N + r * N..N + r * N + r),
+        ) else {
+            return;
+        };
+        let (a_hat, _) = a_flat.as_chunks::<N>();
+        let mut z = [0.0; N];
+        self.plant.measure(x, &mut z);
+        self.weights(&z);
+        let u = match held {
+            Some(u) => u,
+            None => {
+                // the reference at the stage's own time
+                let mut buf = [0.0; 8];
+                let yd = match self.reference {
+                    Some(rf) => {
+                        let yd = buf.get_mut(..N + 1).unwrap_or(&mut []);
+                        rf.eval(t, yd);
+                        Some(&*yd)
+                    }
+                    None => None,
+                };
+                self.command(&z, a_hat, b_hat, yd)
+            }
+        };
+        let Some((dx, drest)) = dy.split_at_mut_checked(nx) else {
+            return;
+        };
+        self.plant.derivative_at(t, x, self.truth.output(u), dx);
+        let Some((dzhat, drest)) = drest.split_first_chunk_mut::<N>() else {
+            return;
+        };
+        let Some((da, db)) = drest.split_at_mut_checked(r * N) else {
+            return;
+        };
+        let (Some(db), (da, _)) = (db.get_mut(..r), da.as_chunks_mut::<N>()) else {
+            return;
+        };
+        // eq. 8, as tsfuzzy_core::estimator::z_hat_derivative
+        let m = &self.model;
+        let u_plus_psi = u + m.psi(u);
+        let phi_hat = m.m * u_plus_psi;
+        for (d, zh) in dzhat.iter_mut().zip(&zhat[1..]) {
+            *d = *zh;
+        }
+        let mut last = dot(&self.a_d, zhat);
+        let (mut corr, mut bsum) = (0.0, 0.0);
+        self.w.for_live(|i, hi| {
+            if hi == 0.0 {
+                return;
+            }
+            let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
+                return;
+            };
+            let mut d = 0.0;
+            for j in 0..N {
+                d += (ai[j] - self.a_d[j]) * z[j];
+            }
+            corr += hi * d;
+            bsum += hi * *bi;
+        });
+        last += corr + bsum * phi_hat;
+        if let Some(d) = dzhat.last_mut() {
+            *d = last;
+        }
+        if !self.adapt {
+            da.iter_mut()
+                .flatten()
+                .chain(db.iter_mut())
+                .for_each(|d| *d = 0.0);
+            return;
+        }
+        // eq. 13, 14 and the projection of eq. 11, as
+        // tsfuzzy_core::estimator::adaptive_laws: every rule
+        let s = adaptation_signal(&self.p1, &z, zhat);
+        for ((dai, ga), hi) in da.iter_mut().zip(&self.gamma_a[..r]).zip(&self.w.h[..r]) {
+            let g = *ga * *hi * s;
+            for j in 0..N {
+                dai[j] = g * z[j];
+            }
+        }
+        let rules = db.iter_mut().zip(&self.gamma_b[..r]).zip(&self.w.h[..r]);
+        for (((d, gb), hi), (bi, bmin)) in rules.zip(b_hat.iter().zip(&self.b_min[..r])) {
+            *d = project(*bi, *gb * *hi * s * u_plus_psi, *bmin).0;
+        }
+    }
+}
+
+impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> Step
+    for Kernel<'_, P, N, R, EXACT>
+{
+    fn advance(&mut self, t: f64, step: f64, held: Option<f64>, y: &mut [f64], work: &mut [f64]) {
+        let dim = y.len();
+        if let Ok(mut rk) = Rk4::new(work, dim) {
+            rk.step(
+                &mut |t, ys: &[f64], dy: &mut [f64]| self.rhs(t, held, ys, dy),
+                t,
+                step,
+                y,
+            );
+        }
+    }
+}

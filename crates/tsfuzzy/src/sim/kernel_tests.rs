@@ -1,0 +1,210 @@
+//! The fast path (`kernel.rs`) against the general right-hand side: on
+//! every shipped scenario and on variants that exercise each branch the
+//! kernel specializes, the whole simulated state after every step and the
+//! recorded rows are equal bit for bit.
+
+use super::ClosedLoop;
+use crate::{Scenario, Setup};
+
+fn scenario_table(file: &str) -> toml::Table {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/").to_string() + file;
+    let text = std::fs::read_to_string(&path).unwrap();
+    text.parse().unwrap()
+}
+
+/// `t[key] = v` for a dotted key, creating tables on the way.
+fn set(t: &mut toml::Table, key: &str, v: toml::Value) {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts.pop().unwrap();
+    let mut cur = t;
+    for p in parts {
+        cur = cur
+            .entry(p)
+            .or_insert_with(|| toml::Value::Table(Default::default()))
+            .as_table_mut()
+            .unwrap();
+    }
+    cur.insert(last.to_string(), v);
+}
+
+fn with(file: &str, edits: &[(&str, toml::Value)]) -> Scenario {
+    let mut t = scenario_table(file);
+    for (k, v) in edits {
+        set(&mut t, k, v.clone());
+    }
+    Scenario::from_table(t).unwrap()
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Runs `sc` both ways to the end (or a divergence) and compares; returns
+/// how many steps ran.
+fn compare(name: &str, sc: &Scenario, expect_fast: bool) -> u64 {
+    let setup = Setup::new(sc).unwrap();
+    let mut fast = ClosedLoop::with_kernel(&setup, true).unwrap();
+    let mut general = ClosedLoop::with_kernel(&setup, false).unwrap();
+    assert_eq!(fast.fast.is_some(), expect_fast, "{name}: kernel selected");
+    assert!(general.fast.is_none());
+    let (mut row_f, mut row_g) = (vec![0.0; 4096], vec![0.0; 4096]);
+    loop {
+        let k = fast.step_index();
+        assert_eq!(
+            bits(fast.state()),
+            bits(general.state()),
+            "{name}: step {k}"
+        );
+        let bad = fast.first_bad_component();
+        assert_eq!(bad, general.first_bad_component(), "{name}: step {k}");
+        if k.is_multiple_of(97) || bad.is_some() || k == setup.steps() {
+            let uf = fast.fill_row(&mut row_f);
+            let ug = general.fill_row(&mut row_g);
+            assert_eq!(
+                bits(&[uf.0, uf.1]),
+                bits(&[ug.0, ug.1]),
+                "{name}: u at step {k}"
+            );
+            assert_eq!(bits(&row_f), bits(&row_g), "{name}: row at step {k}");
+        }
+        if bad.is_some() || k == setup.steps() {
+            return k;
+        }
+        fast.advance();
+        general.advance();
+    }
+}
+
+fn f(v: f64) -> toml::Value {
+    toml::Value::Float(v)
+}
+
+fn s(v: &str) -> toml::Value {
+    toml::Value::String(v.into())
+}
+
+fn floats(v: &[f64]) -> toml::Value {
+    toml::Value::Array(v.iter().map(|x| f(*x)).collect())
+}
+
+#[test]
+fn shipped_scenarios_step_alike_both_ways() {
+    for (file, fast) in [
+        ("chen-yu.toml", true),
+        ("inverted-pendulum.toml", true),
+        ("duffing.toml", true),
+        ("duffing-affine.toml", false),
+        ("drift.toml", false),
+        ("robust-joint.toml", false),
+    ] {
+        let steps = compare(file, &with(file, &[]), fast);
+        assert!(steps > 0, "{file}");
+    }
+}
+
+#[test]
+fn paper_variants_step_alike_both_ways() {
+    let pi = std::f64::consts::PI;
+    let paper = "chen-yu.toml";
+    let cases: Vec<(&str, Vec<(&str, toml::Value)>)> = vec![
+        (
+            "physical coordinates",
+            vec![("plant.coordinates", s("physical"))],
+        ),
+        (
+            "certainty equivalence",
+            vec![("controller.law", s("certainty-equivalence"))],
+        ),
+        (
+            "sampled",
+            vec![
+                ("simulation.control", s("sampled")),
+                ("simulation.sample_period", f(0.005)),
+            ],
+        ),
+        (
+            "frozen",
+            vec![("estimator.adapt", toml::Value::Boolean(false))],
+        ),
+        (
+            "smooth inverse",
+            vec![
+                ("controller.inverse", s("smooth")),
+                ("controller.smooth_width", f(0.05)),
+            ],
+        ),
+        // on the peaks, and beyond the shoulders
+        (
+            "at the peaks",
+            vec![("plant.z0", floats(&[pi, 0.0, 0.0, 0.0]))],
+        ),
+        ("at rest", vec![("plant.z0", floats(&[0.0; 4]))]),
+        (
+            "beyond the shoulders",
+            vec![("plant.z0", floats(&[5.0, -4.0, 0.3, 0.0]))],
+        ),
+        (
+            "three premises",
+            vec![
+                (
+                    "fuzzy.premises",
+                    toml::Value::Array(vec![1.into(), 2.into(), 3.into()]),
+                ),
+                (
+                    "fuzzy.peaks",
+                    toml::Value::Array(vec![
+                        floats(&[-pi, 0.0, pi]),
+                        floats(&[-pi, -1.0, 0.0, 2.0, pi]),
+                        floats(&[-10.0, 10.0]),
+                    ]),
+                ),
+                ("estimator.b_hat0", f(1.9)),
+                ("estimator.gamma_a", f(75.5)),
+                ("estimator.gamma_b", f(1000.5)),
+                ("estimator.b_min", f(0.0051)),
+            ],
+        ),
+    ];
+    for (name, edits) in cases {
+        compare(name, &with(paper, &edits), true);
+    }
+}
+
+#[test]
+fn a_diverging_run_diverges_alike_both_ways() {
+    let sc = with(
+        "chen-yu.toml",
+        &[("estimator.gamma_a", f(1e7)), ("estimator.gamma_b", f(1e7))],
+    );
+    let steps = compare("diverging", &sc, true);
+    let setup = Setup::new(&sc).unwrap();
+    assert!(steps < setup.steps(), "the run was meant to diverge");
+}
+
+#[test]
+fn the_features_the_kernel_leaves_out_take_the_general_path() {
+    for (name, edits) in [
+        (
+            "discrete",
+            vec![
+                ("simulation.control", s("discrete")),
+                ("simulation.sample_period", f(0.005)),
+            ],
+        ),
+        ("saturation", vec![("deadzone.u_max", f(5.0))]),
+        (
+            "linear feedback",
+            vec![("controller.kind", s("linear-feedback"))],
+        ),
+        (
+            "sigma",
+            vec![
+                ("estimator.modification", s("sigma")),
+                ("estimator.sigma", f(0.05)),
+            ],
+        ),
+    ] {
+        let sc = with("chen-yu.toml", &edits);
+        compare(name, &sc, false);
+    }
+}
