@@ -72,29 +72,32 @@ impl<'w, T: Real> Rk4<'w, T> {
     pub fn step<F: FnMut(T, &[T], &mut [T])>(&mut self, f: &mut F, t: T, h: T, y: &mut [T]) {
         let half = T::lit(0.5) * h;
         f(t, y, self.k1);
-        for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k1.iter()) {
-            *s = *yi + half * *k;
-        }
+        stage(self.stage, y, half, self.k1);
         f(t + half, self.stage, self.k2);
-        for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k2.iter()) {
-            *s = *yi + half * *k;
-        }
+        stage(self.stage, y, half, self.k2);
         f(t + half, self.stage, self.k3);
-        for ((s, yi), k) in self.stage.iter_mut().zip(y.iter()).zip(self.k3.iter()) {
-            *s = *yi + h * *k;
-        }
+        stage(self.stage, y, h, self.k3);
         f(t + h, self.stage, self.k4);
-        let sixth = h / T::lit(6.0);
-        let two = T::lit(2.0);
-        let ks = self
-            .k1
-            .iter()
-            .zip(self.k2.iter())
-            .zip(self.k3.iter())
-            .zip(self.k4.iter());
-        for (yi, (((k1, k2), k3), k4)) in y.iter_mut().zip(ks) {
-            *yi += sixth * (*k1 + two * *k2 + two * *k3 + *k4);
-        }
+        combine(y, h / T::lit(6.0), [self.k1, self.k2, self.k3, self.k4]);
+    }
+}
+
+/// `out = y + a k`. The slices are arguments, so the optimizer knows they
+/// do not overlap and needs no run-time overlap check before vectorizing.
+#[inline]
+fn stage<T: Real>(out: &mut [T], y: &[T], a: T, k: &[T]) {
+    for ((s, yi), ki) in out.iter_mut().zip(y).zip(k) {
+        *s = *yi + a * *ki;
+    }
+}
+
+/// `y += sixth (k1 + 2 k2 + 2 k3 + k4)`, in that order.
+#[inline]
+fn combine<T: Real>(y: &mut [T], sixth: T, [k1, k2, k3, k4]: [&[T]; 4]) {
+    let two = T::lit(2.0);
+    let ks = k1.iter().zip(k2).zip(k3).zip(k4);
+    for (yi, (((k1, k2), k3), k4)) in y.iter_mut().zip(ks) {
+        *yi += sixth * (*k1 + two * *k2 + two * *k3 + *k4);
     }
 }
 

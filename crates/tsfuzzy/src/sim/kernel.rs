@@ -397,6 +397,56 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         self.model.inverse(self.inverse, v)
     }
 
+    /// The live rules' sums in eq. 8, `sum_i h_i (a_hat_i - a_d) . z` and
+    /// `sum_i h_i b_hat_i`, as tsfuzzy_core::estimator::z_hat_derivative.
+    #[inline(always)]
+    fn estimator_sums(&self, z: &[f64; N], a_hat: &[[f64; N]], b_hat: &[f64]) -> (f64, f64) {
+        let (mut corr, mut bsum) = (0.0, 0.0);
+        self.w.for_live(|i, hi| {
+            if hi == 0.0 {
+                return;
+            }
+            let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
+                return;
+            };
+            let mut d = 0.0;
+            for j in 0..N {
+                d += (ai[j] - self.a_d[j]) * z[j];
+            }
+            corr += hi * d;
+            bsum += hi * *bi;
+        });
+        (corr, bsum)
+    }
+
+    /// `u` by the paper's law (eq. 12, regulation) and the sums of
+    /// [`Kernel::estimator_sums`], in one pass over the live rules: the
+    /// estimator's `(a_hat_i - a_d) . z` is the exact negative of the law's
+    /// `(a_d - a_hat_i) . z` (each term is negated exactly, and rounding to
+    /// nearest is symmetric), except that a sum of zero is `+0` both ways.
+    #[inline(always)]
+    fn paper_fused(&self, z: &[f64; N], a_hat: &[[f64; N]], b_hat: &[f64]) -> (f64, (f64, f64)) {
+        let m_hat = self.model.m;
+        let (mut v, mut corr, mut bsum) = (0.0, 0.0, 0.0);
+        self.w.for_live(|i, hi| {
+            if hi == 0.0 {
+                return;
+            }
+            let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
+                return;
+            };
+            let mut num = 0.0;
+            for j in 0..N {
+                num += (self.a_d[j] - ai[j]) * z[j];
+            }
+            v += hi * num / (m_hat * *bi);
+            let d = if num == 0.0 { 0.0 } else { -num };
+            corr += hi * d;
+            bsum += hi * *bi;
+        });
+        (self.model.inverse(self.inverse, v), (corr, bsum))
+    }
+
     /// The right-hand side at `(t, ys)` into `dy` (scheme §7): the plant
     /// driven by `Phi(u)`, the estimator (eq. 8) and the adaptive laws with
     /// the projection (eq. 11, 13, 14).
@@ -417,8 +467,12 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         let mut z = [0.0; N];
         self.plant.measure(x, &mut z);
         self.weights(&z);
-        let u = match held {
-            Some(u) => u,
+        let (u, (corr, bsum)) = match held {
+            // the paper's regulation law shares its sums with the estimator
+            None if self.reference.is_none() && self.law == Law::Paper => {
+                self.paper_fused(&z, a_hat, b_hat)
+            }
+            Some(u) => (u, self.estimator_sums(&z, a_hat, b_hat)),
             None => {
                 // the reference at the stage's own time
                 let mut buf = [0.0; 8];
@@ -430,7 +484,8 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
                     }
                     None => None,
                 };
-                self.command(&z, a_hat, b_hat, yd)
+                let u = self.command(&z, a_hat, b_hat, yd);
+                (u, self.estimator_sums(&z, a_hat, b_hat))
             }
         };
         let Some((dx, drest)) = dy.split_at_mut_checked(nx) else {
@@ -454,21 +509,6 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             *d = *zh;
         }
         let mut last = dot(&self.a_d, zhat);
-        let (mut corr, mut bsum) = (0.0, 0.0);
-        self.w.for_live(|i, hi| {
-            if hi == 0.0 {
-                return;
-            }
-            let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
-                return;
-            };
-            let mut d = 0.0;
-            for j in 0..N {
-                d += (ai[j] - self.a_d[j]) * z[j];
-            }
-            corr += hi * d;
-            bsum += hi * *bi;
-        });
         last += corr + bsum * phi_hat;
         if let Some(d) = dzhat.last_mut() {
             *d = last;
