@@ -18,12 +18,22 @@ fn paper_setup() -> Setup {
 #[divan::bench]
 fn rk4_step(bencher: divan::Bencher) {
     let setup = paper_setup();
-    let mut cl = ClosedLoop::new(&setup).unwrap();
-    // start from a state in the middle of the run
-    for _ in 0..500 {
-        cl.advance();
-    }
-    bencher.bench_local(|| cl.advance());
+    // steps of the paper run itself (t in [0.5 s, 10 s]): past its end the
+    // state decays towards subnormal numbers, which are slow on x86
+    let mid_run = || {
+        let mut cl = ClosedLoop::new(&setup).unwrap();
+        for _ in 0..500 {
+            cl.advance();
+        }
+        cl
+    };
+    let mut cl = mid_run();
+    bencher.bench_local(|| {
+        if cl.step_index() >= setup.steps() {
+            cl = mid_run(); // once per 9,500 steps: the median ignores it
+        }
+        cl.advance()
+    });
 }
 
 #[divan::bench(sample_count = 30)]

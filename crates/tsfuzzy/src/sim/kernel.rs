@@ -337,6 +337,20 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         self.w.nlive = None;
     }
 
+    /// Calls `f(h_i, a_hat_i, b_hat_i)` for every live rule with `h_i != 0`,
+    /// in rule order: the rules the general code's sums do not skip.
+    #[inline(always)]
+    fn firing(&self, a_hat: &[[f64; N]], b_hat: &[f64], mut f: impl FnMut(f64, &[f64; N], f64)) {
+        self.w.for_live(|i, hi| {
+            if hi == 0.0 {
+                return;
+            }
+            if let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) {
+                f(hi, ai, *bi);
+            }
+        });
+    }
+
     /// `v` (scheme §6, eq. 12 or the certainty-equivalence law; with a
     /// reference, their tracking forms) over the live rules, and `u`
     /// through the dead-zone inverse. `yd` is `[y_d, ..., y_d^(n)]`.
@@ -344,34 +358,12 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     fn command(&self, z: &[f64; N], a_hat: &[[f64; N]], b_hat: &[f64], yd: Option<&[f64]>) -> f64 {
         let m_hat = self.model.m;
         let v = match (self.law, yd) {
-            (Law::Paper, None) => {
-                let mut v = 0.0;
-                self.w.for_live(|i, hi| {
-                    if hi == 0.0 {
-                        return;
-                    }
-                    let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
-                        return;
-                    };
-                    let mut num = 0.0;
-                    for j in 0..N {
-                        num += (self.a_d[j] - ai[j]) * z[j];
-                    }
-                    v += hi * num / (m_hat * *bi);
-                });
-                v
-            }
+            (Law::Paper, None) => return self.paper_fused(z, a_hat, b_hat).0,
             (Law::Paper, Some(yd)) => {
                 let r = tracking_term(&self.a_d, z, yd);
                 let mut v = 0.0;
-                self.w.for_live(|i, hi| {
-                    if hi == 0.0 {
-                        return;
-                    }
-                    let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
-                        return;
-                    };
-                    v += hi * (r - dot(ai, z)) / (m_hat * *bi);
+                self.firing(a_hat, b_hat, |hi, ai, bi| {
+                    v += hi * (r - dot(ai, z)) / (m_hat * bi);
                 });
                 v
             }
@@ -381,15 +373,9 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
                     Some(yd) => tracking_term(&self.a_d, z, yd),
                 };
                 let mut bsum = 0.0;
-                self.w.for_live(|i, hi| {
-                    if hi == 0.0 {
-                        return;
-                    }
-                    let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
-                        return;
-                    };
+                self.firing(a_hat, b_hat, |hi, ai, bi| {
                     num -= hi * dot(ai, z);
-                    bsum += hi * *bi;
+                    bsum += hi * bi;
                 });
                 num / (m_hat * bsum)
             }
@@ -402,19 +388,13 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     #[inline(always)]
     fn estimator_sums(&self, z: &[f64; N], a_hat: &[[f64; N]], b_hat: &[f64]) -> (f64, f64) {
         let (mut corr, mut bsum) = (0.0, 0.0);
-        self.w.for_live(|i, hi| {
-            if hi == 0.0 {
-                return;
-            }
-            let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
-                return;
-            };
+        self.firing(a_hat, b_hat, |hi, ai, bi| {
             let mut d = 0.0;
             for j in 0..N {
                 d += (ai[j] - self.a_d[j]) * z[j];
             }
             corr += hi * d;
-            bsum += hi * *bi;
+            bsum += hi * bi;
         });
         (corr, bsum)
     }
@@ -428,21 +408,15 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     fn paper_fused(&self, z: &[f64; N], a_hat: &[[f64; N]], b_hat: &[f64]) -> (f64, (f64, f64)) {
         let m_hat = self.model.m;
         let (mut v, mut corr, mut bsum) = (0.0, 0.0, 0.0);
-        self.w.for_live(|i, hi| {
-            if hi == 0.0 {
-                return;
-            }
-            let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) else {
-                return;
-            };
+        self.firing(a_hat, b_hat, |hi, ai, bi| {
             let mut num = 0.0;
             for j in 0..N {
                 num += (self.a_d[j] - ai[j]) * z[j];
             }
-            v += hi * num / (m_hat * *bi);
+            v += hi * num / (m_hat * bi);
             let d = if num == 0.0 { 0.0 } else { -num };
             corr += hi * d;
-            bsum += hi * *bi;
+            bsum += hi * bi;
         });
         (self.model.inverse(self.inverse, v), (corr, bsum))
     }
@@ -523,15 +497,26 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         // eq. 13, 14 and the projection of eq. 11, as
         // tsfuzzy_core::estimator::adaptive_laws: every rule
         let s = adaptation_signal(&self.p1, &z, zhat);
-        for ((dai, ga), hi) in da.iter_mut().zip(&self.gamma_a[..r]).zip(&self.w.h[..r]) {
+        // a rule with h_i = 0 gets gamma_i 0 s = 0 s (gamma_i is finite and
+        // >= 0), the same signed zero (or NaN) for every such rule; the
+        // projection leaves a zero (or NaN) derivative as it is
+        let g0 = 0.0 * s;
+        let idle_row = z.map(|zj| g0 * zj);
+        let idle_b = g0 * u_plus_psi;
+        let gains = self.gamma_a[..r].iter().zip(&self.gamma_b[..r]);
+        let rules = da.iter_mut().zip(db.iter_mut()).zip(gains);
+        let state = self.w.h[..r].iter().zip(b_hat).zip(&self.b_min[..r]);
+        for (((dai, dbi), (ga, gb)), ((hi, bi), bmin)) in rules.zip(state) {
+            if *hi == 0.0 {
+                *dai = idle_row;
+                *dbi = idle_b;
+                continue;
+            }
             let g = *ga * *hi * s;
             for j in 0..N {
                 dai[j] = g * z[j];
             }
-        }
-        let rules = db.iter_mut().zip(&self.gamma_b[..r]).zip(&self.w.h[..r]);
-        for (((d, gb), hi), (bi, bmin)) in rules.zip(b_hat.iter().zip(&self.b_min[..r])) {
-            *d = project(*bi, *gb * *hi * s * u_plus_psi, *bmin).0;
+            *dbi = project(*bi, *gb * *hi * s * u_plus_psi, *bmin).0;
         }
     }
 }
