@@ -500,7 +500,8 @@ impl<'s> ClosedLoop<'s> {
     /// divergence limit (scheme §7).
     pub fn first_bad_component(&self) -> Option<usize> {
         let limit = self.setup.divergence_limit();
-        let bad = |v: &f64| v.is_nan() || v.abs() > limit;
+        // NaN or beyond the limit in one comparison (NaN compares false)
+        let bad = |v: &f64| !(v.abs() <= limit);
         // a branch-free scan first (it vectorizes); the position only when needed
         if self.y.iter().fold(false, |acc, v| acc | bad(v)) {
             self.y.iter().position(bad)
