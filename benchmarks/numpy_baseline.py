@@ -18,6 +18,7 @@ import argparse
 import sys
 import time
 import tomllib
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -97,15 +98,17 @@ def dead_zone(m, br, bl):
     return phi, psi
 
 
-def simulate(sc, out=None):
+def design(sc):
+    """Everything fixed before the loop starts, from the scenario dict: the
+    plant, both dead-zones, a_d and P, the rule base (peaks, digits,
+    centres), the initial state, the gains, the options and the time grid.
+    Shared with numba_baseline.py, so that both baselines start from the
+    same numbers."""
     sim, ctl, est, fz = sc["simulation"], sc["controller"], sc["estimator"], sc["fuzzy"]
     plant = Model(sc)
     n = 4
     dz = sc["deadzone"]
     model = ctl.get("deadzone", dz)
-    phi_true, _ = dead_zone(dz["m"], dz["br"], dz["bl"])
-    _, psi_hat = dead_zone(model["m"], model["br"], model["bl"])
-    m_hat, br_hat, bl_hat = model["m"], model["br"], model["bl"]
 
     # reference dynamics: a_d from poles, A_s, P from the Kronecker form
     if "poles" in ctl:
@@ -120,7 +123,6 @@ def simulate(sc, out=None):
     K = np.kron(np.eye(n), A.T) + np.kron(A.T, np.eye(n))
     P = np.linalg.solve(K, -Q.flatten(order="F")).reshape((n, n), order="F")
     P = 0.5 * (P + P.T)
-    p1 = P[-1, :]
 
     # rules: all combinations, first premise slowest
     prem = [p - 1 for p in fz["premises"]]
@@ -133,6 +135,51 @@ def simulate(sc, out=None):
         for j, p in enumerate(prem):
             centres[i, p] = peaks[j][digits[i, j]]
 
+    lin_a = est.get("a_hat0", "linearized") == "linearized"
+    lin_b = est["b_hat0"] == "linearized"
+    a_hat0 = np.array([plant.grad_a(c) for c in centres]) if lin_a else np.array(est["a_hat0"], dtype=float)
+    b_hat0 = np.full(R, plant.b) if lin_b else per_rule(est["b_hat0"], R)
+    h_step = sim["step"]
+    sampled = sim.get("control", "continuous") == "sampled"
+    cols = (["t"] + [f"z{j}" for j in range(1, n + 1)] + [f"zhat{j}" for j in range(1, n + 1)]
+            + [f"e{j}" for j in range(1, n + 1)] + ["u", "phi", "v"]
+            + [f"a_hat_{i}_{j}" for i in range(1, R + 1) for j in range(1, n + 1)]
+            + [f"b_hat_{i}" for i in range(1, R + 1)] + [f"h_{i}" for i in range(1, R + 1)])
+    if plant.physical:
+        cols += [f"x{j}" for j in range(1, n + 1)]
+    return SimpleNamespace(
+        plant=plant, n=n, nx=4, R=R, columns=cols,
+        truth=(dz["m"], dz["br"], dz["bl"]), model=(model["m"], model["br"], model["bl"]),
+        model_given="deadzone" in ctl,
+        a_d=a_d, P=P, p1=P[-1, :], prem=prem, peaks=peaks, sizes=sizes, digits=digits, centres=centres,
+        lin_a=lin_a, lin_b=lin_b, a_hat0=a_hat0, b_hat0=b_hat0,
+        ga=per_rule(est["gamma_a"], R), gb=per_rule(est["gamma_b"], R), bmin=per_rule(est["b_min"], R),
+        adapt=est.get("adapt", True), law=ctl.get("law", "paper"),
+        smooth=ctl.get("inverse", "exact") == "smooth", eps=ctl.get("smooth_width", 0.01),
+        step=h_step, N=round(sim["duration"] / h_step), every=sim.get("record_every", 1),
+        sampled=sampled, se=round(sim["sample_period"] / h_step) if sampled else 1,
+        limit=sim.get("divergence_limit", 1e6),
+        z0=np.array(sc["plant"]["z0"], float), zhat0=np.array(est["zhat0"], float),
+        y0=np.concatenate([plant.from_z(sc["plant"]["z0"]), np.array(est["zhat0"], float),
+                           a_hat0.ravel(), b_hat0]))
+
+
+def write_csv(path, cols, rows):
+    """The trajectory CSV: the header, then every number in round-trip form."""
+    with open(path, "w") as f:
+        f.write(",".join(cols) + "\n")
+        for r in rows:
+            f.write(",".join(repr(float(x)) for x in r) + "\n")
+
+
+def simulate(sc, out=None):
+    d = design(sc)
+    plant, n, R = d.plant, d.n, d.R
+    phi_true, _ = dead_zone(*d.truth)
+    _, psi_hat = dead_zone(*d.model)
+    m_hat, br_hat, bl_hat = d.model
+    a_d, p1, prem, peaks, digits = d.a_d, d.p1, d.prem, d.peaks, d.digits
+
     def weights(z):
         w = np.ones(R)
         for i in range(R):
@@ -142,14 +189,8 @@ def simulate(sc, out=None):
             w[i] = prod
         return w / w.sum()
 
-    a_hat0 = np.array([plant.grad_a(c) for c in centres]) if est.get("a_hat0", "linearized") == "linearized" \
-        else np.array(est["a_hat0"], dtype=float)
-    b_hat0 = np.full(R, plant.b) if est["b_hat0"] == "linearized" else per_rule(est["b_hat0"], R)
-    ga, gb, bmin = per_rule(est["gamma_a"], R), per_rule(est["gamma_b"], R), per_rule(est["b_min"], R)
-    adapt = est.get("adapt", True)
-    law = ctl.get("law", "paper")
-    smooth = ctl.get("inverse", "exact") == "smooth"
-    eps = ctl.get("smooth_width", 0.01)
+    ga, gb, bmin = d.ga, d.gb, d.bmin
+    adapt, law, smooth, eps = d.adapt, d.law, d.smooth, d.eps
 
     def command(z, h, a_hat, b_hat):
         if law == "paper":
@@ -192,13 +233,8 @@ def simulate(sc, out=None):
             dy[nx + n:] = 0.0
         return dy
 
-    h_step = sim["step"]
-    N = round(sim["duration"] / h_step)
-    every = sim.get("record_every", 1)
-    sampled = sim.get("control", "continuous") == "sampled"
-    se = round(sim["sample_period"] / h_step) if sampled else 1
-    limit = sim.get("divergence_limit", 1e6)
-    y = np.concatenate([plant.from_z(sc["plant"]["z0"]), np.array(est["zhat0"], float), a_hat0.ravel(), b_hat0])
+    h_step, N, every, sampled, se, limit = d.step, d.N, d.every, d.sampled, d.se, d.limit
+    y = d.y0.copy()
     rows = []
     held = None
     diverged = False
@@ -228,17 +264,9 @@ def simulate(sc, out=None):
         k4 = rhs(y + h_step * k3, u_held)
         y = y + h_step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         diverged = bool(np.any(~(np.abs(y) <= limit)))
-    cols = (["t"] + [f"z{j}" for j in range(1, n + 1)] + [f"zhat{j}" for j in range(1, n + 1)]
-            + [f"e{j}" for j in range(1, n + 1)] + ["u", "phi", "v"]
-            + [f"a_hat_{i}_{j}" for i in range(1, R + 1) for j in range(1, n + 1)]
-            + [f"b_hat_{i}" for i in range(1, R + 1)] + [f"h_{i}" for i in range(1, R + 1)])
-    if plant.physical:
-        cols += [f"x{j}" for j in range(1, n + 1)]
+    cols = d.columns
     if out:
-        with open(out, "w") as f:
-            f.write(",".join(cols) + "\n")
-            for r in rows:
-                f.write(",".join(repr(float(x)) for x in r) + "\n")
+        write_csv(out, cols, rows)
     return cols, np.array(rows)
 
 
