@@ -501,6 +501,7 @@ impl<'s> ClosedLoop<'s> {
     pub fn first_bad_component(&self) -> Option<usize> {
         let limit = self.setup.divergence_limit();
         // NaN or beyond the limit in one comparison (NaN compares false)
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let bad = |v: &f64| !(v.abs() <= limit);
         // a branch-free scan first (it vectorizes); the position only when needed
         if self.y.iter().fold(false, |acc, v| acc | bad(v)) {

@@ -1,9 +1,10 @@
-//! The Numba baseline (`benchmarks/numba_baseline.py`), the loop as a
-//! Numba user writes it, must produce our trajectory to about 1e-9 on the
-//! same scenario variants as the NumPy baseline (tests/numpy_baseline.rs),
-//! so that `benchmarks/compare.py` times the same work. Needs python3 with
-//! numba: skipped (with a note) where numba is missing, unless
-//! `TSFUZZY_REQUIRE_NUMBA=1`.
+//! The NumPy and Numba baselines (`benchmarks/numpy_baseline.py`,
+//! `benchmarks/numba_baseline.py`), independent implementations of the same
+//! spec, must produce our trajectory to about 1e-9, so that
+//! `benchmarks/compare.py` compares the same work. Each needs python3 with
+//! its module: skipped (with a note) where it is missing, unless
+//! `TSFUZZY_REQUIRE_NUMPY=1` / `TSFUZZY_REQUIRE_NUMBA=1` (CI sets both and
+//! installs numpy and numba).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -14,29 +15,32 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-fn numba_available() -> bool {
+/// Whether python3 can import `module` (`numpy` or `numba`).
+fn available(module: &str) -> bool {
     let ok = Command::new("python3")
-        .args(["-c", "import numba"])
+        .args(["-c", &format!("import {module}")])
         .status()
         .is_ok_and(|s| s.success());
+    let require = format!("TSFUZZY_REQUIRE_{}", module.to_uppercase());
     if !ok {
         assert!(
-            std::env::var("TSFUZZY_REQUIRE_NUMBA").as_deref() != Ok("1"),
-            "TSFUZZY_REQUIRE_NUMBA=1 but python3 cannot import numba"
+            std::env::var(&require).as_deref() != Ok("1"),
+            "{require}=1 but python3 cannot import {module}"
         );
-        eprintln!("note: python3 with numba not found; the Numba baseline check is skipped");
+        eprintln!("note: python3 with {module} not found; the {module} baseline check is skipped");
     }
     ok
 }
 
-fn compare(name: &str, text: &str) {
-    let dir = std::env::temp_dir().join(format!("tsfuzzy-nb-{}-{name}", std::process::id()));
+/// Runs `benchmarks/{module}_baseline.py` on `text` and compares.
+fn compare(module: &str, name: &str, text: &str) {
+    let dir = std::env::temp_dir().join(format!("tsfuzzy-{module}-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let scen = dir.join("s.toml");
     std::fs::write(&scen, text).unwrap();
-    let csv = dir.join("nb.csv");
+    let csv = dir.join("theirs.csv");
     let out = Command::new("python3")
-        .arg(root().join("benchmarks/numba_baseline.py"))
+        .arg(root().join(format!("benchmarks/{module}_baseline.py")))
         .arg(&scen)
         .arg("--out")
         .arg(&csv)
@@ -75,7 +79,7 @@ fn compare(name: &str, text: &str) {
             if d > worst.0 {
                 worst = (
                     d,
-                    format!("row {r}, {}: numba {x} vs ours {y}", ours.columns[j]),
+                    format!("row {r}, {}: {module} {x} vs ours {y}", ours.columns[j]),
                 );
             }
         }
@@ -90,10 +94,22 @@ fn compare(name: &str, text: &str) {
 }
 
 #[test]
+fn numpy_baseline_reproduces_our_trajectories() {
+    check("numpy");
+}
+
+#[test]
 fn numba_baseline_reproduces_our_trajectories() {
-    if !numba_available() {
+    check("numba");
+}
+
+/// The paper scenario and two variants that exercise every option the
+/// baselines implement.
+fn check(module: &str) {
+    if !available(module) {
         return;
     }
+    let compare = |name: &str, text: &str| compare(module, name, text);
     let paper = std::fs::read_to_string(root().join("scenarios/chen-yu.toml")).unwrap();
     compare("paper", &paper);
     let short = paper.replace("duration = 10.0", "duration = 2.0");
