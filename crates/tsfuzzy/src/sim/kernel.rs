@@ -187,6 +187,9 @@ struct Kernel<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT
     count: [usize; MAX_PREMISES],
     /// The product of the partition sizes after premise `p`.
     stride: [usize; MAX_PREMISES],
+    /// Rule `base + offset[combo]` is live combination `combo` (bit `p`
+    /// from the top: premise `p`'s upper live set).
+    offset: [usize; MAX_LIVE],
     peaks: &'s [f64],
     w: Weights<R>,
     /// The reference, if the output tracks one.
@@ -223,6 +226,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             start: [0; MAX_PREMISES],
             count: [0; MAX_PREMISES],
             stride: [1; MAX_PREMISES],
+            offset: [0; MAX_LIVE],
             peaks: setup.peaks(),
             w: Weights {
                 h: [0.0; R],
@@ -241,6 +245,11 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             if c < 2 || k.premise[q] >= N {
                 return None;
             }
+        }
+        for (combo, o) in k.offset.iter_mut().enumerate().take(1 << np) {
+            *o = (0..np)
+                .map(|q| ((combo >> (np - 1 - q)) & 1) * k.stride[q])
+                .sum();
         }
         let consistent = start == k.peaks.len()
             && setup.layout().len() == N + r * N + r
@@ -297,12 +306,12 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         self.w.clear();
         let mut sum = 0.0;
         let combos = 1usize << np;
+        let base: usize = (0..np).map(|p| lo[p] * self.stride[p]).sum();
         for (combo, slot) in self.w.live.iter_mut().enumerate().take(combos) {
-            let mut index = 0;
+            let index = base + self.offset[combo];
             let mut prod = 1.0;
             for p in 0..np {
                 let hi = (combo >> (np - 1 - p)) & 1 == 1;
-                index += (lo[p] + hi as usize) * self.stride[p];
                 let g = if hi { g_hi[p] } else { g_lo[p] };
                 prod = if p == 0 { g } else { prod * g };
             }
