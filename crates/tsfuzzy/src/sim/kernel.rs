@@ -46,6 +46,18 @@ const MAX_LIVE: usize = 1 << MAX_PREMISES;
 /// held command `held` of sampled control (`None`: continuous).
 pub(super) trait Step {
     fn advance(&mut self, t: f64, step: f64, held: Option<f64>, y: &mut [f64], work: &mut [f64]);
+
+    /// `(u, v)` of continuous control at the measured `z` with the
+    /// estimates `theta = [z_hat | a_hat | b_hat]` and the reference `yd`,
+    /// and the weights into `h` (length `R`): what a recorded row shows.
+    /// `None` if the lengths do not fit.
+    fn command_at(
+        &mut self,
+        z: &[f64],
+        theta: &[f64],
+        yd: Option<&[f64]>,
+        h: &mut [f64],
+    ) -> Option<(f64, f64)>;
 }
 
 /// The fast path for `setup`, if its structure is one the kernel covers.
@@ -364,7 +376,13 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     /// reference, their tracking forms) over the live rules, and `u`
     /// through the dead-zone inverse. `yd` is `[y_d, ..., y_d^(n)]`.
     #[inline(always)]
-    fn command(&self, z: &[f64; N], a_hat: &[[f64; N]], b_hat: &[f64], yd: Option<&[f64]>) -> f64 {
+    fn command(
+        &self,
+        z: &[f64; N],
+        a_hat: &[[f64; N]],
+        b_hat: &[f64],
+        yd: Option<&[f64]>,
+    ) -> (f64, f64) {
         let m_hat = self.model.m;
         let v = match (self.law, yd) {
             (Law::Paper, None) => return self.paper_fused(z, a_hat, b_hat).0,
@@ -389,7 +407,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
                 num / (m_hat * bsum)
             }
         };
-        self.model.inverse(self.inverse, v)
+        (self.model.inverse(self.inverse, v), v)
     }
 
     /// The live rules' sums in eq. 8, `sum_i h_i (a_hat_i - a_d) . z` and
@@ -414,7 +432,12 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     /// `(a_d - a_hat_i) . z` (each term is negated exactly, and rounding to
     /// nearest is symmetric), except that a sum of zero is `+0` both ways.
     #[inline(always)]
-    fn paper_fused(&self, z: &[f64; N], a_hat: &[[f64; N]], b_hat: &[f64]) -> (f64, (f64, f64)) {
+    fn paper_fused(
+        &self,
+        z: &[f64; N],
+        a_hat: &[[f64; N]],
+        b_hat: &[f64],
+    ) -> ((f64, f64), (f64, f64)) {
         let m_hat = self.model.m;
         let (mut v, mut corr, mut bsum) = (0.0, 0.0, 0.0);
         self.firing(a_hat, b_hat, |hi, ai, bi| {
@@ -427,7 +450,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             corr += hi * d;
             bsum += hi * bi;
         });
-        (self.model.inverse(self.inverse, v), (corr, bsum))
+        ((self.model.inverse(self.inverse, v), v), (corr, bsum))
     }
 
     /// The right-hand side at `(t, ys)` into `dy` (scheme §7): the plant
@@ -453,7 +476,8 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         let (u, (corr, bsum)) = match held {
             // the paper's regulation law shares its sums with the estimator
             None if self.reference.is_none() && self.law == Law::Paper => {
-                self.paper_fused(&z, a_hat, b_hat)
+                let ((u, _), sums) = self.paper_fused(&z, a_hat, b_hat);
+                (u, sums)
             }
             Some(u) => (u, self.estimator_sums(&z, a_hat, b_hat)),
             None => {
@@ -467,7 +491,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
                     }
                     None => None,
                 };
-                let u = self.command(&z, a_hat, b_hat, yd);
+                let (u, _) = self.command(&z, a_hat, b_hat, yd);
                 (u, self.estimator_sums(&z, a_hat, b_hat))
             }
         };
@@ -533,6 +557,26 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
 impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> Step
     for Kernel<'_, P, N, R, EXACT>
 {
+    fn command_at(
+        &mut self,
+        z: &[f64],
+        theta: &[f64],
+        yd: Option<&[f64]>,
+        h: &mut [f64],
+    ) -> Option<(f64, f64)> {
+        let r = self.rules();
+        let z: &[f64; N] = z.try_into().ok()?;
+        let (a_flat, b_hat) = (
+            theta.get(N..N + r * N)?,
+            theta.get(N + r * N..N + r * N + r)?,
+        );
+        let (a_hat, _) = a_flat.as_chunks::<N>();
+        self.weights(z);
+        let uv = self.command(z, a_hat, b_hat, yd);
+        h.get_mut(..r)?.copy_from_slice(self.w.h.get(..r)?);
+        Some(uv)
+    }
+
     fn advance(&mut self, t: f64, step: f64, held: Option<f64>, y: &mut [f64], work: &mut [f64]) {
         let dim = y.len();
         if let Ok(mut rk) = Rk4::new(work, dim) {

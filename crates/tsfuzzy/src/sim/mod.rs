@@ -544,8 +544,18 @@ impl<'s> ClosedLoop<'s> {
             self.h.copy_from_slice(&self.held_h);
             (self.held_u, self.held_v)
         } else {
-            self.ctrl.weights(seen, &mut self.h);
-            command(setup, &self.ctrl, seen, &self.h, (a_hat, b_hat, c_hat), yd)
+            let theta = &self.y[nx..];
+            match self
+                .fast
+                .as_mut()
+                .and_then(|f| f.command_at(seen, theta, yd, &mut self.h))
+            {
+                Some(uv) => uv,
+                None => {
+                    self.ctrl.weights(seen, &mut self.h);
+                    command(setup, &self.ctrl, seen, &self.h, (a_hat, b_hat, c_hat), yd)
+                }
+            }
         };
         let mut i = 0;
         let mut put = |vals: &[f64]| {
