@@ -236,6 +236,142 @@ def inverse(model, v, smooth, eps):
 # --------------------------------------------------------- right-hand side
 
 @hot
+def tri3(c0, c1, c2, k, v):
+    """Grade of set k (0, 1, 2) of the partition c0 < c1 < c2."""
+    if k == 0:
+        if v <= c0:
+            return 1.0
+        return 0.0 if v >= c1 else (c1 - v) / (c1 - c0)
+    if k == 1:
+        if v <= c1:
+            return 0.0 if v <= c0 else (v - c0) / (c1 - c0)
+        return 0.0 if v >= c2 else (c2 - v) / (c2 - c1)
+    if v <= c2:
+        return 0.0 if v <= c1 else (v - c1) / (c2 - c1)
+    return 1.0
+
+
+@hot
+def paper_rhs(ys, u_held, sampled, physical, coef, truth, model, a_d, p1, ga, gb, bmin, adapt, pk, h, dy):
+    """rhs for the paper's structure, written out: premises z1 and z2 with
+    three sets each (nine rules), the paper law, the exact inverse. What a
+    Numba user writes for the one model they study: scalars in registers,
+    only the four rules that can fire visited."""
+    g, ki, kj, jj, bb = coef[0], coef[1], coef[2], coef[3], coef[4]
+    x0, x1, x2, x3 = ys[0], ys[1], ys[2], ys[3]
+    if physical:
+        z0, z1 = x0, x1
+        z2 = -g * math.sin(x0) - ki * (x0 - x2)
+        z3 = -g * math.cos(x0) * x1 - ki * (x1 - x3)
+    else:
+        z0, z1, z2, z3 = x0, x1, x2, x3
+    # the weights: each premise's interval, its two grades, the four live rules
+    j0 = 1 if pk[1] <= z0 else 0
+    j1 = 1 if pk[4] <= z1 else 0
+    a0 = tri3(pk[0], pk[1], pk[2], j0, z0)
+    b0 = tri3(pk[0], pk[1], pk[2], j0 + 1, z0)
+    a1 = tri3(pk[3], pk[4], pk[5], j1, z1)
+    b1 = tri3(pk[3], pk[4], pk[5], j1 + 1, z1)
+    for i in range(9):
+        h[i] = 0.0
+    base = 3 * j0 + j1
+    w00, w01, w10, w11 = a0 * a1, a0 * b1, b0 * a1, b0 * b1
+    total = 0.0 + w00
+    total += w01
+    total += w10
+    total += w11
+    h[base] = w00 / total
+    h[base + 1] = w01 / total
+    h[base + 3] = w10 / total
+    h[base + 4] = w11 / total
+    # the paper law and the estimator's sums over the live rules, h_i != 0
+    m_hat = model[0]
+    v = 0.0
+    corr = 0.0
+    bsum = 0.0
+    for q in range(4):
+        i = base + 3 * (q >> 1) + (q & 1)
+        hi = h[i]
+        if hi == 0.0:
+            continue
+        o = 8 + 4 * i
+        num = 0.0
+        num += (a_d[0] - ys[o]) * z0
+        num += (a_d[1] - ys[o + 1]) * z1
+        num += (a_d[2] - ys[o + 2]) * z2
+        num += (a_d[3] - ys[o + 3]) * z3
+        bi = ys[44 + i]
+        v += hi * num / (m_hat * bi)
+        d = 0.0
+        d += (ys[o] - a_d[0]) * z0
+        d += (ys[o + 1] - a_d[1]) * z1
+        d += (ys[o + 2] - a_d[2]) * z2
+        d += (ys[o + 3] - a_d[3]) * z3
+        corr += hi * d
+        bsum += hi * bi
+    if sampled:
+        u = u_held
+    elif v > 0.0:
+        u = v + model[1]
+    elif v < 0.0:
+        u = v + model[2]
+    else:
+        u = 0.0
+    # the plant, driven by the true dead-zone
+    if u >= truth[1]:
+        phi = truth[0] * (u - truth[1])
+    elif u <= truth[2]:
+        phi = truth[0] * (u - truth[2])
+    else:
+        phi = 0.0
+    dy[0] = x1
+    if physical:
+        dy[1] = -g * math.sin(x0) - ki * (x0 - x2)
+        dy[2] = x3
+        dy[3] = kj * (x0 - x2) + phi / jj
+    else:
+        dy[1] = x2
+        dy[2] = x3
+        dy[3] = g * math.sin(x0) * (x1 * x1 - kj) - x2 * (ki + kj + g * math.cos(x0)) + bb * phi
+    # eq. 8
+    if u >= model[1]:
+        upsi = u - model[1]
+    elif u <= model[2]:
+        upsi = u - model[2]
+    else:
+        upsi = 0.0
+    zh0, zh1, zh2, zh3 = ys[4], ys[5], ys[6], ys[7]
+    dy[4] = zh1
+    dy[5] = zh2
+    dy[6] = zh3
+    last = a_d[0] * zh0 + a_d[1] * zh1 + a_d[2] * zh2 + a_d[3] * zh3
+    dy[7] = last + (corr + bsum * (m_hat * upsi))
+    if not adapt:
+        for i in range(8, 53):
+            dy[i] = 0.0
+        return
+    # eq. 13, 14 with the projection of eq. 11
+    s = 0.0
+    s += p1[0] * (z0 - zh0)
+    s += p1[1] * (z1 - zh1)
+    s += p1[2] * (z2 - zh2)
+    s += p1[3] * (z3 - zh3)
+    for i in range(9):
+        gi = ga[i] * h[i] * s
+        o = 8 + 4 * i
+        dy[o] = gi * z0
+        dy[o + 1] = gi * z1
+        dy[o + 2] = gi * z2
+        dy[o + 3] = gi * z3
+        b = ys[44 + i]
+        db = gb[i] * h[i] * s * upsi
+        side = 1.0 if b >= 0.0 else -1.0
+        if abs(b) <= bmin[i] and db * side < 0.0:
+            db = 0.0
+        dy[44 + i] = db
+
+
+@hot
 def rhs(ys, u_held, sampled, physical, coef, truth, model, a_d, p1, ga, gb, bmin,
         law, smooth, eps, adapt, prem, peaks, pstart, pcount, digits, z, grades, h, dy):
     """y' at ys into dy: the plant driven by Phi(u), the estimator (eq. 8)
@@ -324,7 +460,10 @@ def simulate_core(y0, physical, coef, truth, model, a_d, p1, ga, gb, bmin, law, 
     rows = np.empty((cap, ncols))
     summary = np.zeros(n + 3)
     y = y0.copy()
-    ks = np.empty((4, ny))  # k1 ... k4
+    k1 = np.empty(ny)  # the four stages' derivatives
+    k2 = np.empty(ny)
+    k3 = np.empty(ny)
+    k4 = np.empty(ny)
     st = np.empty(ny)
     b_start = np.empty(R)
     z = np.empty(n)
@@ -338,6 +477,9 @@ def simulate_core(y0, physical, coef, truth, model, a_d, p1, ga, gb, bmin, law, 
     max_u = 0.0
     nrows = 0
     k = 0
+    # the paper's structure takes the written-out right-hand side
+    special = (R == 9 and prem.shape[0] == 2 and prem[0] == 0 and prem[1] == 1 and pcount[0] == 3
+               and pcount[1] == 3 and law == 0 and not smooth)
     diverged = first_bad(y, limit)  # a start beyond the limit stops at step 0
     if sampled:
         measure(y, physical, coef, z)
@@ -389,14 +531,27 @@ def simulate_core(y0, physical, coef, truth, model, a_d, p1, ga, gb, bmin, law, 
         for i in range(ny):
             st[i] = y[i]
         for s in range(4):
+            if s == 0:
+                ks_s = k1
+            elif s == 1:
+                ks_s = k2
+            elif s == 2:
+                ks_s = k3
+            else:
+                ks_s = k4
             if s > 0:
                 a = step if s == 3 else half
+                prev = k1 if s == 1 else (k2 if s == 2 else k3)
                 for i in range(ny):
-                    st[i] = y[i] + a * ks[s - 1, i]
-            rhs(st, held_u, sampled, physical, coef, truth, model, a_d, p1, ga, gb, bmin,
-                law, smooth, eps, adapt, prem, peaks, pstart, pcount, digits, z, grades, h, ks[s])
+                    st[i] = y[i] + a * prev[i]
+            if special:
+                paper_rhs(st, held_u, sampled, physical, coef, truth, model, a_d, p1, ga, gb, bmin,
+                          adapt, peaks, h, ks_s)
+            else:
+                rhs(st, held_u, sampled, physical, coef, truth, model, a_d, p1, ga, gb, bmin,
+                    law, smooth, eps, adapt, prem, peaks, pstart, pcount, digits, z, grades, h, ks_s)
         for i in range(ny):
-            y[i] += sixth * (ks[0, i] + 2.0 * ks[1, i] + 2.0 * ks[2, i] + ks[3, i])
+            y[i] += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         if adapt:
             # scheme 11 step 4: b_hat_i keeps the side it had at the start
             # of the step (a no-op unless a step crosses the floor)
