@@ -72,7 +72,9 @@ pub trait Plant: Send + Sync {
     /// The built-in plant behind this trait object, if it is one, so that
     /// an executor can run its hot loop on the concrete type (the
     /// simulator's kernel does: no virtual call per RK4 stage). Default:
-    /// none, and the executor calls through `dyn Plant`.
+    /// none, and the executor calls through `dyn Plant`. A plant of your
+    /// own should leave the default: an executor given `Some` calls the
+    /// built-in plant's equations, not this object's methods.
     fn builtin(&self) -> Option<Builtin<'_>> {
         None
     }

@@ -215,7 +215,19 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         let p = ctrl.params();
         let (r, np) = (ctrl.rules(), setup.premises().len());
         let fits = if EXACT { r == R } else { r <= R };
-        if !fits || p.a_d.len() != N || N + 1 > 8 || setup.counts().len() != np || np == 0 {
+        if !fits || p.a_d.len() != N || N + 1 > 8 || setup.counts().len() != np {
+            return None;
+        }
+        if np == 0 || np > MAX_PREMISES {
+            return None;
+        }
+        // the idle rules' shortcut below needs gamma 0 = +0: a gain of -0
+        // (accepted, as >= 0) takes the general path
+        if p.gamma_a
+            .iter()
+            .chain(p.gamma_b)
+            .any(|g| *g == 0.0 && g.is_sign_negative())
+        {
             return None;
         }
         let mut k = Kernel {
@@ -446,7 +458,18 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
                 num += (self.a_d[j] - ai[j]) * z[j];
             }
             v += hi * num / (m_hat * bi);
-            let d = if num == 0.0 { 0.0 } else { -num };
+            let d = if num == 0.0 {
+                0.0
+            } else if num.is_nan() {
+                // negation would flip a NaN's sign: the estimator's own sum
+                let mut d = 0.0;
+                for j in 0..N {
+                    d += (ai[j] - self.a_d[j]) * z[j];
+                }
+                d
+            } else {
+                -num
+            };
             corr += hi * d;
             bsum += hi * bi;
         });
@@ -530,9 +553,10 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         // eq. 13, 14 and the projection of eq. 11, as
         // tsfuzzy_core::estimator::adaptive_laws: every rule
         let s = adaptation_signal(&self.p1, &z, zhat);
-        // a rule with h_i = 0 gets gamma_i 0 s = 0 s (gamma_i is finite and
-        // >= 0), the same signed zero (or NaN) for every such rule; the
-        // projection leaves a zero (or NaN) derivative as it is
+        // a rule with h_i = 0 gets gamma_i 0 s = 0 s (gamma_i is finite,
+        // >= 0 and not -0: Kernel::new), the same signed zero (or NaN) for
+        // every such rule; the projection leaves a zero (or NaN) derivative
+        // as it is
         let g0 = 0.0 * s;
         let idle_row = z.map(|zj| g0 * zj);
         let idle_b = g0 * u_plus_psi;

@@ -164,10 +164,66 @@ fn paper_variants_step_alike_both_ways() {
                 ("estimator.b_min", f(0.0051)),
             ],
         ),
+        (
+            "four premises",
+            vec![
+                (
+                    "fuzzy.premises",
+                    toml::Value::Array(vec![1.into(), 2.into(), 3.into(), 4.into()]),
+                ),
+                (
+                    "fuzzy.peaks",
+                    toml::Value::Array(vec![
+                        floats(&[-pi, pi]),
+                        floats(&[-pi, pi]),
+                        floats(&[-10.0, 10.0]),
+                        floats(&[-50.0, 50.0]),
+                    ]),
+                ),
+                ("estimator.b_hat0", f(1.9)),
+                ("estimator.gamma_a", f(75.5)),
+                ("estimator.gamma_b", f(1000.5)),
+                ("estimator.b_min", f(0.0051)),
+            ],
+        ),
     ];
     for (name, edits) in cases {
         compare(name, &with(paper, &edits), true);
     }
+}
+
+/// A plant of three states through `dyn Plant` whose equations use `t`,
+/// tracking a reference with the certainty-equivalence law, continuous and
+/// sampled.
+#[test]
+fn an_expression_plant_with_time_steps_alike_both_ways() {
+    let three = [
+        (
+            "plant.states",
+            toml::Value::Array(vec![s("x"), s("v"), s("w")]),
+        ),
+        (
+            "plant.derivatives",
+            toml::Value::Array(vec![
+                s("v"),
+                s("w"),
+                s("-x - 2*v - w - x^3 + 0.2*sin(3*t) + u"),
+            ]),
+        ),
+        ("plant.z0", floats(&[0.2, 0.0, 0.0])),
+        ("estimator.zhat0", floats(&[0.0, 0.0, 0.0])),
+        ("controller.poles", floats(&[-2.0, -2.0, -2.0])),
+        ("simulation.duration", f(5.0)),
+    ];
+    compare(
+        "expression, continuous",
+        &with("duffing.toml", &three),
+        true,
+    );
+    let mut sampled = three.to_vec();
+    sampled.push(("simulation.control", s("sampled")));
+    sampled.push(("simulation.sample_period", f(0.01)));
+    compare("expression, sampled", &with("duffing.toml", &sampled), true);
 }
 
 #[test]
@@ -179,6 +235,37 @@ fn a_diverging_run_diverges_alike_both_ways() {
     let steps = compare("diverging", &sc, true);
     let setup = Setup::new(&sc).unwrap();
     assert!(steps < setup.steps(), "the run was meant to diverge");
+    // with a limit far out the state overflows inside a step: inf and NaN
+    let far = with(
+        "chen-yu.toml",
+        &[
+            ("estimator.gamma_a", f(1e7)),
+            ("estimator.gamma_b", f(1e7)),
+            ("simulation.divergence_limit", f(1e300)),
+        ],
+    );
+    let setup = Setup::new(&far).unwrap();
+    let mut cl = ClosedLoop::new(&setup).unwrap();
+    while cl.first_bad_component().is_none() && cl.step_index() < setup.steps() {
+        cl.advance();
+    }
+    let bad = cl.first_bad_component().map(|c| cl.state()[c]);
+    assert!(
+        bad.is_some_and(|v| !v.is_finite()),
+        "the run was meant to overflow: {bad:?}"
+    );
+    compare("overflowing", &far, true);
+    // each rule's (a_d - a_hat_i) . z is inf - inf = NaN from the start
+    let nan_rows = toml::Value::Array(vec![floats(&[1e308, -1e308, 0.0, 0.0]); 9]);
+    let nan = with(
+        "chen-yu.toml",
+        &[
+            ("estimator.a_hat0", nan_rows),
+            ("plant.z0", floats(&[2.0, 2.0, 0.0, 0.0])),
+            ("simulation.divergence_limit", f(1.7e308)),
+        ],
+    );
+    compare("NaN sums", &nan, true);
 }
 
 #[test]
@@ -192,6 +279,24 @@ fn the_features_the_kernel_leaves_out_take_the_general_path() {
             ],
         ),
         ("saturation", vec![("deadzone.u_max", f(5.0))]),
+        ("a gain of -0", vec![("estimator.gamma_a", f(-0.0))]),
+        (
+            "81 rules",
+            vec![
+                (
+                    "fuzzy.premises",
+                    toml::Value::Array(vec![1.into(), 2.into(), 3.into(), 4.into()]),
+                ),
+                (
+                    "fuzzy.peaks",
+                    toml::Value::Array(vec![floats(&[-4.0, 0.0, 4.0]); 4]),
+                ),
+                ("estimator.b_hat0", f(1.9)),
+                ("estimator.gamma_a", f(75.5)),
+                ("estimator.gamma_b", f(1000.5)),
+                ("estimator.b_min", f(0.0051)),
+            ],
+        ),
         (
             "linear feedback",
             vec![("controller.kind", s("linear-feedback"))],
