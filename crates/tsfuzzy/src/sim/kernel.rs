@@ -41,6 +41,8 @@ use tsfuzzy_core::{dot, Controller, RuleBase};
 const MAX_PREMISES: usize = 4;
 /// The rules that can fire with [`MAX_PREMISES`] premises.
 const MAX_LIVE: usize = 1 << MAX_PREMISES;
+/// At most this many states take the kernel ([`select_plant`]).
+const MAX_N: usize = 6;
 
 /// One RK4 step of the fast path: `y` from `t` to `t + step`, with the
 /// held command `held` of sampled control (`None`: continuous).
@@ -191,7 +193,7 @@ struct Kernel<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT
     gamma_b: [f64; R],
     b_min: [f64; R],
     /// The general weights, for the cases the inline ones hand back.
-    rules: RuleBase<'s>,
+    rule_base: RuleBase<'s>,
     np: usize,
     premise: [usize; MAX_PREMISES],
     /// Where premise `p`'s peaks start in `peaks`, and how many.
@@ -215,7 +217,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         let p = ctrl.params();
         let (r, np) = (ctrl.rules(), setup.premises().len());
         let fits = if EXACT { r == R } else { r <= R };
-        if !fits || p.a_d.len() != N || N + 1 > 8 || setup.counts().len() != np {
+        if !fits || p.a_d.len() != N || N > MAX_N || setup.counts().len() != np {
             return None;
         }
         if np == 0 || np > MAX_PREMISES {
@@ -244,7 +246,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             gamma_a: padded(p.gamma_a)?,
             gamma_b: padded(p.gamma_b)?,
             b_min: padded(p.b_min)?,
-            rules: *ctrl.rule_base(),
+            rule_base: *ctrl.rule_base(),
             np,
             premise: [0; MAX_PREMISES],
             start: [0; MAX_PREMISES],
@@ -365,7 +367,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     fn general(&mut self, z: &[f64; N]) {
         let r = self.rules();
         if let Some(h) = self.w.h.get_mut(..r) {
-            self.rules.normalized_weights(z, h);
+            self.rule_base.normalized_weights(z, h);
         }
         self.w.nlive = None;
     }
@@ -428,14 +430,29 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     fn estimator_sums(&self, z: &[f64; N], a_hat: &[[f64; N]], b_hat: &[f64]) -> (f64, f64) {
         let (mut corr, mut bsum) = (0.0, 0.0);
         self.firing(a_hat, b_hat, |hi, ai, bi| {
-            let mut d = 0.0;
-            for j in 0..N {
-                d += (ai[j] - self.a_d[j]) * z[j];
-            }
-            corr += hi * d;
+            corr += hi * self.correction(ai, z);
             bsum += hi * bi;
         });
         (corr, bsum)
+    }
+
+    /// [`Kernel::correction`] out of line, for the rare NaN sum (kept out
+    /// of the fused pass so that the pass stays inlined).
+    #[cold]
+    #[inline(never)]
+    fn nan_correction(&self, ai: &[f64; N], z: &[f64; N]) -> f64 {
+        self.correction(ai, z)
+    }
+
+    /// One rule's `(a_hat_i - a_d) . z` in eq. 8, summed from `+0` in
+    /// component order.
+    #[inline(always)]
+    fn correction(&self, ai: &[f64; N], z: &[f64; N]) -> f64 {
+        let mut d = 0.0;
+        for j in 0..N {
+            d += (ai[j] - self.a_d[j]) * z[j];
+        }
+        d
     }
 
     /// `u` by the paper's law (eq. 12, regulation) and the sums of
@@ -462,11 +479,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
                 0.0
             } else if num.is_nan() {
                 // negation would flip a NaN's sign: the estimator's own sum
-                let mut d = 0.0;
-                for j in 0..N {
-                    d += (ai[j] - self.a_d[j]) * z[j];
-                }
-                d
+                self.nan_correction(ai, z)
             } else {
                 -num
             };
@@ -505,7 +518,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             Some(u) => (u, self.estimator_sums(&z, a_hat, b_hat)),
             None => {
                 // the reference at the stage's own time
-                let mut buf = [0.0; 8];
+                let mut buf = [0.0; MAX_N + 1];
                 let yd = match self.reference {
                     Some(rf) => {
                         let yd = buf.get_mut(..N + 1).unwrap_or(&mut []);

@@ -1,7 +1,7 @@
 //! The fast path (`kernel.rs`) against the general right-hand side: on
 //! every shipped scenario and on variants that exercise each branch the
-//! kernel specializes, the whole simulated state after every step and the
-//! recorded rows are equal bit for bit.
+//! kernel specializes, the whole simulated state and the row a recording
+//! would show are equal bit for bit after every step.
 
 use super::ClosedLoop;
 use crate::{Scenario, Setup};
@@ -57,16 +57,14 @@ fn compare(name: &str, sc: &Scenario, expect_fast: bool) -> u64 {
         );
         let bad = fast.first_bad_component();
         assert_eq!(bad, general.first_bad_component(), "{name}: step {k}");
-        if k.is_multiple_of(97) || bad.is_some() || k == setup.steps() {
-            let uf = fast.fill_row(&mut row_f);
-            let ug = general.fill_row(&mut row_g);
-            assert_eq!(
-                bits(&[uf.0, uf.1]),
-                bits(&[ug.0, ug.1]),
-                "{name}: u at step {k}"
-            );
-            assert_eq!(bits(&row_f), bits(&row_g), "{name}: row at step {k}");
-        }
+        let uf = fast.fill_row(&mut row_f);
+        let ug = general.fill_row(&mut row_g);
+        assert_eq!(
+            bits(&[uf.0, uf.1]),
+            bits(&[ug.0, ug.1]),
+            "{name}: u at step {k}"
+        );
+        assert_eq!(bits(&row_f), bits(&row_g), "{name}: row at step {k}");
         if bad.is_some() || k == setup.steps() {
             return k;
         }
