@@ -55,3 +55,32 @@ fn paper_run_with_csv(bencher: divan::Bencher) {
     });
     let _ = std::fs::remove_file(&path);
 }
+
+/// Sixteen paper runs (summaries only) one by one, against the same
+/// sixteen in lockstep batches of `tsfuzzy::sim::LANES` (`run_batch`).
+fn sixteen_setups() -> Vec<Setup> {
+    (0..16)
+        .map(|i| {
+            let mut sc = Scenario::paper();
+            sc.deadzone.br = 0.5 + 0.03 * i as f64;
+            Setup::new(&sc).unwrap()
+        })
+        .collect()
+}
+
+#[divan::bench(sample_count = 20)]
+fn sixteen_runs_one_by_one(bencher: divan::Bencher) {
+    let setups = sixteen_setups();
+    bencher.bench_local(|| {
+        for s in &setups {
+            divan::black_box(run(s, &mut NullSink).unwrap());
+        }
+    });
+}
+
+#[divan::bench(sample_count = 20)]
+fn sixteen_runs_batched(bencher: divan::Bencher) {
+    let setups = sixteen_setups();
+    let refs: Vec<&Setup> = setups.iter().collect();
+    bencher.bench_local(|| divan::black_box(tsfuzzy::sim::run_batch(&refs)));
+}

@@ -131,6 +131,91 @@ impl Coefficients {
     }
 }
 
+/// The plant's equations for `L` runs side by side (one number per lane),
+/// for the batched runs of `sim/lanes.rs`: the same operations in the same
+/// order as [`Coefficients`]' scalar methods, lane by lane (the batched
+/// runs' tests compare them number for number).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Lanes<const L: usize> {
+    g: [f64; L],
+    ki: [f64; L],
+    kj: [f64; L],
+    j: [f64; L],
+    b: [f64; L],
+    physical: bool,
+}
+
+impl<const L: usize> Lanes<L> {
+    /// Lanes with the paper's plant until [`Lanes::set`].
+    pub(crate) fn new(physical: bool) -> Self {
+        let c = FlexibleJoint::PAPER.coefficients();
+        Lanes {
+            g: [c.g; L],
+            ki: [c.ki; L],
+            kj: [c.kj; L],
+            j: [c.j; L],
+            b: [c.b; L],
+            physical,
+        }
+    }
+
+    /// Lane `l` runs `plant` (whose coordinates must be the lanes').
+    pub(crate) fn set(&mut self, l: usize, plant: &FlexibleJointPlant) -> bool {
+        let c = plant.c;
+        let (Some(g), Some(ki), Some(kj), Some(j), Some(b)) = (
+            self.g.get_mut(l),
+            self.ki.get_mut(l),
+            self.kj.get_mut(l),
+            self.j.get_mut(l),
+            self.b.get_mut(l),
+        ) else {
+            return false;
+        };
+        (*g, *ki, *kj, *j, *b) = (c.g, c.ki, c.kj, c.j, c.b);
+        plant.physical == self.physical
+    }
+
+    /// `z = T(x)` ([`Plant::measure`]).
+    #[inline(always)]
+    pub(crate) fn measure(&self, x: &[[f64; L]; 4], z: &mut [[f64; L]; 4]) {
+        if !self.physical {
+            *z = *x;
+            return;
+        }
+        for l in 0..L {
+            let (x0, x1, x2, x3) = (x[0][l], x[1][l], x[2][l], x[3][l]);
+            let (g, ki) = (self.g[l], self.ki[l]);
+            z[0][l] = x0;
+            z[1][l] = x1;
+            z[2][l] = -g * x0.sin() - ki * (x0 - x2);
+            z[3][l] = -g * x0.cos() * x1 - ki * (x1 - x3);
+        }
+    }
+
+    /// `x' = f(x, Phi)` ([`Plant::derivative`]).
+    #[inline(always)]
+    pub(crate) fn derivative(&self, x: &[[f64; L]; 4], phi: &[f64; L], dx: &mut [[f64; L]; 4]) {
+        dx[0] = x[1];
+        if self.physical {
+            dx[2] = x[3];
+            for l in 0..L {
+                let (x0, x2) = (x[0][l], x[2][l]);
+                dx[1][l] = -self.g[l] * x0.sin() - self.ki[l] * (x0 - x2);
+                dx[3][l] = self.kj[l] * (x0 - x2) + phi[l] / self.j[l];
+            }
+        } else {
+            dx[1] = x[2];
+            dx[2] = x[3];
+            for l in 0..L {
+                let (z0, z1, z2) = (x[0][l], x[1][l], x[2][l]);
+                let (g, ki, kj) = (self.g[l], self.ki[l], self.kj[l]);
+                let a = g * z0.sin() * (z1 * z1 - kj) - z2 * (ki + kj + g * z0.cos());
+                dx[3][l] = a + self.b[l] * phi[l];
+            }
+        }
+    }
+}
+
 impl LocalModels for FlexibleJoint {
     fn linearize(&self, z: &[f64], a_row: &mut [f64]) -> f64 {
         self.grad_a(z, a_row);

@@ -16,6 +16,7 @@ mod flexible_joint;
 mod inverted_pendulum;
 
 pub use expression::{ExpressionError, ExpressionPlant};
+pub(crate) use flexible_joint::Lanes as FlexibleJointLanes;
 pub use flexible_joint::{FlexibleJoint, FlexibleJointPlant};
 pub use inverted_pendulum::InvertedPendulum;
 

@@ -64,9 +64,18 @@ pub(super) trait Step {
 
 /// The fast path for `setup`, if its structure is one the kernel covers.
 pub(super) fn select<'s>(setup: &'s Setup, ctrl: &Controller<'s>) -> Option<Box<dyn Step + 's>> {
+    if !covers(setup, ctrl) {
+        return None;
+    }
+    select_plant(setup, ctrl)
+}
+
+/// Whether the structure of `setup` is one the fast path covers (the
+/// module's introduction lists it), whatever the plant and dimensions.
+pub(super) fn covers(setup: &Setup, ctrl: &Controller<'_>) -> bool {
     use crate::scenario::{ControlMode, ControllerKind};
     let opt = ctrl.options();
-    let covered = setup.kind() == ControllerKind::AdaptiveFuzzy
+    setup.kind() == ControllerKind::AdaptiveFuzzy
         && setup.control() != ControlMode::Discrete
         && opt.is_paper_law()
         && !opt.affine()
@@ -75,11 +84,7 @@ pub(super) fn select<'s>(setup: &'s Setup, ctrl: &Controller<'s>) -> Option<Box<
         && setup.u_max().is_none()
         && setup.disturbance().is_none()
         && setup.shapes().iter().all(|s| *s == Shape::Triangle)
-        && setup.premises().len() <= MAX_PREMISES;
-    if !covered {
-        return None;
-    }
-    select_plant(setup, ctrl)
+        && setup.premises().len() <= MAX_PREMISES
 }
 
 /// [`select`] by the plant's type and the state dimension.

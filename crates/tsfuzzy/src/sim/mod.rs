@@ -8,8 +8,12 @@
 mod kernel;
 #[cfg(test)]
 mod kernel_tests;
+mod lanes;
+#[cfg(test)]
+mod lanes_tests;
 mod run;
 
+pub use lanes::{run_batch, run_batch_into, LANES};
 pub use run::{run, run_cancellable, run_with_progress, PROGRESS_EVERY};
 
 use crate::controller_data::ControllerData;
@@ -278,6 +282,11 @@ impl<'s> ClosedLoop<'s> {
         }
         cl.sample_if_due();
         Ok(cl)
+    }
+
+    /// The set-up this loop runs.
+    pub(crate) fn setup(&self) -> &'s Setup {
+        self.setup
     }
 
     /// The step index `k`; the loop is at `t_k = k h`.

@@ -70,51 +70,12 @@ pub fn run_cancellable(
     sink: &mut dyn RowSink,
     progress: &mut dyn FnMut(u64, u64) -> bool,
 ) -> Result<Summary, RunError> {
-    let start = Instant::now();
     let mut cl = ClosedLoop::new(setup)?;
-    let n = setup.n();
-    let tracking = setup.reference().is_some();
-    let mut cols = columns_affine(
-        n,
-        setup.r(),
-        setup.plant().has_own_coordinates(),
-        setup.affine(),
-    );
-    if tracking {
-        cols.extend(["yd".to_string(), "ey".to_string()]);
-    }
-    if setup.disturbance().is_some() {
-        cols.push("d".to_string());
-    }
-    if setup.noise().is_some() {
-        cols.extend((1..=n).map(|j| format!("zm{j}")));
-    }
-    let mut track = crate::metrics::Tracking::new(0.5 * big_n_time(setup));
-    let ey_col = cols.iter().position(|c| c == "ey").unwrap_or(0);
-    let mut row = vec![0.0; cols.len()];
-    let mut metrics = Metrics::new();
-    let io = |source: std::io::Error| RunError::Io {
-        path: "trajectory".into(),
-        source,
-    };
-    sink.begin(&cols).map_err(io)?;
-    let record_every = setup.record_every().max(1);
+    let mut rec = Recorder::new(setup, sink)?;
     let big_n = setup.steps();
     // a start beyond the limit stops at step 0
     let mut diverged: Option<usize> = cl.first_bad_component();
-    loop {
-        let k = cl.step_index();
-        if k % record_every == 0 || k == big_n || diverged.is_some() {
-            let (u, _) = cl.fill_row(&mut row);
-            sink.row(&row).map_err(io)?;
-            metrics.observe(row[0], row[1], u);
-            if tracking {
-                track.observe(row[0], row[ey_col]);
-            }
-        }
-        if diverged.is_some() || k == big_n {
-            break;
-        }
+    while !rec.observe(&mut cl, diverged, sink)? {
         cl.advance();
         diverged = cl.first_bad_component();
         if cl.step_index().is_multiple_of(PROGRESS_EVERY) && !progress(cl.step_index(), big_n) {
@@ -124,53 +85,154 @@ pub fn run_cancellable(
         }
     }
     progress(cl.step_index(), big_n);
-    sink.finish().map_err(io)?;
+    rec.finish(&cl, diverged, sink)
+}
 
-    // the last recorded row holds t, z and e
-    let t = cl.time();
-    let final_z = row[1..1 + n].to_vec();
-    let final_e = row[1 + 2 * n..1 + 3 * n].to_vec();
-    let d = &setup.design();
-    let norm = final_z.iter().map(|v| v * v).sum::<f64>().sqrt();
-    Ok(Summary {
-        name: setup.scenario().name.clone(),
-        diverged: diverged.is_some(),
-        diverged_at: diverged.map(|_| t),
-        diverged_component: diverged.map(|c| component_name(setup, c)),
-        diverged_reason: diverged.map(|c| {
-            let v = cl.state()[c];
-            if v.is_nan() {
-                "became NaN".to_string()
-            } else if v.is_infinite() {
-                "became infinite".to_string()
-            } else {
-                format!(
-                    "left the allowed range (|value| <= {})",
-                    setup.divergence_limit()
-                )
+/// What a run records along the way (scheme §8): rows to the sink at step
+/// 0, every `record_every`-th step, the last step and a divergence, and the
+/// metrics of the summary. [`run_cancellable`] and the batched runs of
+/// `sim/lanes.rs` share it, so both record alike.
+pub(crate) struct Recorder {
+    start: Instant,
+    tracking: bool,
+    track: crate::metrics::Tracking,
+    ey_col: usize,
+    row: Vec<f64>,
+    metrics: Metrics,
+    record_every: u64,
+    big_n: u64,
+}
+
+fn io_error(source: std::io::Error) -> RunError {
+    RunError::Io {
+        path: "trajectory".into(),
+        source,
+    }
+}
+
+impl Recorder {
+    /// The columns of `setup`'s rows, announced to `sink`.
+    pub(crate) fn new(setup: &Setup, sink: &mut dyn RowSink) -> Result<Recorder, RunError> {
+        let start = Instant::now();
+        let n = setup.n();
+        let tracking = setup.reference().is_some();
+        let mut cols = columns_affine(
+            n,
+            setup.r(),
+            setup.plant().has_own_coordinates(),
+            setup.affine(),
+        );
+        if tracking {
+            cols.extend(["yd".to_string(), "ey".to_string()]);
+        }
+        if setup.disturbance().is_some() {
+            cols.push("d".to_string());
+        }
+        if setup.noise().is_some() {
+            cols.extend((1..=n).map(|j| format!("zm{j}")));
+        }
+        sink.begin(&cols).map_err(io_error)?;
+        Ok(Recorder {
+            start,
+            tracking,
+            track: crate::metrics::Tracking::new(0.5 * big_n_time(setup)),
+            ey_col: cols.iter().position(|c| c == "ey").unwrap_or(0),
+            row: vec![0.0; cols.len()],
+            metrics: Metrics::new(),
+            record_every: setup.record_every().max(1),
+            big_n: setup.steps(),
+        })
+    }
+
+    /// Records the row of `cl`'s current step if it is due; returns whether
+    /// the run is over (it diverged, or reached step `N`).
+    pub(crate) fn observe(
+        &mut self,
+        cl: &mut ClosedLoop<'_>,
+        diverged: Option<usize>,
+        sink: &mut dyn RowSink,
+    ) -> Result<bool, RunError> {
+        let k = cl.step_index();
+        let over = diverged.is_some() || k == self.big_n;
+        if k % self.record_every == 0 || over {
+            let (u, _) = cl.fill_row(&mut self.row);
+            sink.row(&self.row).map_err(io_error)?;
+            self.metrics.observe(self.row[0], self.row[1], u);
+            if self.tracking {
+                self.track.observe(self.row[0], self.row[self.ey_col]);
             }
-        }),
-        final_z_norm: norm,
-        final_z,
-        final_e,
-        max_abs_u: metrics.max_abs_u,
-        iae_z1: metrics.iae_z1,
-        ise_z1: metrics.ise_z1,
-        total_variation_u: metrics.total_variation_u,
-        // a diverged run did not settle, whatever its last rows show
-        settling_time_z1: metrics.settling_time_z1().filter(|_| diverged.is_none()),
-        p1: d.p1.clone(),
-        a_d: d.a_d.clone(),
-        p: d.p_rows(),
-        a_s_eigenvalues: d.eigenvalues.iter().map(|e| [e.re, e.im]).collect(),
-        iae_ey: tracking.then_some(track.iae),
-        ise_ey: tracking.then_some(track.ise),
-        rms_ey_last_half: tracking.then(|| track.rms_last_half()),
-        rms_ey: tracking.then(|| track.rms()),
-        max_abs_ey: tracking.then_some(track.max_abs),
-        steps: cl.step_index(),
-        rows: metrics.rows,
-        t_end: t,
-        wall_time_s: start.elapsed().as_secs_f64(),
-    })
+        }
+        Ok(over)
+    }
+
+    /// Every how many steps a row is recorded.
+    pub(crate) fn record_every(&self) -> u64 {
+        self.record_every
+    }
+
+    /// The run's step count `N`.
+    pub(crate) fn steps(&self) -> u64 {
+        self.big_n
+    }
+
+    /// The summary, after the last [`Recorder::observe`].
+    pub(crate) fn finish(
+        self,
+        cl: &ClosedLoop<'_>,
+        diverged: Option<usize>,
+        sink: &mut dyn RowSink,
+    ) -> Result<Summary, RunError> {
+        sink.finish().map_err(io_error)?;
+        let setup = cl.setup();
+        let (n, row, metrics, track, tracking) =
+            (setup.n(), self.row, self.metrics, self.track, self.tracking);
+        let start = self.start;
+        // the last recorded row holds t, z and e
+        let t = cl.time();
+        let final_z = row[1..1 + n].to_vec();
+        let final_e = row[1 + 2 * n..1 + 3 * n].to_vec();
+        let d = &setup.design();
+        let norm = final_z.iter().map(|v| v * v).sum::<f64>().sqrt();
+        Ok(Summary {
+            name: setup.scenario().name.clone(),
+            diverged: diverged.is_some(),
+            diverged_at: diverged.map(|_| t),
+            diverged_component: diverged.map(|c| component_name(setup, c)),
+            diverged_reason: diverged.map(|c| {
+                let v = cl.state()[c];
+                if v.is_nan() {
+                    "became NaN".to_string()
+                } else if v.is_infinite() {
+                    "became infinite".to_string()
+                } else {
+                    format!(
+                        "left the allowed range (|value| <= {})",
+                        setup.divergence_limit()
+                    )
+                }
+            }),
+            final_z_norm: norm,
+            final_z,
+            final_e,
+            max_abs_u: metrics.max_abs_u,
+            iae_z1: metrics.iae_z1,
+            ise_z1: metrics.ise_z1,
+            total_variation_u: metrics.total_variation_u,
+            // a diverged run did not settle, whatever its last rows show
+            settling_time_z1: metrics.settling_time_z1().filter(|_| diverged.is_none()),
+            p1: d.p1.clone(),
+            a_d: d.a_d.clone(),
+            p: d.p_rows(),
+            a_s_eigenvalues: d.eigenvalues.iter().map(|e| [e.re, e.im]).collect(),
+            iae_ey: tracking.then_some(track.iae),
+            ise_ey: tracking.then_some(track.ise),
+            rms_ey_last_half: tracking.then(|| track.rms_last_half()),
+            rms_ey: tracking.then(|| track.rms()),
+            max_abs_ey: tracking.then_some(track.max_abs),
+            steps: cl.step_index(),
+            rows: metrics.rows,
+            t_end: t,
+            wall_time_s: start.elapsed().as_secs_f64(),
+        })
+    }
 }

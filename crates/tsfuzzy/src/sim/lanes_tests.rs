@@ -1,0 +1,94 @@
+//! The batched runs (`lanes.rs`) against the scalar ones: every row and
+//! every summary equal, bit for bit, for a mix of runs that share the
+//! batch's structure (differing in parameters, initial states, step sizes
+//! and lengths, one diverging) and runs it leaves to the scalar loop.
+
+use super::{run, run_batch, run_batch_into};
+use crate::output::{MemorySink, RowSink};
+use crate::{Scenario, Setup};
+
+fn scenario(file: &str, edits: &str) -> Scenario {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/").to_string() + file;
+    let mut t: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
+    let e: toml::Table = edits.parse().unwrap();
+    for (section, v) in e {
+        let dst = t
+            .entry(section)
+            .or_insert_with(|| toml::Value::Table(Default::default()));
+        for (k, v) in v.as_table().unwrap() {
+            dst.as_table_mut().unwrap().insert(k.clone(), v.clone());
+        }
+    }
+    Scenario::from_table(t).unwrap()
+}
+
+fn bits(rows: &[Vec<f64>]) -> Vec<Vec<u64>> {
+    rows.iter()
+        .map(|r| r.iter().map(|v| v.to_bits()).collect())
+        .collect()
+}
+
+#[test]
+fn batched_runs_equal_the_scalar_runs() {
+    let paper = "chen-yu.toml";
+    let mut scenarios = vec![];
+    for (i, br) in [0.5, 0.65, 0.8, 0.95, 0.75].iter().enumerate() {
+        let k = 39.0 + 0.4 * i as f64;
+        scenarios.push(scenario(
+            paper,
+            &format!("deadzone = {{ m = 1.0, br = {br}, bl = -0.75 }}\nplant = {{ model = \"flexible-joint\", coordinates = \"normal-form\", params = {{ MgL = 5.0, I = 1.0, J = 1.0, k = {k} }}, z0 = [0.6, {}, 0.1, 0.0] }}", 0.1 * i as f64),
+        ));
+    }
+    // other lengths and step sizes, a diverging run, the other shapes
+    scenarios.push(scenario(
+        paper,
+        "simulation = { duration = 3.0, step = 0.002, record_every = 7 }",
+    ));
+    scenarios.push(scenario(paper, "estimator = { gamma_a = 1e7, gamma_b = 1e7, b_hat0 = 1.9, b_min = 0.0051, zhat0 = [1.0, 1.0, 1.0, 0.0] }"));
+    scenarios.push(scenario(paper, "simulation = { duration = 2.0, step = 0.001 }\nplant = { model = \"flexible-joint\", coordinates = \"physical\", params = { MgL = 5.0, I = 1.0, J = 1.0, k = 40.0 }, z0 = [0.6, 0.6, 0.6, 0.0] }"));
+    scenarios.push(scenario(paper, "controller = { law = \"paper\", poles = [-5.0, -5.0, -5.0, -5.0], Q = 0.01, inverse = \"smooth\", smooth_width = 0.05 }"));
+    scenarios.push(scenario(paper, "estimator = { adapt = false, b_hat0 = 1.9, gamma_a = 1.0, gamma_b = 1.0, b_min = 0.0051, zhat0 = [1.0, 1.0, 1.0, 0.0] }"));
+    scenarios.push(scenario(paper, "plant = { model = \"flexible-joint\", coordinates = \"normal-form\", params = { MgL = 5.0, I = 1.0, J = 1.0, k = 40.0 }, z0 = [0.0, 0.0, 0.0, 0.0] }"));
+    // not batched: tracking, discrete control
+    scenarios.push(scenario(
+        "inverted-pendulum.toml",
+        "simulation = { duration = 2.0 }",
+    ));
+    scenarios.push(scenario(
+        paper,
+        "simulation = { duration = 2.0, control = \"discrete\", sample_period = 0.005 }",
+    ));
+    let setups: Vec<Setup> = scenarios.iter().map(|s| Setup::new(s).unwrap()).collect();
+    let refs: Vec<&Setup> = setups.iter().collect();
+    let mut ours: Vec<MemorySink> = setups.iter().map(|_| MemorySink::default()).collect();
+    let mut sinks: Vec<&mut dyn RowSink> = ours.iter_mut().map(|s| s as &mut dyn RowSink).collect();
+    let batched = run_batch_into(&refs, &mut sinks);
+    let summaries_only = run_batch(&refs);
+    let mut diverged = 0;
+    for (i, setup) in setups.iter().enumerate() {
+        let mut theirs = MemorySink::default();
+        let mut scalar = run(setup, &mut theirs).unwrap();
+        for mut b in [
+            batched[i].as_ref().unwrap().clone(),
+            summaries_only[i].as_ref().unwrap().clone(),
+        ] {
+            b.wall_time_s = 0.0;
+            scalar.wall_time_s = 0.0;
+            let (a, s) = (
+                serde_json::to_string(&b).unwrap(),
+                serde_json::to_string(&scalar).unwrap(),
+            );
+            assert_eq!(a, s, "run {i}: summary");
+        }
+        assert_eq!(ours[i].columns, theirs.columns, "run {i}: columns");
+        assert_eq!(bits(&ours[i].rows), bits(&theirs.rows), "run {i}: rows");
+        diverged += scalar.diverged as usize;
+    }
+    assert!(diverged >= 1, "a run was meant to diverge");
+    // and the batch did run them: all but the last two share its structure
+    let batched = refs
+        .iter()
+        .filter(|s| super::lanes::shape_of(s).is_some())
+        .count();
+    assert_eq!(batched, refs.len() - 2);
+}
