@@ -19,7 +19,7 @@
 //! assert!(!summary.diverged);
 //! ```
 #![warn(missing_docs)]
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 
 pub mod controller_data;
 pub mod design;

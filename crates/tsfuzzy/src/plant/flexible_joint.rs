@@ -175,44 +175,41 @@ impl<const L: usize> Lanes<L> {
         plant.physical == self.physical
     }
 
-    /// `z = T(x)` ([`Plant::measure`]).
-    #[inline(always)]
-    pub(crate) fn measure(&self, x: &[[f64; L]; 4], z: &mut [[f64; L]; 4]) {
-        if !self.physical {
-            *z = *x;
-            return;
-        }
-        for l in 0..L {
-            let (x0, x1, x2, x3) = (x[0][l], x[1][l], x[2][l], x[3][l]);
-            let (g, ki) = (self.g[l], self.ki[l]);
-            z[0][l] = x0;
-            z[1][l] = x1;
-            z[2][l] = -g * x0.sin() - ki * (x0 - x2);
-            z[3][l] = -g * x0.cos() * x1 - ki * (x1 - x3);
+    /// Lane `to` takes lane `from`'s plant.
+    pub(crate) fn copy_lane(&mut self, from: usize, to: usize) {
+        for v in [
+            &mut self.g,
+            &mut self.ki,
+            &mut self.kj,
+            &mut self.j,
+            &mut self.b,
+        ] {
+            if let Some(&f) = v.get(from) {
+                if let Some(t) = v.get_mut(to) {
+                    *t = f;
+                }
+            }
         }
     }
 
-    /// `x' = f(x, Phi)` ([`Plant::derivative`]).
-    #[inline(always)]
-    pub(crate) fn derivative(&self, x: &[[f64; L]; 4], phi: &[f64; L], dx: &mut [[f64; L]; 4]) {
-        dx[0] = x[1];
-        if self.physical {
-            dx[2] = x[3];
-            for l in 0..L {
-                let (x0, x2) = (x[0][l], x[2][l]);
-                dx[1][l] = -self.g[l] * x0.sin() - self.ki[l] * (x0 - x2);
-                dx[3][l] = self.kj[l] * (x0 - x2) + phi[l] / self.j[l];
-            }
-        } else {
-            dx[1] = x[2];
-            dx[2] = x[3];
-            for l in 0..L {
-                let (z0, z1, z2) = (x[0][l], x[1][l], x[2][l]);
-                let (g, ki, kj) = (self.g[l], self.ki[l], self.kj[l]);
-                let a = g * z0.sin() * (z1 * z1 - kj) - z2 * (ki + kj + g * z0.cos());
-                dx[3][l] = a + self.b[l] * phi[l];
-            }
-        }
+    /// The lanes' `MgL/I` ([`Coefficients`]; the others likewise).
+    pub(crate) fn g(&self) -> &[f64; L] {
+        &self.g
+    }
+    pub(crate) fn ki(&self) -> &[f64; L] {
+        &self.ki
+    }
+    pub(crate) fn kj(&self) -> &[f64; L] {
+        &self.kj
+    }
+    pub(crate) fn j(&self) -> &[f64; L] {
+        &self.j
+    }
+    pub(crate) fn b(&self) -> &[f64; L] {
+        &self.b
+    }
+    pub(crate) fn physical(&self) -> bool {
+        self.physical
     }
 }
 

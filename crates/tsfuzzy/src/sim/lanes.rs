@@ -27,6 +27,9 @@
 //! Every other run of a batch runs on its own, as [`super::run`] does.
 
 use super::run::Recorder;
+#[cfg(target_arch = "x86_64")]
+use super::simd::Avx512;
+use super::simd::{Plain, Row, Simd};
 use super::ClosedLoop;
 use crate::error::RunError;
 use crate::output::{NullSink, RowSink};
@@ -38,10 +41,10 @@ use tsfuzzy_core::control::Law;
 use tsfuzzy_core::deadzone::Inverse;
 
 /// How many runs one batch advances at once.
-pub const LANES: usize = 4;
+pub const LANES: usize = super::simd::W;
 
 /// One number per lane.
-type V = [f64; LANES];
+type V = Row;
 
 /// The state dimension, rule count, premises and sets per premise of the
 /// one structure batched: the paper's.
@@ -170,9 +173,18 @@ struct Params {
 /// A batch: the lanes' runs, states and RK4 workspace.
 struct Batch<'s> {
     shape: Shape,
+    isa: Isa,
     slots: [Option<Slot<'s>>; LANES],
     /// Each lane's step index.
     k: [u64; LANES],
+    /// Each lane's last step and state at its start: an empty lane (the
+    /// queue ran out) reruns its last run from there, so that its numbers
+    /// stay ordinary ones (no overflow, no subnormals) while it waits.
+    end: [u64; LANES],
+    k0: [u64; LANES],
+    y0: [V; DIM],
+    /// Whether a lane's state left the divergence bound in the last step.
+    bad: [bool; LANES],
     p: Params,
     y: [V; DIM],
     k1: [V; DIM],
@@ -195,8 +207,13 @@ impl<'s> Batch<'s> {
         };
         let mut b = Box::new(Batch {
             shape,
+            isa: Isa::detect(),
             slots: [const { None }; LANES],
             k: [0; LANES],
+            end: [0; LANES],
+            k0: [0; LANES],
+            y0: [[0.0; LANES]; DIM],
+            bad: [false; LANES],
             p: Params {
                 plant: FlexibleJointLanes::new(shape.physical),
                 truth: [[1.0; LANES], [0.0; LANES], [0.0; LANES]],
@@ -222,11 +239,26 @@ impl<'s> Batch<'s> {
         for lane in 0..LANES {
             b.fill(lane, setups, &mut queue, sinks, out);
         }
+        // lanes with no run at all copy a loaded one
+        if let Some(from) = b.slots.iter().position(Option::is_some) {
+            for lane in 0..LANES {
+                if b.slots[lane].is_none() {
+                    b.copy_lane(from, lane);
+                }
+            }
+        }
         while b.slots.iter().any(Option::is_some) {
             b.step();
             for lane in 0..LANES {
                 if b.after_step(lane, sinks, out) {
                     b.fill(lane, setups, &mut queue, sinks, out);
+                    if b.slots[lane].is_none() {
+                        // rerun the last run until the others end
+                        for (c, c0) in b.y.iter_mut().zip(&b.y0) {
+                            c[lane] = c0[lane];
+                        }
+                        b.k[lane] = b.k0[lane];
+                    }
                 }
             }
         }
@@ -250,7 +282,7 @@ impl<'s> Batch<'s> {
                 Some(s) => &mut **s,
                 None => &mut null,
             };
-            let started = ClosedLoop::with_kernel(setup, false).and_then(|mut cl| {
+            let started = ClosedLoop::with_kernel(setup, true).and_then(|mut cl| {
                 let mut rec = Recorder::new(setup, sink)?;
                 let diverged = cl.first_bad_component();
                 let over = rec.observe(&mut cl, diverged, sink)?;
@@ -265,6 +297,7 @@ impl<'s> Batch<'s> {
                         out[index] = Some(super::run(setup, sink));
                         continue;
                     }
+                    self.end[lane] = rec.steps();
                     self.slots[lane] = Some(Slot { index, cl, rec });
                     return;
                 }
@@ -316,11 +349,40 @@ impl<'s> Batch<'s> {
         }
         q.step[lane] = setup.step();
         q.limit[lane] = setup.divergence_limit();
-        for (c, v) in self.y.iter_mut().zip(cl.state()) {
+        for ((c, c0), v) in self.y.iter_mut().zip(self.y0.iter_mut()).zip(cl.state()) {
             c[lane] = *v;
+            c0[lane] = *v;
         }
         self.k[lane] = cl.step_index();
+        self.k0[lane] = cl.step_index();
         true
+    }
+
+    /// Lane `to` takes lane `from`'s parameters and start (for a lane that
+    /// never had a run).
+    fn copy_lane(&mut self, from: usize, to: usize) {
+        let q = &mut self.p;
+        q.plant.copy_lane(from, to);
+        let rows =
+            q.truth
+                .iter_mut()
+                .chain(&mut q.model)
+                .chain([&mut q.width, &mut q.step, &mut q.limit]);
+        let rows = rows
+            .chain(&mut q.a_d)
+            .chain(&mut q.p1)
+            .chain(&mut q.gamma_a)
+            .chain(&mut q.gamma_b)
+            .chain(&mut q.b_min)
+            .chain(q.peaks.iter_mut().flatten())
+            .chain(&mut self.y0);
+        for v in rows {
+            v[to] = v[from];
+        }
+        for (c, c0) in self.y.iter_mut().zip(&self.y0) {
+            c[to] = c0[to];
+        }
+        (self.k[to], self.k0[to], self.end[to]) = (self.k0[from], self.k0[from], self.end[from]);
     }
 
     /// After a step: the lane's divergence check and, at the recorded
@@ -332,15 +394,26 @@ impl<'s> Batch<'s> {
         sinks: &mut [&mut dyn RowSink],
         out: &mut [Option<Result<Summary, RunError>>],
     ) -> bool {
-        let Some(slot) = self.slots[lane].as_mut() else {
-            return true;
-        };
         self.k[lane] += 1;
         let k = self.k[lane];
+        let Some(slot) = self.slots[lane].as_mut() else {
+            // an empty lane: rerun from the start when it ends or diverges
+            if self.bad[lane] || k >= self.end[lane] {
+                for (c, c0) in self.y.iter_mut().zip(&self.y0) {
+                    c[lane] = c0[lane];
+                }
+                self.k[lane] = self.k0[lane];
+            }
+            return false;
+        };
         let limit = self.p.limit[lane];
-        // as ClosedLoop::first_bad_component
+        // as ClosedLoop::first_bad_component (the step found whether any is)
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let diverged = self.y.iter().position(|c| !(c[lane].abs() <= limit));
+        let diverged = if self.bad[lane] {
+            self.y.iter().position(|c| !(c[lane].abs() <= limit))
+        } else {
+            None
+        };
         let due = k.is_multiple_of(slot.rec.record_every()) || k == slot.rec.steps();
         if !(due || diverged.is_some()) {
             return false;
@@ -372,224 +445,402 @@ impl<'s> Batch<'s> {
         }
     }
 
-    /// One RK4 step of every lane (scheme §7, as `tsfuzzy_core::rk4`), then
-    /// the clip of scheme §11 step 4.
+    /// One RK4 step of every lane (scheme §7), compiled for the widest
+    /// vector instructions this CPU has ([`Isa`]); the numbers are the same
+    /// whichever (no instruction set changes an IEEE result, and none of
+    /// these fuse a multiply and an add unless asked).
+    #[allow(unsafe_code)]
     fn step(&mut self) {
-        let h = self.p.step;
-        let half = h.map(|h| 0.5 * h);
-        let b_start: [V; R] = core::array::from_fn(|i| self.y[IB + i]);
-        rhs(&self.p, &self.shape, &self.y, &mut self.k1);
-        stage(&mut self.stage, &self.y, &half, &self.k1);
-        rhs(&self.p, &self.shape, &self.stage, &mut self.k2);
-        stage(&mut self.stage, &self.y, &half, &self.k2);
-        rhs(&self.p, &self.shape, &self.stage, &mut self.k3);
-        stage(&mut self.stage, &self.y, &h, &self.k3);
-        rhs(&self.p, &self.shape, &self.stage, &mut self.k4);
-        let sixth = h.map(|h| h / 6.0);
-        for c in 0..DIM {
-            for l in 0..LANES {
-                let (k1, k2, k3, k4) = (self.k1[c][l], self.k2[c][l], self.k3[c][l], self.k4[c][l]);
-                self.y[c][l] += sixth[l] * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-            }
-        }
-        if self.shape.adapt {
-            // b_hat_i keeps the side of the start of the step
-            for i in 0..R {
-                for l in 0..LANES {
-                    let side = if b_start[i][l] >= 0.0 { 1.0 } else { -1.0 };
-                    let b = &mut self.y[IB + i][l];
-                    if *b * side < self.p.b_min[i][l] {
-                        *b = side * self.p.b_min[i][l];
-                    }
-                }
-            }
+        match self.isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Isa::detect` chose `Avx512` only where the CPU has
+            // AVX-512F, DQ and VL, the features `step_avx512` is compiled for.
+            Isa::Avx512 => unsafe { step_avx512(self) },
+            Isa::Plain => step_body::<Plain>(self),
         }
     }
+}
+
+/// The instruction set a batch's step is compiled for, chosen once per
+/// batch from what the CPU reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Isa {
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+    Plain,
+}
+
+impl Isa {
+    fn detect() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f")
+                && std::is_x86_feature_detected!("avx512dq")
+                && std::is_x86_feature_detected!("avx512vl")
+            {
+                return Isa::Avx512;
+            }
+        }
+        Isa::Plain
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+fn step_avx512(b: &mut Batch<'_>) {
+    step_body::<Avx512>(b)
+}
+
+/// [`Batch::step`]'s body: RK4 as `tsfuzzy_core::rk4`, then the clip of
+/// scheme §11 step 4 and the divergence scan. Everything it calls is
+/// inlined into it, so that it is compiled with the caller's instruction
+/// set.
+#[inline(always)]
+fn step_body<S: Simd>(b: &mut Batch<'_>) {
+    let h = S::load(&b.p.step);
+    let half = S::splat(0.5).mul(h);
+    let sixth = h.div(S::splat(6.0));
+    let mut b_start = [[0.0; LANES]; R];
+    b_start.copy_from_slice(&b.y[IB..IB + R]);
+    rhs::<S>(&b.p, &b.shape, &b.y, &mut b.k1);
+    stage::<S>(&mut b.stage, &b.y, half, &b.k1);
+    rhs::<S>(&b.p, &b.shape, &b.stage, &mut b.k2);
+    stage::<S>(&mut b.stage, &b.y, half, &b.k2);
+    rhs::<S>(&b.p, &b.shape, &b.stage, &mut b.k3);
+    stage::<S>(&mut b.stage, &b.y, h, &b.k3);
+    rhs::<S>(&b.p, &b.shape, &b.stage, &mut b.k4);
+    let two = S::splat(2.0);
+    for c in 0..DIM {
+        let (k1, k2) = (S::load(&b.k1[c]), S::load(&b.k2[c]));
+        let (k3, k4) = (S::load(&b.k3[c]), S::load(&b.k4[c]));
+        let sum = k1.add(two.mul(k2)).add(two.mul(k3)).add(k4);
+        S::load(&b.y[c]).add(sixth.mul(sum)).store(&mut b.y[c]);
+    }
+    if b.shape.adapt {
+        // b_hat_i keeps the side of the start of the step
+        let (zero, one) = (S::splat(0.0), S::splat(1.0));
+        for i in 0..R {
+            let (y, min) = (S::load(&b.y[IB + i]), S::load(&b.p.b_min[i]));
+            let side = S::select(S::load(&b_start[i]).ge(zero), one, one.neg());
+            let clip = y.mul(side).lt(min);
+            S::select(clip, side.mul(min), y).store(&mut b.y[IB + i]);
+        }
+    }
+    // the divergence scan of ClosedLoop::first_bad_component, per lane
+    let limit = S::load(&b.p.limit);
+    let mut bad = S::load(&b.y[0]).abs().not_le(limit);
+    for c in 1..DIM {
+        bad = S::or(bad, S::load(&b.y[c]).abs().not_le(limit));
+    }
+    b.bad = S::bools(bad);
 }
 
 /// `out = y + a k`, per lane.
-#[inline]
-fn stage(out: &mut [V; DIM], y: &[V; DIM], a: &V, k: &[V; DIM]) {
-    for ((o, y), k) in out.iter_mut().zip(y).zip(k) {
-        for l in 0..LANES {
-            o[l] = y[l] + a[l] * k[l];
-        }
+#[inline(always)]
+fn stage<S: Simd>(out: &mut [Row; DIM], y: &[Row; DIM], a: S, k: &[Row; DIM]) {
+    for c in 0..DIM {
+        S::load(&y[c]).add(a.mul(S::load(&k[c]))).store(&mut out[c]);
     }
 }
 
-/// Grade of set `set` of a triangular partition with peaks `c`, per lane,
-/// as `tsfuzzy_core::membership::triangular_partition`; both slopes'
-/// operands are selected first, so that the one division serves either.
+/// The grades of the three sets of a triangular partition with peaks `c`
+/// at `v`, per lane, as `tsfuzzy_core::membership::triangular_partition`
+/// gives them set by set, and whether `v <= c_2` (the live sets are then
+/// the first two, else the last two). Of the four slopes only the two of
+/// the interval holding `v` can be used, so two divisions serve the three
+/// sets: their numerators and denominator are selected per lane first.
 #[inline(always)]
-fn grade(c: &[V; K], set: usize, v: &V) -> V {
-    let (first, last) = (set == 0, set + 1 == K);
-    core::array::from_fn(|l| {
-        let (v, c0) = (v[l], c[set][l]);
-        let lo = if first { c0 } else { c[set - 1][l] };
-        let hi = if last { c0 } else { c[set + 1][l] };
-        let left = v <= c0;
-        let num = if left { v - lo } else { hi - v };
-        let den = if left { c0 - lo } else { hi - c0 };
-        let q = num / den;
-        if left {
-            if first || v <= lo {
-                if first {
-                    1.0
-                } else {
-                    0.0
-                }
-            } else {
-                q
-            }
-        } else if last || v >= hi {
-            if last {
-                1.0
-            } else {
-                0.0
-            }
-        } else {
-            q
-        }
-    })
+fn grades<S: Simd>(c: &[Row; K], v: S) -> ([S; K], S::Mask) {
+    let (c0, c1, c2) = (S::load(&c[0]), S::load(&c[1]), S::load(&c[2]));
+    let (zero, one) = (S::splat(0.0), S::splat(1.0));
+    let low = v.le(c1);
+    let n1 = S::select(low, c1.sub(v), c2.sub(v));
+    let n2 = S::select(low, v.sub(c0), v.sub(c1));
+    let den = S::select(low, c1.sub(c0), c2.sub(c1));
+    let (q1, q2) = (n1.div(den), n2.div(den));
+    // set 0: 1 up to c0, (c1 - v)/(c1 - c0) to c1, then 0
+    let g0 = S::select(v.le(c0), one, S::select(v.ge(c1), zero, q1));
+    // set 1: (v - c0)/(c1 - c0) from c0 to c1, (c2 - v)/(c2 - c1) to c2
+    let rise = S::select(v.le(c0), zero, q2);
+    let fall = S::select(v.ge(c2), zero, q1);
+    let g1 = S::select(low, rise, fall);
+    // set 2: 0 up to c1, (v - c1)/(c2 - c1) to c2, then 1
+    let g2 = S::select(v.le(c2), S::select(low, zero, q2), one);
+    ([g0, g1, g2], low)
 }
 
 /// `DeadZone::output` per lane (`dz` = `[m, br, bl]`).
 #[inline(always)]
-fn output(dz: &[V; 3], u: &V) -> V {
-    core::array::from_fn(|l| {
-        let (m, br, bl, u) = (dz[0][l], dz[1][l], dz[2][l], u[l]);
-        if u >= br {
-            m * (u - br)
-        } else if u <= bl {
-            m * (u - bl)
-        } else {
-            0.0
-        }
-    })
+fn output<S: Simd>(dz: &[Row; 3], u: S) -> S {
+    let (m, br, bl) = (S::load(&dz[0]), S::load(&dz[1]), S::load(&dz[2]));
+    let (right, left) = (m.mul(u.sub(br)), m.mul(u.sub(bl)));
+    S::select(u.ge(br), right, S::select(u.le(bl), left, S::splat(0.0)))
 }
 
 /// `DeadZone::psi` per lane.
 #[inline(always)]
-fn psi(dz: &[V; 3], u: &V) -> V {
-    core::array::from_fn(|l| {
-        let (br, bl, u) = (dz[1][l], dz[2][l], u[l]);
-        if u >= br {
-            -br
-        } else if u <= bl {
-            -bl
-        } else {
-            -u
-        }
-    })
+fn psi<S: Simd>(dz: &[Row; 3], u: S) -> S {
+    let (br, bl) = (S::load(&dz[1]), S::load(&dz[2]));
+    S::select(u.ge(br), br.neg(), S::select(u.le(bl), bl.neg(), u.neg()))
 }
 
-/// `DeadZone::inverse` per lane: exact, or smooth with `width`.
+/// `DeadZone::inverse` per lane: exact, or smooth with `width` (its `tanh`,
+/// the core's, a library call per lane).
 #[inline(always)]
-fn inverse(dz: &[V; 3], smooth: bool, width: &V, v: &V) -> V {
-    core::array::from_fn(|l| {
-        let (br, bl, v) = (dz[1][l], dz[2][l], v[l]);
-        if smooth {
-            v + (br + bl) * 0.5 + (br - bl) * 0.5 * (v / width[l]).tanh()
-        } else if v > 0.0 {
-            v + br
-        } else if v < 0.0 {
-            v + bl
-        } else {
-            0.0
+fn inverse<S: Simd>(dz: &[Row; 3], smooth: bool, width: &Row, v: S) -> S {
+    let (br, bl) = (S::load(&dz[1]), S::load(&dz[2]));
+    if smooth {
+        let mut t = [0.0; LANES];
+        v.div(S::load(width)).store(&mut t);
+        for t in &mut t {
+            *t = tsfuzzy_core::real::Real::tanh(*t);
         }
-    })
+        let half = S::splat(0.5);
+        v.add(br.add(bl).mul(half))
+            .add(br.sub(bl).mul(half).mul(S::load(&t)))
+    } else {
+        let zero = S::splat(0.0);
+        S::select(
+            v.gt(zero),
+            v.add(br),
+            S::select(v.lt(zero), v.add(bl), zero),
+        )
+    }
+}
+
+/// The lanes' sines and cosines of `x`: library calls, lane by lane (the
+/// same value wherever the scalar plant takes one; taken first in a stage,
+/// while no other vector is live across the calls).
+#[inline(always)]
+fn sin_cos<S: Simd>(x: &Row) -> (S, S) {
+    let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+    for l in 0..LANES {
+        s[l] = x[l].sin();
+        c[l] = x[l].cos();
+    }
+    (S::load(&s), S::load(&c))
+}
+
+/// `z = T(x)` of the flexible joint, per lane (`FlexibleJointPlant`'s
+/// `measure`, in the same order).
+#[inline(always)]
+fn measure<S: Simd>(
+    p: &FlexibleJointLanes<LANES>,
+    x: &[Row; N],
+    (sin, cos): (S, S),
+    z: &mut [S; N],
+) {
+    for j in 0..N {
+        z[j] = S::load(&x[j]);
+    }
+    if !p.physical() {
+        return;
+    }
+    let (g, ki) = (S::load(p.g()), S::load(p.ki()));
+    let (x0, x1, x2, x3) = (z[0], z[1], z[2], z[3]);
+    z[2] = g.neg().mul(sin).sub(ki.mul(x0.sub(x2)));
+    z[3] = g.neg().mul(cos).mul(x1).sub(ki.mul(x1.sub(x3)));
+}
+
+/// `x' = f(x, Phi)` of the flexible joint, per lane (`derivative`, in the
+/// same order).
+#[inline(always)]
+fn derivative<S: Simd>(
+    p: &FlexibleJointLanes<LANES>,
+    x: &[Row; N],
+    (sin, cos): (S, S),
+    phi: S,
+    dx: &mut [Row; N],
+) {
+    dx[0] = x[1];
+    let (g, ki, kj) = (S::load(p.g()), S::load(p.ki()), S::load(p.kj()));
+    let (x0, x2) = (S::load(&x[0]), S::load(&x[2]));
+    if p.physical() {
+        dx[2] = x[3];
+        g.neg().mul(sin).sub(ki.mul(x0.sub(x2))).store(&mut dx[1]);
+        kj.mul(x0.sub(x2))
+            .add(phi.div(S::load(p.j())))
+            .store(&mut dx[3]);
+    } else {
+        dx[1] = x[2];
+        dx[2] = x[3];
+        let z1 = S::load(&x[1]);
+        let a = g
+            .mul(sin)
+            .mul(z1.mul(z1).sub(kj))
+            .sub(x2.mul(ki.add(kj).add(g.mul(cos))));
+        a.add(S::load(p.b()).mul(phi)).store(&mut dx[3]);
+    }
+}
+
+/// The paper's law and the estimator's sums over `rules` (in rule order;
+/// each with its `h_i`, law numerator and `b_hat_i`), skipping those with
+/// `h_i = 0` as the fast path's fused pass does.
+#[inline(always)]
+fn law_sums<S: Simd>(m: S, rules: &[(S, S, S)]) -> (S, S, S) {
+    let zero = S::splat(0.0);
+    let (mut v, mut corr, mut bsum) = (zero, zero, zero);
+    for &(hi, num, bi) in rules {
+        let d = S::select(num.eq(zero), zero, num.neg());
+        let fire = hi.ne(zero);
+        v = S::select(fire, v.add(hi.mul(num).div(m.mul(bi))), v);
+        corr = S::select(fire, corr.add(hi.mul(d)), corr);
+        bsum = S::select(fire, bsum.add(hi.mul(bi)), bsum);
+    }
+    (v, corr, bsum)
 }
 
 /// The right-hand side of every lane (scheme §7): the plant, the weights,
 /// the paper's law, the estimator (eq. 8) and the adaptive laws (eq. 11,
 /// 13, 14), in the order of the general path.
-fn rhs(p: &Params, shape: &Shape, ys: &[V; DIM], dy: &mut [V; DIM]) {
-    let x: [V; N] = core::array::from_fn(|j| ys[j]);
-    let zhat: [V; N] = core::array::from_fn(|j| ys[N + j]);
-    let mut z = [[0.0; LANES]; N];
-    p.plant.measure(&x, &mut z);
-    // every set's grade, every rule's product (first premise slowest), the sum
-    let g: [[V; K]; NP] = core::array::from_fn(|q| {
-        core::array::from_fn(|set| grade(&p.peaks[q], set, &z[shape.premises[q]]))
-    });
-    let mut w = [[0.0; LANES]; R];
-    let mut sum = [0.0; LANES];
-    for (i, wi) in w.iter_mut().enumerate() {
-        for l in 0..LANES {
-            let mut prod = g[0][i / K][l];
-            prod *= g[1][i % K][l];
-            wi[l] = prod;
-            sum[l] += prod;
+///
+/// Each premise has two live sets; the four rules they make are the only
+/// ones with `w_i != 0`, so the normalization and the law divide for those
+/// four only (as the fast path does) and the other rules get `h_i = +0`,
+/// the quotient they would get. A premise that is NaN has no live sets:
+/// every rule's quotient is taken then, as the general path does.
+#[inline(always)]
+fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM]) {
+    let trig = sin_cos::<S>(&ys[0]);
+    let zero = S::splat(0.0);
+    let mut z = [zero; N];
+    let mut x = [[0.0; LANES]; N];
+    x.copy_from_slice(&ys[..N]);
+    measure::<S>(&p.plant, &x, trig, &mut z);
+    let (g0, low0) = grades::<S>(&p.peaks[0], z[shape.premises[0]]);
+    let (g1, low1) = grades::<S>(&p.peaks[1], z[shape.premises[1]]);
+    // the law's numerator of every rule
+    let mut num = [zero; R];
+    for (i, num) in num.iter_mut().enumerate() {
+        for j in 0..N {
+            let (ad, a) = (S::load(&p.a_d[j]), S::load(&ys[IA + i * N + j]));
+            *num = num.add(ad.sub(a).mul(z[j]));
         }
     }
-    let h: [V; R] = core::array::from_fn(|i| core::array::from_fn(|l| w[i][l] / sum[l]));
-    // the paper's law and the estimator's sums over the rules with h_i != 0
-    // (as the fast path's fused pass)
-    let (mut v, mut corr, mut bsum) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    for i in 0..R {
-        for l in 0..LANES {
-            let mut num = 0.0;
-            for j in 0..N {
-                num += (p.a_d[j][l] - ys[IA + i * N + j][l]) * z[j][l];
-            }
-            let (hi, bi) = (h[i][l], ys[IB + i][l]);
-            let d = if num == 0.0 { 0.0 } else { -num };
-            let fire = hi != 0.0;
-            let (v1, c1, b1) = (
-                v[l] + hi * num / (p.model[0][l] * bi),
-                corr[l] + hi * d,
-                bsum[l] + hi * bi,
+    let m = S::load(&p.model[0]);
+    // the live sets of each premise: the lower and the upper one
+    let (lo0, up0) = (S::select(low0, g0[0], g0[1]), S::select(low0, g0[1], g0[2]));
+    let (lo1, up1) = (S::select(low1, g1[0], g1[1]), S::select(low1, g1[1], g1[2]));
+    let w = [lo0.mul(lo1), lo0.mul(up1), up0.mul(lo1), up0.mul(up1)];
+    let sum = zero.add(w[0]).add(w[1]).add(w[2]).add(w[3]);
+    let mut h = [zero; R];
+    let (v, corr, bsum);
+    if S::any(sum.ne(sum)) {
+        // a NaN premise: every rule's product and quotient
+        let mut sum = zero;
+        for (i, h) in h.iter_mut().enumerate() {
+            let prod = g0[i / K].mul(g1[i % K]);
+            sum = sum.add(prod);
+            *h = prod;
+        }
+        for h in &mut h {
+            *h = h.div(sum);
+        }
+        let mut rules = [(zero, zero, zero); R];
+        for (i, rule) in rules.iter_mut().enumerate() {
+            *rule = (h[i], num[i], S::load(&ys[IB + i]));
+        }
+        (v, corr, bsum) = law_sums::<S>(m, &rules);
+    } else {
+        let hs = [w[0].div(sum), w[1].div(sum), w[2].div(sum), w[3].div(sum)];
+        // slot (da, db) is rule (a + da) K + (b + db), with a (b) 0 where
+        // the premise is low, else 1
+        let mut bh = [zero; R];
+        for (i, b) in bh.iter_mut().enumerate() {
+            *b = S::load(&ys[IB + i]);
+        }
+        let mut rules = [(zero, zero, zero); 4];
+        for (s, rule) in rules.iter_mut().enumerate() {
+            let (da, db) = (s / 2, s % 2);
+            *rule = (
+                hs[s],
+                pick::<S>(&num, da, db, low0, low1),
+                pick::<S>(&bh, da, db, low0, low1),
             );
-            v[l] = if fire { v1 } else { v[l] };
-            corr[l] = if fire { c1 } else { corr[l] };
-            bsum[l] = if fire { b1 } else { bsum[l] };
+        }
+        (v, corr, bsum) = law_sums::<S>(m, &rules);
+        // each rule's h_i: its slot's quotient, or +0
+        for a in 0..K {
+            // set a is the lower live one, the upper one, or neither
+            let (al, au) = set_roles::<S>(a, low0);
+            for b in 0..K {
+                let (bl, bu) = set_roles::<S>(b, low1);
+                let mut hi = zero;
+                for (s, (ma, mb)) in [(al, bl), (al, bu), (au, bl), (au, bu)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    if let (Some(ma), Some(mb)) = (ma, mb) {
+                        hi = S::select(S::and(ma, mb), hs[s], hi);
+                    }
+                }
+                h[a * K + b] = hi;
+            }
         }
     }
-    let u = inverse(&p.model, shape.smooth, &p.width, &v);
-    let ps = psi(&p.model, &u);
-    let upp: V = core::array::from_fn(|l| u[l] + ps[l]);
-    let phi = output(&p.truth, &u);
+    let u = inverse::<S>(&p.model, shape.smooth, &p.width, v);
+    let upp = u.add(psi::<S>(&p.model, u));
+    let phi = output::<S>(&p.truth, u);
     let mut dx = [[0.0; LANES]; N];
-    p.plant.derivative(&x, &phi, &mut dx);
+    derivative::<S>(&p.plant, &x, trig, phi, &mut dx);
     dy[..N].copy_from_slice(&dx);
     // eq. 8: the chain of integrators, then the last row
-    dy[N..2 * N - 1].copy_from_slice(&zhat[1..]);
-    let mut last = [-0.0; LANES]; // tsfuzzy_core::dot: a sum from -0
-    for j in 0..N {
-        for l in 0..LANES {
-            last[l] += p.a_d[j][l] * zhat[j][l];
-        }
+    dy[N..2 * N - 1].copy_from_slice(&ys[N + 1..2 * N]);
+    let mut zhat = [zero; N];
+    for (j, zh) in zhat.iter_mut().enumerate() {
+        *zh = S::load(&ys[N + j]);
     }
-    dy[2 * N - 1] =
-        core::array::from_fn(|l| last[l] + (corr[l] + bsum[l] * (p.model[0][l] * upp[l])));
+    let mut last = S::splat(-0.0); // tsfuzzy_core::dot: a sum from -0
+    for j in 0..N {
+        last = last.add(S::load(&p.a_d[j]).mul(zhat[j]));
+    }
+    last.add(corr.add(bsum.mul(m.mul(upp))))
+        .store(&mut dy[2 * N - 1]);
     if !shape.adapt {
         for d in dy.iter_mut().skip(IA) {
             *d = [0.0; LANES];
         }
         return;
     }
-    let mut s = [0.0; LANES];
+    let mut s = zero;
     for j in 0..N {
-        for l in 0..LANES {
-            s[l] += p.p1[j][l] * (z[j][l] - zhat[j][l]);
-        }
+        s = s.add(S::load(&p.p1[j]).mul(z[j].sub(zhat[j])));
     }
     for i in 0..R {
-        let g: V = core::array::from_fn(|l| p.gamma_a[i][l] * h[i][l] * s[l]);
+        let (ga, gb) = (S::load(&p.gamma_a[i]), S::load(&p.gamma_b[i]));
+        let g = ga.mul(h[i]).mul(s);
         for j in 0..N {
-            dy[IA + i * N + j] = core::array::from_fn(|l| g[l] * z[j][l]);
+            g.mul(z[j]).store(&mut dy[IA + i * N + j]);
         }
         // the projection of eq. 11 (sign(0) = +1)
-        dy[IB + i] = core::array::from_fn(|l| {
-            let b = ys[IB + i][l];
-            let db = p.gamma_b[i][l] * h[i][l] * s[l] * upp[l];
-            let side = if b >= 0.0 { 1.0 } else { -1.0 };
-            let hold = b.abs() <= p.b_min[i][l] && db * side < 0.0;
-            if hold {
-                0.0
-            } else {
-                db
-            }
-        });
+        let b = S::load(&ys[IB + i]);
+        let db = gb.mul(h[i]).mul(s).mul(upp);
+        let one = S::splat(1.0);
+        let side = S::select(b.ge(zero), one, one.neg());
+        let hold = S::and(b.abs().le(S::load(&p.b_min[i])), db.mul(side).lt(zero));
+        S::select(hold, zero, db).store(&mut dy[IB + i]);
     }
+}
+
+/// Whether set `a` of a three-set premise is its lower live set and
+/// whether its upper one, given where the premise is `low` (`None`: never).
+#[inline(always)]
+fn set_roles<S: Simd>(a: usize, low: S::Mask) -> (Option<S::Mask>, Option<S::Mask>) {
+    match a {
+        0 => (Some(low), None),
+        1 => (Some(S::not(low)), Some(low)),
+        _ => (None, Some(S::not(low))),
+    }
+}
+
+/// Slot `(da, db)`'s entry of `t`: rule `(a + da) K + (b + db)`, where `a`
+/// (`b`) is 0 where the first (second) premise is low, else 1.
+#[inline(always)]
+fn pick<S: Simd>(t: &[S; R], da: usize, db: usize, low0: S::Mask, low1: S::Mask) -> S {
+    let r = |a: usize, b: usize| t[(a + da) * K + b + db];
+    S::select(
+        low0,
+        S::select(low1, r(0, 0), r(0, 1)),
+        S::select(low1, r(1, 0), r(1, 1)),
+    )
 }

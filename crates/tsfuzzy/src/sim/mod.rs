@@ -12,6 +12,7 @@ mod lanes;
 #[cfg(test)]
 mod lanes_tests;
 mod run;
+mod simd;
 
 pub use lanes::{run_batch, run_batch_into, LANES};
 pub use run::{run, run_cancellable, run_with_progress, PROGRESS_EVERY};

@@ -1,0 +1,296 @@
+//! Eight `f64` lanes as one value, for the batched runs (`lanes.rs`): the
+//! [`Simd`] trait and its two implementations, [`Plain`] (an array, any
+//! CPU) and, on x86-64, [`Avx512`] (one 512-bit register).
+//!
+//! Every operation is the IEEE operation of each lane on its own, so both
+//! give the numbers of the scalar code bit for bit: `+ - * /` round as the
+//! scalar instructions do, no multiply and add are fused, comparisons are
+//! Rust's (false when a lane is NaN; `!=` true), `abs` and the negation
+//! touch the sign bit only, and a select picks one of two finished values.
+//! `lanes_tests.rs` runs the batches with each implementation against the
+//! scalar runs.
+//!
+//! This is the crate's only `unsafe` code: loading and storing a
+//! [`Avx512`] value from and to an `[f64; 8]`, and calling the functions
+//! compiled for AVX-512 after the CPU was checked for it.
+
+/// How many lanes a [`Simd`] value holds.
+pub(super) const W: usize = 8;
+
+/// One number per lane.
+pub(super) type Row = [f64; W];
+
+/// Eight lanes of `f64` and the per-lane operations the batch needs.
+pub(super) trait Simd: Copy {
+    /// A per-lane condition.
+    type Mask: Copy;
+    fn load(a: &Row) -> Self;
+    fn store(self, a: &mut Row);
+    fn splat(v: f64) -> Self;
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+    fn div(self, o: Self) -> Self;
+    fn neg(self) -> Self;
+    fn abs(self) -> Self;
+    /// `self <= o` (false for NaN).
+    fn le(self, o: Self) -> Self::Mask;
+    /// `self < o`.
+    fn lt(self, o: Self) -> Self::Mask;
+    /// `self >= o`.
+    fn ge(self, o: Self) -> Self::Mask;
+    /// `self > o`.
+    fn gt(self, o: Self) -> Self::Mask;
+    /// `self == o`.
+    fn eq(self, o: Self) -> Self::Mask;
+    /// `self != o` (true for NaN).
+    fn ne(self, o: Self) -> Self::Mask;
+    /// `!(self <= o)` (true for NaN).
+    fn not_le(self, o: Self) -> Self::Mask;
+    fn not(m: Self::Mask) -> Self::Mask;
+    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// Whether any lane's condition holds.
+    fn any(m: Self::Mask) -> bool;
+    /// The lanes' conditions as an array.
+    fn bools(m: Self::Mask) -> [bool; W];
+    /// Per lane, `if m { a } else { b }`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+}
+
+/// The lanes as a plain array, one operation per lane (any CPU).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Plain(Row);
+
+impl Plain {
+    #[inline(always)]
+    fn map(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let mut r = [0.0; W];
+        for l in 0..W {
+            r[l] = f(self.0[l], o.0[l]);
+        }
+        Plain(r)
+    }
+
+    #[inline(always)]
+    fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> [bool; W] {
+        let mut r = [false; W];
+        for l in 0..W {
+            r[l] = f(self.0[l], o.0[l]);
+        }
+        r
+    }
+}
+
+impl Simd for Plain {
+    type Mask = [bool; W];
+    #[inline(always)]
+    fn load(a: &Row) -> Self {
+        Plain(*a)
+    }
+    #[inline(always)]
+    fn store(self, a: &mut Row) {
+        *a = self.0;
+    }
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Plain([v; W])
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        self.map(o, |a, b| a + b)
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        self.map(o, |a, b| a - b)
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        self.map(o, |a, b| a * b)
+    }
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        self.map(o, |a, b| a / b)
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.map(self, |a, _| -a)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        self.map(self, |a, _| a.abs())
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> [bool; W] {
+        self.test(o, |a, b| a <= b)
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> [bool; W] {
+        self.test(o, |a, b| a < b)
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> [bool; W] {
+        self.test(o, |a, b| a >= b)
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> [bool; W] {
+        self.test(o, |a, b| a > b)
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> [bool; W] {
+        self.test(o, |a, b| a == b)
+    }
+    #[inline(always)]
+    fn ne(self, o: Self) -> [bool; W] {
+        self.test(o, |a, b| a != b)
+    }
+    #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn not_le(self, o: Self) -> [bool; W] {
+        self.test(o, |a, b| !(a <= b))
+    }
+    #[inline(always)]
+    fn not(m: [bool; W]) -> [bool; W] {
+        m.map(|b| !b)
+    }
+    #[inline(always)]
+    fn and(a: [bool; W], b: [bool; W]) -> [bool; W] {
+        core::array::from_fn(|l| a[l] && b[l])
+    }
+    #[inline(always)]
+    fn or(a: [bool; W], b: [bool; W]) -> [bool; W] {
+        core::array::from_fn(|l| a[l] || b[l])
+    }
+    #[inline(always)]
+    fn any(m: [bool; W]) -> bool {
+        m.iter().any(|&b| b)
+    }
+    #[inline(always)]
+    fn bools(m: [bool; W]) -> [bool; W] {
+        m
+    }
+    #[inline(always)]
+    fn select(m: [bool; W], a: Self, b: Self) -> Self {
+        let mut r = [0.0; W];
+        for l in 0..W {
+            r[l] = if m[l] { a.0[l] } else { b.0[l] };
+        }
+        Plain(r)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub(super) use avx512::Avx512;
+
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx512 {
+    use super::{Row, Simd, W};
+    use core::arch::x86_64::*;
+
+    /// The lanes in one AVX-512 register. Only values made inside a function
+    /// compiled with AVX-512F and DQ (`#[target_feature]`), on a CPU checked
+    /// for them, may use it: `lanes.rs` calls such a function only after
+    /// `is_x86_feature_detected!`.
+    #[derive(Clone, Copy, Debug)]
+    pub(in crate::sim) struct Avx512(__m512d);
+
+    // SAFETY (every `unsafe` below): an `Avx512` value exists only inside
+    // the batch's step compiled for AVX-512 (`lanes.rs`, `step_avx512`),
+    // which runs only where `is_x86_feature_detected!` found AVX-512F and
+    // DQ; the operations are inlined into it, and the intrinsics with them.
+    impl Simd for Avx512 {
+        type Mask = __mmask8;
+        #[inline(always)]
+        fn load(a: &Row) -> Self {
+            // SAFETY: `a` is 8 readable `f64`s; `loadu` needs no alignment.
+            Avx512(unsafe { _mm512_loadu_pd(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, a: &mut Row) {
+            // SAFETY: `a` is 8 writable `f64`s; `storeu` needs no alignment.
+            unsafe { _mm512_storeu_pd(a.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn splat(v: f64) -> Self {
+            Avx512(unsafe { _mm512_set1_pd(v) })
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_add_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_sub_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_mul_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn div(self, o: Self) -> Self {
+            Avx512(unsafe { _mm512_div_pd(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn neg(self) -> Self {
+            Avx512(unsafe { _mm512_xor_pd(self.0, _mm512_set1_pd(-0.0)) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Avx512(unsafe { _mm512_abs_pd(self.0) })
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn ne(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_NEQ_UQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn not_le(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn not(m: __mmask8) -> __mmask8 {
+            !m
+        }
+        #[inline(always)]
+        fn and(a: __mmask8, b: __mmask8) -> __mmask8 {
+            a & b
+        }
+        #[inline(always)]
+        fn or(a: __mmask8, b: __mmask8) -> __mmask8 {
+            a | b
+        }
+        #[inline(always)]
+        fn any(m: __mmask8) -> bool {
+            m != 0
+        }
+        #[inline(always)]
+        fn bools(m: __mmask8) -> [bool; W] {
+            core::array::from_fn(|l| m >> l & 1 == 1)
+        }
+        #[inline(always)]
+        fn select(m: __mmask8, a: Self, b: Self) -> Self {
+            // lanes of `m` from `a`, the others from `b`
+            Avx512(unsafe { _mm512_mask_blend_pd(m, b.0, a.0) })
+        }
+    }
+}
