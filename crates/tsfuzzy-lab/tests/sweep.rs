@@ -515,3 +515,41 @@ fn one_value_axis_with_draws_shows_the_median_and_spread_and_skips_are_said() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_sweep_in_lockstep_batches_equals_the_run_by_run_sweep_byte_for_byte() {
+    let dir = temp("batch");
+    // 3 x 3 x 3 = 27 runs of mixed structures, in groups of the batch's
+    // width that mix them: the certainty-equivalence law takes the scalar
+    // loop, the coordinates and the frozen estimates make different batch
+    // structures, m = -1 is an invalid row, and the gains differ per run
+    let body = "seed = 7\nsamples = 3\n\
+        [[axis]]\nkey = \"controller.law\"\nvalues = [\"paper\", \"certainty-equivalence\", \"paper\"]\n\
+        [[axis]]\nkey = \"deadzone.m\"\nvalues = [1.0, -1.0, 1.2]\n\
+        [[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n";
+    let sweep = sweep_in(&dir, body);
+    assert_eq!(sweep.total, 27);
+    let mut texts = vec![];
+    for (name, batch, threads) in [
+        ("one", false, 1),
+        ("batched", true, 2),
+        ("batched1", true, 1),
+    ] {
+        let out = dir.join(name);
+        let opts = SweepOptions {
+            batch,
+            threads: Some(threads),
+            chunk: 10,
+            ..Default::default()
+        };
+        let outcome = run_sweep(&sweep, &out, opts, &|_, _| {}).unwrap();
+        assert_eq!(outcome.ran, 27);
+        texts.push((csv(&out), outcome));
+    }
+    assert_eq!(texts[0].0, texts[1].0, "batched on 2 threads");
+    assert_eq!(texts[0].0, texts[2].0, "batched on 1 thread");
+    assert_eq!(texts[0].1, texts[1].1);
+    // the mix is what it says: invalid rows, diverged rows, finished rows
+    let o = &texts[0].1;
+    assert_eq!(o.invalid, 9, "{o:?}");
+}

@@ -29,6 +29,10 @@ pub struct SweepOptions {
     pub threads: Option<usize>,
     /// Runs per chunk (per flush).
     pub chunk: usize,
+    /// Advance runs that share a structure in lockstep batches
+    /// (`tsfuzzy::sim::run_batch`) where no run folder is kept; the rows
+    /// are the same either way, byte for byte (default: on).
+    pub batch: bool,
 }
 
 impl Default for SweepOptions {
@@ -39,6 +43,7 @@ impl Default for SweepOptions {
             force: false,
             threads: None,
             chunk: 256,
+            batch: true,
         }
     }
 }
@@ -177,6 +182,34 @@ fn run_one_inner(sweep: &Sweep, i: u64, dir: &Path) -> Result<Summary, String> {
             Ok(s)
         }
     }
+}
+
+/// Runs `group` (summaries only) as [`run_one`] does, those that share a
+/// structure in one lockstep batch.
+fn run_group(sweep: &Sweep, group: &[u64]) -> Vec<(u64, Result<Summary, String>)> {
+    let setups: Vec<Result<Setup, String>> = group
+        .iter()
+        .map(|&i| {
+            let scenario = sweep.scenario(i).map_err(|e| e.to_string())?;
+            Setup::new(&scenario).map_err(|e| e.to_string())
+        })
+        .collect();
+    let valid: Vec<&Setup> = setups.iter().filter_map(|s| s.as_ref().ok()).collect();
+    let mut ran = tsfuzzy::sim::run_batch(&valid).into_iter();
+    group
+        .iter()
+        .zip(&setups)
+        .map(|(&i, setup)| {
+            let result = match setup {
+                Err(e) => Err(e.clone()),
+                Ok(_) => match ran.next() {
+                    Some(r) => r.map_err(|e| e.to_string()),
+                    None => Err("the batch lost a run".to_string()),
+                },
+            };
+            (i, result.map_err(|e| one_line(&e)))
+        })
+        .collect()
 }
 
 fn one_line(s: &str) -> String {
@@ -487,11 +520,19 @@ pub fn run_sweep(
     let chunk_len = opts.chunk.max(1);
     while todo.peek().is_some() {
         let chunk: Vec<u64> = todo.by_ref().take(chunk_len).collect();
+        let batched = opts.batch && sweep.spec.keep == Keep::None;
         let results: Vec<(u64, Result<Summary, String>)> = pool.install(|| {
-            chunk
-                .par_iter()
-                .map(|&i| (i, run_one(sweep, i, dir)))
-                .collect()
+            if batched {
+                chunk
+                    .par_chunks(tsfuzzy::sim::LANES)
+                    .flat_map_iter(|group| run_group(sweep, group))
+                    .collect()
+            } else {
+                chunk
+                    .par_iter()
+                    .map(|&i| (i, run_one(sweep, i, dir)))
+                    .collect()
+            }
         });
         let mut text = String::new();
         for (i, r) in &results {

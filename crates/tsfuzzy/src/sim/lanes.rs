@@ -765,16 +765,10 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
             let (al, au) = set_roles::<S>(a, low0);
             for b in 0..K {
                 let (bl, bu) = set_roles::<S>(b, low1);
-                let mut hi = zero;
-                for (s, (ma, mb)) in [(al, bl), (al, bu), (au, bl), (au, bu)]
-                    .into_iter()
-                    .enumerate()
-                {
-                    if let (Some(ma), Some(mb)) = (ma, mb) {
-                        hi = S::select(S::and(ma, mb), hs[s], hi);
-                    }
-                }
-                h[a * K + b] = hi;
+                let mut hi = S::select(S::and(au, bu), hs[3], zero);
+                hi = S::select(S::and(au, bl), hs[2], hi);
+                hi = S::select(S::and(al, bu), hs[1], hi);
+                h[a * K + b] = S::select(S::and(al, bl), hs[0], hi);
             }
         }
     }
@@ -823,13 +817,13 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
 }
 
 /// Whether set `a` of a three-set premise is its lower live set and
-/// whether its upper one, given where the premise is `low` (`None`: never).
+/// whether its upper one, given where the premise is `low`.
 #[inline(always)]
-fn set_roles<S: Simd>(a: usize, low: S::Mask) -> (Option<S::Mask>, Option<S::Mask>) {
+fn set_roles<S: Simd>(a: usize, low: S::Mask) -> (S::Mask, S::Mask) {
     match a {
-        0 => (Some(low), None),
-        1 => (Some(S::not(low)), Some(low)),
-        _ => (None, Some(S::not(low))),
+        0 => (low, S::none()),
+        1 => (S::not(low), low),
+        _ => (S::none(), S::not(low)),
     }
 }
 

@@ -47,6 +47,8 @@ pub(super) trait Simd: Copy {
     fn ne(self, o: Self) -> Self::Mask;
     /// `!(self <= o)` (true for NaN).
     fn not_le(self, o: Self) -> Self::Mask;
+    /// The condition false in every lane.
+    fn none() -> Self::Mask;
     fn not(m: Self::Mask) -> Self::Mask;
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
@@ -148,6 +150,10 @@ impl Simd for Plain {
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn not_le(self, o: Self) -> [bool; W] {
         self.test(o, |a, b| !(a <= b))
+    }
+    #[inline(always)]
+    fn none() -> [bool; W] {
+        [false; W]
     }
     #[inline(always)]
     fn not(m: [bool; W]) -> [bool; W] {
@@ -266,6 +272,10 @@ mod avx512 {
         #[inline(always)]
         fn not_le(self, o: Self) -> __mmask8 {
             unsafe { _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn none() -> __mmask8 {
+            0
         }
         #[inline(always)]
         fn not(m: __mmask8) -> __mmask8 {
