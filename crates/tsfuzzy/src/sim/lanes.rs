@@ -181,6 +181,8 @@ struct Batch<'s> {
     /// queue ran out) reruns its last run from there, so that its numbers
     /// stay ordinary ones (no overflow, no subnormals) while it waits.
     end: [u64; LANES],
+    /// Each lane's next recorded step (a multiple of its `record_every`).
+    next_row: [u64; LANES],
     k0: [u64; LANES],
     y0: [V; DIM],
     /// Whether a lane's state left the divergence bound in the last step.
@@ -211,6 +213,7 @@ impl<'s> Batch<'s> {
             slots: [const { None }; LANES],
             k: [0; LANES],
             end: [0; LANES],
+            next_row: [0; LANES],
             k0: [0; LANES],
             y0: [[0.0; LANES]; DIM],
             bad: [false; LANES],
@@ -298,6 +301,8 @@ impl<'s> Batch<'s> {
                         continue;
                     }
                     self.end[lane] = rec.steps();
+                    let every = rec.record_every();
+                    self.next_row[lane] = (self.k[lane] / every + 1) * every;
                     self.slots[lane] = Some(Slot { index, cl, rec });
                     return;
                 }
@@ -414,7 +419,11 @@ impl<'s> Batch<'s> {
         } else {
             None
         };
-        let due = k.is_multiple_of(slot.rec.record_every()) || k == slot.rec.steps();
+        let row = k == self.next_row[lane];
+        if row {
+            self.next_row[lane] += slot.rec.record_every();
+        }
+        let due = row || k == self.end[lane];
         if !(due || diverged.is_some()) {
             return false;
         }
@@ -510,7 +519,19 @@ fn step_body<S: Simd>(b: &mut Batch<'_>) {
     stage::<S>(&mut b.stage, &b.y, h, &b.k3);
     rhs::<S>(&b.p, &b.shape, &b.stage, &mut b.k4);
     let two = S::splat(2.0);
-    for c in 0..DIM {
+    // with the divergence scan of ClosedLoop::first_bad_component, per
+    // lane, of the rows the clip leaves alone
+    let limit = S::load(&b.p.limit);
+    let mut bad = S::none();
+    for c in 0..IB {
+        let (k1, k2) = (S::load(&b.k1[c]), S::load(&b.k2[c]));
+        let (k3, k4) = (S::load(&b.k3[c]), S::load(&b.k4[c]));
+        let sum = k1.add(two.mul(k2)).add(two.mul(k3)).add(k4);
+        let y = S::load(&b.y[c]).add(sixth.mul(sum));
+        y.store(&mut b.y[c]);
+        bad = S::or(bad, y.abs().not_le(limit));
+    }
+    for c in IB..DIM {
         let (k1, k2) = (S::load(&b.k1[c]), S::load(&b.k2[c]));
         let (k3, k4) = (S::load(&b.k3[c]), S::load(&b.k4[c]));
         let sum = k1.add(two.mul(k2)).add(two.mul(k3)).add(k4);
@@ -526,10 +547,7 @@ fn step_body<S: Simd>(b: &mut Batch<'_>) {
             S::select(clip, side.mul(min), y).store(&mut b.y[IB + i]);
         }
     }
-    // the divergence scan of ClosedLoop::first_bad_component, per lane
-    let limit = S::load(&b.p.limit);
-    let mut bad = S::load(&b.y[0]).abs().not_le(limit);
-    for c in 1..DIM {
+    for c in IB..DIM {
         bad = S::or(bad, S::load(&b.y[c]).abs().not_le(limit));
     }
     b.bad = S::bools(bad);
@@ -624,12 +642,7 @@ fn sin_cos<S: Simd>(x: &Row) -> (S, S) {
 /// `z = T(x)` of the flexible joint, per lane (`FlexibleJointPlant`'s
 /// `measure`, in the same order).
 #[inline(always)]
-fn measure<S: Simd>(
-    p: &FlexibleJointLanes<LANES>,
-    x: &[Row; N],
-    (sin, cos): (S, S),
-    z: &mut [S; N],
-) {
+fn measure<S: Simd>(p: &FlexibleJointLanes<LANES>, x: &[Row], (sin, cos): (S, S), z: &mut [S; N]) {
     for j in 0..N {
         z[j] = S::load(&x[j]);
     }
@@ -647,10 +660,10 @@ fn measure<S: Simd>(
 #[inline(always)]
 fn derivative<S: Simd>(
     p: &FlexibleJointLanes<LANES>,
-    x: &[Row; N],
+    x: &[Row],
     (sin, cos): (S, S),
     phi: S,
-    dx: &mut [Row; N],
+    dx: &mut [Row],
 ) {
     dx[0] = x[1];
     let (g, ki, kj) = (S::load(p.g()), S::load(p.ki()), S::load(p.kj()));
@@ -704,19 +717,10 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
     let trig = sin_cos::<S>(&ys[0]);
     let zero = S::splat(0.0);
     let mut z = [zero; N];
-    let mut x = [[0.0; LANES]; N];
-    x.copy_from_slice(&ys[..N]);
-    measure::<S>(&p.plant, &x, trig, &mut z);
+    let x = &ys[..N];
+    measure::<S>(&p.plant, x, trig, &mut z);
     let (g0, low0) = grades::<S>(&p.peaks[0], z[shape.premises[0]]);
     let (g1, low1) = grades::<S>(&p.peaks[1], z[shape.premises[1]]);
-    // the law's numerator of every rule
-    let mut num = [zero; R];
-    for (i, num) in num.iter_mut().enumerate() {
-        for j in 0..N {
-            let (ad, a) = (S::load(&p.a_d[j]), S::load(&ys[IA + i * N + j]));
-            *num = num.add(ad.sub(a).mul(z[j]));
-        }
-    }
     let m = S::load(&p.model[0]);
     // the live sets of each premise: the lower and the upper one
     let (lo0, up0) = (S::select(low0, g0[0], g0[1]), S::select(low0, g0[1], g0[2]));
@@ -738,25 +742,27 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
         }
         let mut rules = [(zero, zero, zero); R];
         for (i, rule) in rules.iter_mut().enumerate() {
-            *rule = (h[i], num[i], S::load(&ys[IB + i]));
+            let mut a = [zero; N];
+            for (j, a) in a.iter_mut().enumerate() {
+                *a = S::load(&ys[IA + i * N + j]);
+            }
+            let num = numerator::<S>(p, &z, &a);
+            *rule = (h[i], num, S::load(&ys[IB + i]));
         }
         (v, corr, bsum) = law_sums::<S>(m, &rules);
     } else {
         let hs = [w[0].div(sum), w[1].div(sum), w[2].div(sum), w[3].div(sum)];
         // slot (da, db) is rule (a + da) K + (b + db), with a (b) 0 where
         // the premise is low, else 1
-        let mut bh = [zero; R];
-        for (i, b) in bh.iter_mut().enumerate() {
-            *b = S::load(&ys[IB + i]);
-        }
         let mut rules = [(zero, zero, zero); 4];
         for (s, rule) in rules.iter_mut().enumerate() {
             let (da, db) = (s / 2, s % 2);
-            *rule = (
-                hs[s],
-                pick::<S>(&num, da, db, low0, low1),
-                pick::<S>(&bh, da, db, low0, low1),
-            );
+            let mut a = [zero; N];
+            for (j, a) in a.iter_mut().enumerate() {
+                *a = pick::<S>(ys, IA + j, N, da, db, low0, low1);
+            }
+            let num = numerator::<S>(p, &z, &a);
+            *rule = (hs[s], num, pick::<S>(ys, IB, 1, da, db, low0, low1));
         }
         (v, corr, bsum) = law_sums::<S>(m, &rules);
         // each rule's h_i: its slot's quotient, or +0
@@ -775,9 +781,7 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
     let u = inverse::<S>(&p.model, shape.smooth, &p.width, v);
     let upp = u.add(psi::<S>(&p.model, u));
     let phi = output::<S>(&p.truth, u);
-    let mut dx = [[0.0; LANES]; N];
-    derivative::<S>(&p.plant, &x, trig, phi, &mut dx);
-    dy[..N].copy_from_slice(&dx);
+    derivative::<S>(&p.plant, x, trig, phi, &mut dy[..N]);
     // eq. 8: the chain of integrators, then the last row
     dy[N..2 * N - 1].copy_from_slice(&ys[N + 1..2 * N]);
     let mut zhat = [zero; N];
@@ -827,14 +831,32 @@ fn set_roles<S: Simd>(a: usize, low: S::Mask) -> (S::Mask, S::Mask) {
     }
 }
 
-/// Slot `(da, db)`'s entry of `t`: rule `(a + da) K + (b + db)`, where `a`
-/// (`b`) is 0 where the first (second) premise is low, else 1.
+/// The law's numerator `sum_j (a_d,j - a_hat_ij) z_j` of the rule whose
+/// `a_hat_ij` are `a[j]`.
 #[inline(always)]
-fn pick<S: Simd>(t: &[S; R], da: usize, db: usize, low0: S::Mask, low1: S::Mask) -> S {
-    let r = |a: usize, b: usize| t[(a + da) * K + b + db];
-    S::select(
-        low0,
-        S::select(low1, r(0, 0), r(0, 1)),
-        S::select(low1, r(1, 0), r(1, 1)),
-    )
+fn numerator<S: Simd>(p: &Params, z: &[S; N], a: &[S; N]) -> S {
+    let mut num = S::splat(0.0);
+    for j in 0..N {
+        num = num.add(S::load(&p.a_d[j]).sub(a[j]).mul(z[j]));
+    }
+    num
+}
+
+/// Slot `(da, db)`'s state row `base + rule * stride`, for its rule
+/// `(a + da) K + (b + db)`, where `a` (`b`) is 0 where the first (second)
+/// premise is low, else 1.
+#[inline(always)]
+fn pick<S: Simd>(
+    ys: &[Row; DIM],
+    base: usize,
+    stride: usize,
+    da: usize,
+    db: usize,
+    low0: S::Mask,
+    low1: S::Mask,
+) -> S {
+    let row = |a: usize, b: usize| &ys[base + ((a + da) * K + b + db) * stride];
+    let (r00, r01) = (S::load(row(0, 0)), S::load(row(0, 1)));
+    let (r10, r11) = (S::load(row(1, 0)), S::load(row(1, 1)));
+    S::select(low0, S::select(low1, r00, r01), S::select(low1, r10, r11))
 }
