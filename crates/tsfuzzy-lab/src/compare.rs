@@ -7,9 +7,11 @@
 use crate::outdir::{OutDir, Replace};
 use crate::plot::{Figure, Series};
 use crate::rundata::RunData;
+use crate::rundir::RunDir;
 use crate::Error;
 use std::fmt::Write as _;
 use std::path::Path;
+use tsfuzzy::output::RowSink;
 use tsfuzzy::scenario::{
     ActuatorSpec, ConsequentsSpec, ControllerKind, DeadZoneSpec, InverseSpec, LawSpec,
     ModificationSpec, Scenario,
@@ -435,15 +437,71 @@ pub fn run_compare(
         force,
         input: input.map(Path::to_path_buf),
     };
+    let mut setups = Vec::with_capacity(variants.len());
+    for (_, scenario) in &variants {
+        setups.push(Setup::new(scenario)?);
+    }
+    // every variant's folder and trajectory first, then the runs (those of
+    // one structure in lockstep, `tsfuzzy::sim::run_batch_into`, each row
+    // as its own run writes it), then the commits in order
+    let mut dirs = Vec::with_capacity(variants.len());
+    let mut sinks = Vec::with_capacity(variants.len());
+    for (name, _) in &variants {
+        let opened =
+            RunDir::create_with(&dir.join(name), &opts).and_then(|d| match d.trajectory_sink() {
+                Ok(s) => Ok((d, s)),
+                Err(e) => {
+                    d.abandon();
+                    Err(e)
+                }
+            });
+        match opened {
+            Ok((d, s)) => {
+                dirs.push(d);
+                sinks.push(s);
+            }
+            Err(e) => {
+                drop(sinks);
+                dirs.into_iter().for_each(RunDir::abandon);
+                return Err(e);
+            }
+        }
+    }
+    let results = {
+        let refs: Vec<&Setup> = setups.iter().collect();
+        let mut rows: Vec<&mut dyn RowSink> =
+            sinks.iter_mut().map(|s| s as &mut dyn RowSink).collect();
+        tsfuzzy::sim::run_batch_into(&refs, &mut rows)
+    };
+    drop(sinks);
     let mut rows = Vec::new();
-    for (name, scenario) in variants {
-        let setup = Setup::new(&scenario)?;
-        let summary = crate::run_to_dir_with(&setup, &dir.join(&name), &opts, &mut |_, _| {})?;
-        rows.push(Row {
-            variant: name,
-            laws: laws(&scenario),
-            summary,
-        });
+    let mut pending = dirs
+        .into_iter()
+        .zip(results)
+        .zip(variants.into_iter().zip(&setups));
+    while let Some(((d, result), ((name, scenario), setup))) = pending.next() {
+        let committed = match (result, setup.scenario().to_toml()) {
+            (Ok(summary), Ok(toml)) => d.commit(&summary, &toml).map(|()| summary),
+            (Err(e), _) => {
+                d.abandon();
+                Err(e.into())
+            }
+            (_, Err(e)) => {
+                d.abandon();
+                Err(e.into())
+            }
+        };
+        match committed {
+            Ok(summary) => rows.push(Row {
+                variant: name,
+                laws: laws(&scenario),
+                summary,
+            }),
+            Err(e) => {
+                pending.for_each(|((d, _), _)| d.abandon());
+                return Err(e);
+            }
+        }
     }
     let n = rows.first().map_or(0, |r| r.summary.final_z.len());
     let mut csv = csv_header(n).join(",") + "\n";

@@ -145,6 +145,7 @@ fn compare_writes_reproducible_rows() {
     assert_eq!(lines.next().unwrap(), csv_header(4).join(","));
     assert_eq!(lines.count(), VARIANTS.len());
     // each variant's saved scenario reproduces its row
+    let mut lockstep = 0;
     for row in &rows {
         let saved = Scenario::from_path(&dir.join(&row.variant).join("scenario.toml")).unwrap();
         let again = run(&Setup::new(&saved).unwrap(), &mut NullSink).unwrap();
@@ -153,7 +154,20 @@ fn compare_writes_reproducible_rows() {
         let mut b = row.summary.clone();
         b.wall_time_s = 0.0;
         assert_eq!(a, b, "{}", row.variant);
+        // and its trajectory is the one its own run writes, byte for byte
+        // (compare runs the variants that share a structure in lockstep)
+        let alone = dir.join("alone").join(&row.variant);
+        let setup = Setup::new(&saved).unwrap();
+        tsfuzzy_lab::run_to_dir(&setup, &alone).unwrap();
+        let file = "trajectory.csv";
+        let (ours, theirs) = (
+            std::fs::read(dir.join(&row.variant).join(file)).unwrap(),
+            std::fs::read(alone.join(file)).unwrap(),
+        );
+        assert!(ours == theirs, "{}: {file} differs", row.variant);
+        lockstep += tsfuzzy::sim::runs_in_lockstep(&setup) as usize;
     }
+    assert!(lockstep >= 3, "only {lockstep} variants ran in lockstep");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

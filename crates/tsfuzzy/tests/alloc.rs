@@ -134,3 +134,39 @@ fn metrics_only_runs_allocate_only_their_set_up() {
     };
     assert_eq!(count(1.0), count(20.0));
 }
+
+#[test]
+fn batched_runs_allocate_the_same_whatever_their_length() {
+    // more runs than lanes, so that lanes take new runs as others end
+    let batch = |duration: f64| {
+        let setups: Vec<Setup> = (0..tsfuzzy::sim::LANES + 3)
+            .map(|i| {
+                let mut sc = Scenario::paper();
+                sc.simulation.duration = duration;
+                sc.deadzone.br = 0.5 + 0.05 * i as f64;
+                Setup::new(&sc).unwrap()
+            })
+            .collect();
+        let refs: Vec<&Setup> = setups.iter().collect();
+        assert!(refs.iter().all(|s| tsfuzzy::sim::runs_in_lockstep(s)));
+        let before = allocations();
+        let mut results = vec![];
+        let peak = peak_during(|| results = tsfuzzy::sim::run_batch(&refs));
+        assert!(results
+            .iter()
+            .all(|r| r.as_ref().is_ok_and(|s| !s.diverged)));
+        drop(results);
+        (allocations() - before, peak)
+    };
+    let (short_allocs, short_peak) = batch(2.0);
+    let (long_allocs, long_peak) = batch(40.0);
+    assert!(short_allocs > 0, "the counter sees nothing");
+    assert_eq!(
+        short_allocs, long_allocs,
+        "allocations grew with the step count"
+    );
+    assert_eq!(
+        short_peak, long_peak,
+        "peak memory grew with the step count"
+    );
+}

@@ -74,6 +74,16 @@ pub fn run_batch_into(
     setups: &[&Setup],
     sinks: &mut [&mut dyn RowSink],
 ) -> Vec<Result<Summary, RunError>> {
+    run_batch_on(setups, sinks, Isa::detect())
+}
+
+/// [`run_batch_into`] with the batch's step compiled for `isa` (the tests
+/// run each one the CPU has).
+pub(super) fn run_batch_on(
+    setups: &[&Setup],
+    sinks: &mut [&mut dyn RowSink],
+    isa: Isa,
+) -> Vec<Result<Summary, RunError>> {
     let mut out: Vec<Option<Result<Summary, RunError>>> = setups.iter().map(|_| None).collect();
     let mut null = NullSink;
     // the batched runs by structure, in order; the others on their own
@@ -94,7 +104,7 @@ pub fn run_batch_into(
         }
     }
     for (_, members) in groups {
-        Batch::run(setups, &members, sinks, &mut out);
+        Batch::run(setups, &members, sinks, &mut out, isa);
     }
     out.into_iter()
         .map(|r| {
@@ -113,6 +123,15 @@ pub(super) struct Shape {
     smooth: bool,
     adapt: bool,
     physical: bool,
+}
+
+/// Whether [`run_batch`] advances `setup`'s run in lockstep with others of
+/// its structure (else it runs on its own, as [`super::run`]): the paper's
+/// structure (the flexible joint in either coordinates, two premises of
+/// three triangular sets, the paper's law, continuous control, regulation,
+/// none of the uncertain-world features), whatever its numbers.
+pub fn runs_in_lockstep(setup: &Setup) -> bool {
+    shape_of(setup).is_some()
 }
 
 /// The batch's [`Shape`] of `setup`, if the batch covers it.
@@ -203,13 +222,14 @@ impl<'s> Batch<'s> {
         members: &[usize],
         sinks: &mut [&mut dyn RowSink],
         out: &mut [Option<Result<Summary, RunError>>],
+        isa: Isa,
     ) {
         let Some(shape) = members.first().and_then(|&i| shape_of(setups[i])) else {
             return;
         };
         let mut b = Box::new(Batch {
             shape,
-            isa: Isa::detect(),
+            isa,
             slots: [const { None }; LANES],
             k: [0; LANES],
             end: [0; LANES],
@@ -473,14 +493,15 @@ impl<'s> Batch<'s> {
 /// The instruction set a batch's step is compiled for, chosen once per
 /// batch from what the CPU reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Isa {
+pub(super) enum Isa {
     #[cfg(target_arch = "x86_64")]
     Avx512,
     Plain,
 }
 
 impl Isa {
-    fn detect() -> Isa {
+    /// The widest this CPU has.
+    pub(super) fn detect() -> Isa {
         #[cfg(target_arch = "x86_64")]
         {
             if std::is_x86_feature_detected!("avx512f")
@@ -686,15 +707,29 @@ fn derivative<S: Simd>(
     }
 }
 
-/// The paper's law and the estimator's sums over `rules` (in rule order;
-/// each with its `h_i`, law numerator and `b_hat_i`), skipping those with
-/// `h_i = 0` as the fast path's fused pass does.
+/// One rule of the law's and the estimator's sums: its `h_i`, `a_hat_i`,
+/// law numerator and `b_hat_i`.
+type RuleTerms<S> = (S, [S; N], S, S);
+
+/// The paper's law and the estimator's sums over `rules` (in rule order),
+/// skipping those with `h_i = 0`, as the fast path's fused pass does: the
+/// estimator's `(a_hat_i - a_d) . z` is the negated numerator, except that
+/// a zero is `+0` and a NaN is the estimator's own sum (whose sign the
+/// negation would flip).
 #[inline(always)]
-fn law_sums<S: Simd>(m: S, rules: &[(S, S, S)]) -> (S, S, S) {
+fn law_sums<S: Simd>(p: &Params, z: &[S; N], m: S, rules: &[RuleTerms<S>]) -> (S, S, S) {
     let zero = S::splat(0.0);
     let (mut v, mut corr, mut bsum) = (zero, zero, zero);
-    for &(hi, num, bi) in rules {
-        let d = S::select(num.eq(zero), zero, num.neg());
+    for &(hi, a, num, bi) in rules {
+        let mut d = S::select(num.eq(zero), zero, num.neg());
+        let nan = num.ne(num);
+        if S::any(nan) {
+            let mut own = zero;
+            for j in 0..N {
+                own = own.add(a[j].sub(S::load(&p.a_d[j])).mul(z[j]));
+            }
+            d = S::select(nan, own, d);
+        }
         let fire = hi.ne(zero);
         v = S::select(fire, v.add(hi.mul(num).div(m.mul(bi))), v);
         corr = S::select(fire, corr.add(hi.mul(d)), corr);
@@ -740,21 +775,21 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
         for h in &mut h {
             *h = h.div(sum);
         }
-        let mut rules = [(zero, zero, zero); R];
+        let mut rules = [(zero, [zero; N], zero, zero); R];
         for (i, rule) in rules.iter_mut().enumerate() {
             let mut a = [zero; N];
             for (j, a) in a.iter_mut().enumerate() {
                 *a = S::load(&ys[IA + i * N + j]);
             }
             let num = numerator::<S>(p, &z, &a);
-            *rule = (h[i], num, S::load(&ys[IB + i]));
+            *rule = (h[i], a, num, S::load(&ys[IB + i]));
         }
-        (v, corr, bsum) = law_sums::<S>(m, &rules);
+        (v, corr, bsum) = law_sums::<S>(p, &z, m, &rules);
     } else {
         let hs = [w[0].div(sum), w[1].div(sum), w[2].div(sum), w[3].div(sum)];
         // slot (da, db) is rule (a + da) K + (b + db), with a (b) 0 where
         // the premise is low, else 1
-        let mut rules = [(zero, zero, zero); 4];
+        let mut rules = [(zero, [zero; N], zero, zero); 4];
         for (s, rule) in rules.iter_mut().enumerate() {
             let (da, db) = (s / 2, s % 2);
             let mut a = [zero; N];
@@ -762,9 +797,9 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
                 *a = pick::<S>(ys, IA + j, N, da, db, low0, low1);
             }
             let num = numerator::<S>(p, &z, &a);
-            *rule = (hs[s], num, pick::<S>(ys, IB, 1, da, db, low0, low1));
+            *rule = (hs[s], a, num, pick::<S>(ys, IB, 1, da, db, low0, low1));
         }
-        (v, corr, bsum) = law_sums::<S>(m, &rules);
+        (v, corr, bsum) = law_sums::<S>(p, &z, m, &rules);
         // each rule's h_i: its slot's quotient, or +0
         for a in 0..K {
             // set a is the lower live one, the upper one, or neither

@@ -3,7 +3,8 @@
 //! batch's structure (differing in parameters, initial states, step sizes
 //! and lengths, one diverging) and runs it leaves to the scalar loop.
 
-use super::{run, run_batch, run_batch_into};
+use super::lanes::{run_batch_on, Isa};
+use super::{run, runs_in_lockstep};
 use crate::output::{MemorySink, RowSink};
 use crate::{Scenario, Setup};
 
@@ -49,6 +50,17 @@ fn batched_runs_equal_the_scalar_runs() {
     scenarios.push(scenario(paper, "controller = { law = \"paper\", poles = [-5.0, -5.0, -5.0, -5.0], Q = 0.01, inverse = \"smooth\", smooth_width = 0.05 }"));
     scenarios.push(scenario(paper, "estimator = { adapt = false, b_hat0 = 1.9, gamma_a = 1.0, gamma_b = 1.0, b_min = 0.0051, zhat0 = [1.0, 1.0, 1.0, 0.0] }"));
     scenarios.push(scenario(paper, "plant = { model = \"flexible-joint\", coordinates = \"normal-form\", params = { MgL = 5.0, I = 1.0, J = 1.0, k = 40.0 }, z0 = [0.0, 0.0, 0.0, 0.0] }"));
+    // overflowing inside a step (inf, then NaN premises: every rule's
+    // quotient), and NaN law sums from the start
+    scenarios.push(scenario(paper, "estimator = { gamma_a = 1e7, gamma_b = 1e7, b_hat0 = 1.9, b_min = 0.0051, zhat0 = [1.0, 1.0, 1.0, 0.0] }\nsimulation = { duration = 10.0, step = 0.001, divergence_limit = 1e300 }"));
+    scenarios.push(scenario(paper, "estimator = { a_hat0 = [[1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0]], b_hat0 = 1.9, gamma_a = 75.5, gamma_b = 1000.5, b_min = 0.0051, zhat0 = [1.0, 1.0, 1.0, 0.0] }\nsimulation = { duration = 1.0, step = 0.001, divergence_limit = 1.7e308 }\nplant = { model = \"flexible-joint\", coordinates = \"normal-form\", params = { MgL = 5.0, I = 1.0, J = 1.0, k = 40.0 }, z0 = [2.0, 2.0, 0.0, 0.0] }"));
+    // more runs of the first structure than lanes: lanes take new runs
+    for br in [0.55, 0.6, 0.7] {
+        scenarios.push(scenario(
+            paper,
+            &format!("deadzone = {{ m = 1.1, br = {br}, bl = -0.7 }}\nsimulation = {{ duration = 4.0, step = 0.001 }}"),
+        ));
+    }
     // not batched: tracking, discrete control
     scenarios.push(scenario(
         "inverted-pendulum.toml",
@@ -60,10 +72,22 @@ fn batched_runs_equal_the_scalar_runs() {
     ));
     let setups: Vec<Setup> = scenarios.iter().map(|s| Setup::new(s).unwrap()).collect();
     let refs: Vec<&Setup> = setups.iter().collect();
+    for isa in [Isa::detect(), Isa::Plain] {
+        compare_with_scalar(&setups, isa);
+    }
+    // and the batch did run them: all but the last two share its structure
+    let batched = refs.iter().filter(|s| runs_in_lockstep(s)).count();
+    assert_eq!(batched, refs.len() - 2);
+}
+
+/// Runs `setups` batched on `isa` (with rows, and summaries only) and one
+/// by one, and compares every row and summary.
+fn compare_with_scalar(setups: &[Setup], isa: Isa) {
+    let refs: Vec<&Setup> = setups.iter().collect();
     let mut ours: Vec<MemorySink> = setups.iter().map(|_| MemorySink::default()).collect();
     let mut sinks: Vec<&mut dyn RowSink> = ours.iter_mut().map(|s| s as &mut dyn RowSink).collect();
-    let batched = run_batch_into(&refs, &mut sinks);
-    let summaries_only = run_batch(&refs);
+    let batched = run_batch_on(&refs, &mut sinks, isa);
+    let summaries_only = run_batch_on(&refs, &mut [], isa);
     let mut diverged = 0;
     for (i, setup) in setups.iter().enumerate() {
         let mut theirs = MemorySink::default();
@@ -78,17 +102,15 @@ fn batched_runs_equal_the_scalar_runs() {
                 serde_json::to_string(&b).unwrap(),
                 serde_json::to_string(&scalar).unwrap(),
             );
-            assert_eq!(a, s, "run {i}: summary");
+            assert_eq!(a, s, "run {i} ({isa:?}): summary");
         }
         assert_eq!(ours[i].columns, theirs.columns, "run {i}: columns");
-        assert_eq!(bits(&ours[i].rows), bits(&theirs.rows), "run {i}: rows");
+        assert_eq!(
+            bits(&ours[i].rows),
+            bits(&theirs.rows),
+            "run {i} ({isa:?}): rows"
+        );
         diverged += scalar.diverged as usize;
     }
     assert!(diverged >= 1, "a run was meant to diverge");
-    // and the batch did run them: all but the last two share its structure
-    let batched = refs
-        .iter()
-        .filter(|s| super::lanes::shape_of(s).is_some())
-        .count();
-    assert_eq!(batched, refs.len() - 2);
 }

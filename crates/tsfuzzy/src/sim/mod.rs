@@ -14,7 +14,7 @@ mod lanes_tests;
 mod run;
 mod simd;
 
-pub use lanes::{run_batch, run_batch_into, LANES};
+pub use lanes::{run_batch, run_batch_into, runs_in_lockstep, LANES};
 pub use run::{run, run_cancellable, run_with_progress, PROGRESS_EVERY};
 
 use crate::controller_data::ControllerData;
