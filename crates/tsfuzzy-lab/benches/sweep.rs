@@ -25,6 +25,10 @@ fn main() {
             let opts = SweepOptions {
                 threads: Some(*threads),
                 force: true,
+                chunk: std::env::var("CHUNK")
+                    .ok()
+                    .and_then(|c| c.parse().ok())
+                    .unwrap_or(256),
                 ..Default::default()
             };
             let start = Instant::now();

@@ -136,6 +136,7 @@ impl Coefficients {
 /// order as [`Coefficients`]' scalar methods, lane by lane (the batched
 /// runs' tests compare them number for number).
 #[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
 pub(crate) struct Lanes<const L: usize> {
     g: [f64; L],
     ki: [f64; L],

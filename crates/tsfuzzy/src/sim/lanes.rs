@@ -171,7 +171,10 @@ struct Slot<'s> {
     rec: Recorder,
 }
 
-/// The lanes' parameters, one number per lane.
+/// The lanes' parameters, one number per lane. Every row starts on a
+/// 64-byte boundary (a cache line: a vector load or store of a row never
+/// spans two).
+#[repr(C, align(64))]
 struct Params {
     plant: FlexibleJointLanes<LANES>,
     /// The actuator's dead-zone `(m, br, bl)` and the controller's model.
@@ -189,8 +192,19 @@ struct Params {
     limit: V,
 }
 
-/// A batch: the lanes' runs, states and RK4 workspace.
+/// A batch: the lanes' runs, states and RK4 workspace. The rows come
+/// first, each on a 64-byte boundary (as in [`Params`]).
+#[repr(C, align(64))]
 struct Batch<'s> {
+    y: [V; DIM],
+    k1: [V; DIM],
+    k2: [V; DIM],
+    k3: [V; DIM],
+    /// The stage points, alternately (a stage reads one, writes the other).
+    sa: [V; DIM],
+    sb: [V; DIM],
+    y0: [V; DIM],
+    p: Params,
     shape: Shape,
     isa: Isa,
     slots: [Option<Slot<'s>>; LANES],
@@ -203,17 +217,13 @@ struct Batch<'s> {
     /// Each lane's next recorded step (a multiple of its `record_every`).
     next_row: [u64; LANES],
     k0: [u64; LANES],
-    y0: [V; DIM],
     /// Whether a lane's state left the divergence bound in the last step.
     bad: [bool; LANES],
-    p: Params,
-    y: [V; DIM],
-    k1: [V; DIM],
-    k2: [V; DIM],
-    k3: [V; DIM],
-    k4: [V; DIM],
-    stage: [V; DIM],
 }
+
+/// A value on a 64-byte boundary (for rows on the stack).
+#[repr(C, align(64))]
+struct Aligned<T>(T);
 
 impl<'s> Batch<'s> {
     /// Runs `members` (indices into `setups`, one shape) to their results.
@@ -255,8 +265,8 @@ impl<'s> Batch<'s> {
             k1: [[0.0; LANES]; DIM],
             k2: [[0.0; LANES]; DIM],
             k3: [[0.0; LANES]; DIM],
-            k4: [[0.0; LANES]; DIM],
-            stage: [[0.0; LANES]; DIM],
+            sa: [[0.0; LANES]; DIM],
+            sb: [[0.0; LANES]; DIM],
         });
         let mut queue = members.iter().copied();
         for lane in 0..LANES {
@@ -530,40 +540,63 @@ fn step_body<S: Simd>(b: &mut Batch<'_>) {
     let h = S::load(&b.p.step);
     let half = S::splat(0.5).mul(h);
     let sixth = h.div(S::splat(6.0));
-    let mut b_start = [[0.0; LANES]; R];
-    b_start.copy_from_slice(&b.y[IB..IB + R]);
-    rhs::<S>(&b.p, &b.shape, &b.y, &mut b.k1);
-    stage::<S>(&mut b.stage, &b.y, half, &b.k1);
-    rhs::<S>(&b.p, &b.shape, &b.stage, &mut b.k2);
-    stage::<S>(&mut b.stage, &b.y, half, &b.k2);
-    rhs::<S>(&b.p, &b.shape, &b.stage, &mut b.k3);
-    stage::<S>(&mut b.stage, &b.y, h, &b.k3);
-    rhs::<S>(&b.p, &b.shape, &b.stage, &mut b.k4);
-    let two = S::splat(2.0);
-    // with the divergence scan of ClosedLoop::first_bad_component, per
-    // lane, of the rows the clip leaves alone
-    let limit = S::load(&b.p.limit);
-    let mut bad = S::none();
-    for c in 0..IB {
-        let (k1, k2) = (S::load(&b.k1[c]), S::load(&b.k2[c]));
-        let (k3, k4) = (S::load(&b.k3[c]), S::load(&b.k4[c]));
-        let sum = k1.add(two.mul(k2)).add(two.mul(k3)).add(k4);
-        let y = S::load(&b.y[c]).add(sixth.mul(sum));
-        y.store(&mut b.y[c]);
-        bad = S::or(bad, y.abs().not_le(limit));
-    }
-    for c in IB..DIM {
-        let (k1, k2) = (S::load(&b.k1[c]), S::load(&b.k2[c]));
-        let (k3, k4) = (S::load(&b.k3[c]), S::load(&b.k4[c]));
-        let sum = k1.add(two.mul(k2)).add(two.mul(k3)).add(k4);
-        S::load(&b.y[c]).add(sixth.mul(sum)).store(&mut b.y[c]);
-    }
+    let mut b_start = Aligned([[0.0; LANES]; R]);
+    b_start.0.copy_from_slice(&b.y[IB..IB + R]);
+    let (p, shape) = (&b.p, &b.shape);
+    // each stage's derivative goes straight into the next stage point (and
+    // the last into the step's end), as rk4's `y + a k` and its
+    // `y + h/6 (k1 + 2 k2 + 2 k3 + k4)`
+    let (y, k1, sa) = (&b.y, &mut b.k1, &mut b.sa);
+    rhs::<S, _>(
+        p,
+        shape,
+        y,
+        &mut Stage {
+            y,
+            a: half,
+            k: k1,
+            next: sa,
+        },
+    );
+    let (k2, sb) = (&mut b.k2, &mut b.sb);
+    rhs::<S, _>(
+        p,
+        shape,
+        &b.sa,
+        &mut Stage {
+            y,
+            a: half,
+            k: k2,
+            next: sb,
+        },
+    );
+    let (k3, sa) = (&mut b.k3, &mut b.sa);
+    rhs::<S, _>(
+        p,
+        shape,
+        &b.sb,
+        &mut Stage {
+            y,
+            a: h,
+            k: k3,
+            next: sa,
+        },
+    );
+    let mut end = End {
+        y: &mut b.y,
+        ks: [&b.k1, &b.k2, &b.k3],
+        sixth,
+        limit: S::load(&p.limit),
+        bad: S::none(),
+    };
+    rhs::<S, _>(p, shape, &b.sa, &mut end);
+    let (limit, mut bad) = (end.limit, end.bad);
     if b.shape.adapt {
         // b_hat_i keeps the side of the start of the step
         let (zero, one) = (S::splat(0.0), S::splat(1.0));
         for i in 0..R {
             let (y, min) = (S::load(&b.y[IB + i]), S::load(&b.p.b_min[i]));
-            let side = S::select(S::load(&b_start[i]).ge(zero), one, one.neg());
+            let side = S::select(S::load(&b_start.0[i]).ge(zero), one, one.neg());
             let clip = y.mul(side).lt(min);
             S::select(clip, side.mul(min), y).store(&mut b.y[IB + i]);
         }
@@ -574,11 +607,56 @@ fn step_body<S: Simd>(b: &mut Batch<'_>) {
     b.bad = S::bools(bad);
 }
 
-/// `out = y + a k`, per lane.
-#[inline(always)]
-fn stage<S: Simd>(out: &mut [Row; DIM], y: &[Row; DIM], a: S, k: &[Row; DIM]) {
-    for c in 0..DIM {
-        S::load(&y[c]).add(a.mul(S::load(&k[c]))).store(&mut out[c]);
+/// Where a stage's right-hand side puts its derivative: component `c`'s
+/// `k`, once for every `c`.
+trait Put<S: Simd> {
+    fn put(&mut self, c: usize, k: S);
+}
+
+/// A stage before the last: `k` kept, and the next stage point `y + a k`.
+struct Stage<'a, S> {
+    y: &'a [Row; DIM],
+    a: S,
+    k: &'a mut [Row; DIM],
+    next: &'a mut [Row; DIM],
+}
+
+impl<S: Simd> Put<S> for Stage<'_, S> {
+    #[inline(always)]
+    fn put(&mut self, c: usize, k: S) {
+        k.store(&mut self.k[c]);
+        S::load(&self.y[c])
+            .add(self.a.mul(k))
+            .store(&mut self.next[c]);
+    }
+}
+
+/// The last stage: the step's end `y + h/6 (k1 + 2 k2 + 2 k3 + k4)`, with
+/// the divergence scan (ClosedLoop::first_bad_component) of the rows the
+/// clip leaves alone.
+struct End<'a, S: Simd> {
+    y: &'a mut [Row; DIM],
+    ks: [&'a [Row; DIM]; 3],
+    sixth: S,
+    limit: S,
+    bad: S::Mask,
+}
+
+impl<S: Simd> Put<S> for End<'_, S> {
+    #[inline(always)]
+    fn put(&mut self, c: usize, k4: S) {
+        let two = S::splat(2.0);
+        let (k1, k2, k3) = (
+            S::load(&self.ks[0][c]),
+            S::load(&self.ks[1][c]),
+            S::load(&self.ks[2][c]),
+        );
+        let sum = k1.add(two.mul(k2)).add(two.mul(k3)).add(k4);
+        let y = S::load(&self.y[c]).add(self.sixth.mul(sum));
+        y.store(&mut self.y[c]);
+        if c < IB {
+            self.bad = S::or(self.bad, y.abs().not_le(self.limit));
+        }
     }
 }
 
@@ -629,14 +707,14 @@ fn psi<S: Simd>(dz: &[Row; 3], u: S) -> S {
 fn inverse<S: Simd>(dz: &[Row; 3], smooth: bool, width: &Row, v: S) -> S {
     let (br, bl) = (S::load(&dz[1]), S::load(&dz[2]));
     if smooth {
-        let mut t = [0.0; LANES];
-        v.div(S::load(width)).store(&mut t);
-        for t in &mut t {
+        let mut t = Aligned([0.0; LANES]);
+        v.div(S::load(width)).store(&mut t.0);
+        for t in &mut t.0 {
             *t = tsfuzzy_core::real::Real::tanh(*t);
         }
         let half = S::splat(0.5);
         v.add(br.add(bl).mul(half))
-            .add(br.sub(bl).mul(half).mul(S::load(&t)))
+            .add(br.sub(bl).mul(half).mul(S::load(&t.0)))
     } else {
         let zero = S::splat(0.0);
         S::select(
@@ -652,12 +730,12 @@ fn inverse<S: Simd>(dz: &[Row; 3], smooth: bool, width: &Row, v: S) -> S {
 /// while no other vector is live across the calls).
 #[inline(always)]
 fn sin_cos<S: Simd>(x: &Row) -> (S, S) {
-    let (mut s, mut c) = ([0.0; LANES], [0.0; LANES]);
+    let (mut s, mut c) = (Aligned([0.0; LANES]), Aligned([0.0; LANES]));
     for l in 0..LANES {
-        s[l] = x[l].sin();
-        c[l] = x[l].cos();
+        s.0[l] = x[l].sin();
+        c.0[l] = x[l].cos();
     }
-    (S::load(&s), S::load(&c))
+    (S::load(&s.0), S::load(&c.0))
 }
 
 /// `z = T(x)` of the flexible joint, per lane (`FlexibleJointPlant`'s
@@ -684,26 +762,25 @@ fn derivative<S: Simd>(
     x: &[Row],
     (sin, cos): (S, S),
     phi: S,
-    dx: &mut [Row],
+    out: &mut impl Put<S>,
 ) {
-    dx[0] = x[1];
+    let row = |j: usize| &x[j];
+    out.put(0, S::load(row(1)));
     let (g, ki, kj) = (S::load(p.g()), S::load(p.ki()), S::load(p.kj()));
-    let (x0, x2) = (S::load(&x[0]), S::load(&x[2]));
+    let (x0, x2) = (S::load(row(0)), S::load(row(2)));
     if p.physical() {
-        dx[2] = x[3];
-        g.neg().mul(sin).sub(ki.mul(x0.sub(x2))).store(&mut dx[1]);
-        kj.mul(x0.sub(x2))
-            .add(phi.div(S::load(p.j())))
-            .store(&mut dx[3]);
+        out.put(2, S::load(row(3)));
+        out.put(1, g.neg().mul(sin).sub(ki.mul(x0.sub(x2))));
+        out.put(3, kj.mul(x0.sub(x2)).add(phi.div(S::load(p.j()))));
     } else {
-        dx[1] = x[2];
-        dx[2] = x[3];
-        let z1 = S::load(&x[1]);
+        out.put(1, S::load(row(2)));
+        out.put(2, S::load(row(3)));
+        let z1 = S::load(row(1));
         let a = g
             .mul(sin)
             .mul(z1.mul(z1).sub(kj))
             .sub(x2.mul(ki.add(kj).add(g.mul(cos))));
-        a.add(S::load(p.b()).mul(phi)).store(&mut dx[3]);
+        out.put(3, a.add(S::load(p.b()).mul(phi)));
     }
 }
 
@@ -748,7 +825,7 @@ fn law_sums<S: Simd>(p: &Params, z: &[S; N], m: S, rules: &[RuleTerms<S>]) -> (S
 /// the quotient they would get. A premise that is NaN has no live sets:
 /// every rule's quotient is taken then, as the general path does.
 #[inline(always)]
-fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM]) {
+fn rhs<S: Simd, O: Put<S>>(p: &Params, shape: &Shape, ys: &[Row; DIM], out: &mut O) {
     let trig = sin_cos::<S>(&ys[0]);
     let zero = S::splat(0.0);
     let mut z = [zero; N];
@@ -816,22 +893,23 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
     let u = inverse::<S>(&p.model, shape.smooth, &p.width, v);
     let upp = u.add(psi::<S>(&p.model, u));
     let phi = output::<S>(&p.truth, u);
-    derivative::<S>(&p.plant, x, trig, phi, &mut dy[..N]);
+    derivative::<S>(&p.plant, x, trig, phi, out);
     // eq. 8: the chain of integrators, then the last row
-    dy[N..2 * N - 1].copy_from_slice(&ys[N + 1..2 * N]);
     let mut zhat = [zero; N];
     for (j, zh) in zhat.iter_mut().enumerate() {
         *zh = S::load(&ys[N + j]);
+    }
+    for j in 1..N {
+        out.put(N + j - 1, zhat[j]);
     }
     let mut last = S::splat(-0.0); // tsfuzzy_core::dot: a sum from -0
     for j in 0..N {
         last = last.add(S::load(&p.a_d[j]).mul(zhat[j]));
     }
-    last.add(corr.add(bsum.mul(m.mul(upp))))
-        .store(&mut dy[2 * N - 1]);
+    out.put(2 * N - 1, last.add(corr.add(bsum.mul(m.mul(upp)))));
     if !shape.adapt {
-        for d in dy.iter_mut().skip(IA) {
-            *d = [0.0; LANES];
+        for c in IA..DIM {
+            out.put(c, zero);
         }
         return;
     }
@@ -843,7 +921,7 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
         let (ga, gb) = (S::load(&p.gamma_a[i]), S::load(&p.gamma_b[i]));
         let g = ga.mul(h[i]).mul(s);
         for j in 0..N {
-            g.mul(z[j]).store(&mut dy[IA + i * N + j]);
+            out.put(IA + i * N + j, g.mul(z[j]));
         }
         // the projection of eq. 11 (sign(0) = +1)
         let b = S::load(&ys[IB + i]);
@@ -851,7 +929,7 @@ fn rhs<S: Simd>(p: &Params, shape: &Shape, ys: &[Row; DIM], dy: &mut [Row; DIM])
         let one = S::splat(1.0);
         let side = S::select(b.ge(zero), one, one.neg());
         let hold = S::and(b.abs().le(S::load(&p.b_min[i])), db.mul(side).lt(zero));
-        S::select(hold, zero, db).store(&mut dy[IB + i]);
+        out.put(IB + i, S::select(hold, zero, db));
     }
 }
 
