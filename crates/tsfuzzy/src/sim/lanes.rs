@@ -28,7 +28,7 @@
 
 use super::run::Recorder;
 #[cfg(target_arch = "x86_64")]
-use super::simd::Avx512;
+use super::simd::{Avx2, Avx512};
 use super::simd::{Plain, Row, Simd};
 use super::ClosedLoop;
 use crate::error::RunError;
@@ -74,7 +74,18 @@ pub fn run_batch_into(
     setups: &[&Setup],
     sinks: &mut [&mut dyn RowSink],
 ) -> Vec<Result<Summary, RunError>> {
-    run_batch_on(setups, sinks, Isa::detect())
+    match Isa::detect() {
+        // the plain lanes are slower than the scalar fast path: one by one
+        Isa::Plain => setups
+            .iter()
+            .enumerate()
+            .map(|(i, setup)| match sinks.get_mut(i) {
+                Some(sink) => super::run(setup, &mut **sink),
+                None => super::run(setup, &mut NullSink),
+            })
+            .collect(),
+        isa => run_batch_on(setups, sinks, isa),
+    }
 }
 
 /// [`run_batch_into`] with the batch's step compiled for `isa` (the tests
@@ -131,7 +142,7 @@ pub(super) struct Shape {
 /// three triangular sets, the paper's law, continuous control, regulation,
 /// none of the uncertain-world features), whatever its numbers.
 pub fn runs_in_lockstep(setup: &Setup) -> bool {
-    shape_of(setup).is_some()
+    shape_of(setup).is_some() && Isa::detect() != Isa::Plain
 }
 
 /// The batch's [`Shape`] of `setup`, if the batch covers it.
@@ -495,6 +506,9 @@ impl<'s> Batch<'s> {
             // SAFETY: `Isa::detect` chose `Avx512` only where the CPU has
             // AVX-512F, DQ and VL, the features `step_avx512` is compiled for.
             Isa::Avx512 => unsafe { step_avx512(self) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above, for AVX2 and `step_avx2`.
+            Isa::Avx2 => unsafe { step_avx2(self) },
             Isa::Plain => step_body::<Plain>(self),
         }
     }
@@ -506,10 +520,28 @@ impl<'s> Batch<'s> {
 pub(super) enum Isa {
     #[cfg(target_arch = "x86_64")]
     Avx512,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
     Plain,
 }
 
 impl Isa {
+    /// Every instruction set this CPU can run the batch with.
+    #[cfg(test)]
+    pub(super) fn available() -> Vec<Isa> {
+        let mut all = vec![Isa::Plain];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                all.push(Isa::Avx2);
+            }
+            if Isa::detect() == Isa::Avx512 {
+                all.push(Isa::Avx512);
+            }
+        }
+        all
+    }
+
     /// The widest this CPU has.
     pub(super) fn detect() -> Isa {
         #[cfg(target_arch = "x86_64")]
@@ -520,6 +552,9 @@ impl Isa {
             {
                 return Isa::Avx512;
             }
+            if std::is_x86_feature_detected!("avx2") {
+                return Isa::Avx2;
+            }
         }
         Isa::Plain
     }
@@ -529,6 +564,12 @@ impl Isa {
 #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
 fn step_avx512(b: &mut Batch<'_>) {
     step_body::<Avx512>(b)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn step_avx2(b: &mut Batch<'_>) {
+    step_body::<Avx2>(b)
 }
 
 /// [`Batch::step`]'s body: RK4 as `tsfuzzy_core::rk4`, then the clip of

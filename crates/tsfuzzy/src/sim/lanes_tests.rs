@@ -72,12 +72,21 @@ fn batched_runs_equal_the_scalar_runs() {
     ));
     let setups: Vec<Setup> = scenarios.iter().map(|s| Setup::new(s).unwrap()).collect();
     let refs: Vec<&Setup> = setups.iter().collect();
-    for isa in [Isa::detect(), Isa::Plain] {
+    let isas = Isa::available();
+    for &isa in &isas {
         compare_with_scalar(&setups, isa);
     }
     // and the batch did run them: all but the last two share its structure
-    let batched = refs.iter().filter(|s| runs_in_lockstep(s)).count();
-    assert_eq!(batched, refs.len() - 2);
+    let shared = refs
+        .iter()
+        .filter(|s| super::lanes::shape_of(s).is_some())
+        .count();
+    assert_eq!(shared, refs.len() - 2);
+    // on x86-64 at least the AVX2 lanes are tested (this machine has AVX-512)
+    #[cfg(target_arch = "x86_64")]
+    assert!(isas.contains(&Isa::Avx2), "{isas:?}");
+    let lockstep = refs.iter().filter(|s| runs_in_lockstep(s)).count();
+    assert_eq!(lockstep, if isas.len() > 1 { shared } else { 0 });
 }
 
 /// Runs `setups` batched on `isa` (with rows, and summaries only) and one

@@ -186,6 +186,8 @@ impl Simd for Plain {
 }
 
 #[cfg(target_arch = "x86_64")]
+pub(super) use avx2::Avx2;
+#[cfg(target_arch = "x86_64")]
 pub(super) use avx512::Avx512;
 
 #[cfg(target_arch = "x86_64")]
@@ -301,6 +303,148 @@ mod avx512 {
         fn select(m: __mmask8, a: Self, b: Self) -> Self {
             // lanes of `m` from `a`, the others from `b`
             Avx512(unsafe { _mm512_mask_blend_pd(m, b.0, a.0) })
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx2 {
+    use super::{Row, Simd, W};
+    use core::arch::x86_64::*;
+
+    /// The lanes in two AVX registers of four. Only values made inside a
+    /// function compiled with AVX2 (`#[target_feature]`), on a CPU checked
+    /// for it, may use it: `lanes.rs` calls such a function only after
+    /// `is_x86_feature_detected!`.
+    #[derive(Clone, Copy, Debug)]
+    pub(in crate::sim) struct Avx2(__m256d, __m256d);
+
+    /// A condition per lane: all ones or all zeros, as the comparisons give.
+    #[derive(Clone, Copy, Debug)]
+    pub(in crate::sim) struct Mask(__m256d, __m256d);
+
+    const _: () = assert!(W == 8);
+
+    macro_rules! binary {
+        ($name:ident, $op:ident) => {
+            #[inline(always)]
+            fn $name(self, o: Self) -> Self {
+                unsafe { Avx2($op(self.0, o.0), $op(self.1, o.1)) }
+            }
+        };
+    }
+
+    macro_rules! compare {
+        ($name:ident, $pred:ident) => {
+            #[inline(always)]
+            fn $name(self, o: Self) -> Mask {
+                unsafe {
+                    Mask(
+                        _mm256_cmp_pd::<$pred>(self.0, o.0),
+                        _mm256_cmp_pd::<$pred>(self.1, o.1),
+                    )
+                }
+            }
+        };
+    }
+
+    macro_rules! logic {
+        ($name:ident, $op:ident) => {
+            #[inline(always)]
+            fn $name(a: Mask, b: Mask) -> Mask {
+                unsafe { Mask($op(a.0, b.0), $op(a.1, b.1)) }
+            }
+        };
+    }
+
+    // SAFETY (every `unsafe` below): an `Avx2` value exists only inside the
+    // batch's step compiled for AVX2 (`lanes.rs`, `step_avx2`), which runs
+    // only where `is_x86_feature_detected!` found AVX2; the operations are
+    // inlined into it, and the intrinsics with them.
+    impl Simd for Avx2 {
+        type Mask = Mask;
+        #[inline(always)]
+        fn load(a: &Row) -> Self {
+            // SAFETY: `a` is 8 readable `f64`s; `loadu` needs no alignment.
+            unsafe {
+                Avx2(
+                    _mm256_loadu_pd(a.as_ptr()),
+                    _mm256_loadu_pd(a.as_ptr().add(4)),
+                )
+            }
+        }
+        #[inline(always)]
+        fn store(self, a: &mut Row) {
+            // SAFETY: `a` is 8 writable `f64`s; `storeu` needs no alignment.
+            unsafe {
+                _mm256_storeu_pd(a.as_mut_ptr(), self.0);
+                _mm256_storeu_pd(a.as_mut_ptr().add(4), self.1);
+            }
+        }
+        #[inline(always)]
+        fn splat(v: f64) -> Self {
+            unsafe { Avx2(_mm256_set1_pd(v), _mm256_set1_pd(v)) }
+        }
+        binary!(add, _mm256_add_pd);
+        binary!(sub, _mm256_sub_pd);
+        binary!(mul, _mm256_mul_pd);
+        binary!(div, _mm256_div_pd);
+        #[inline(always)]
+        fn neg(self) -> Self {
+            unsafe {
+                let sign = _mm256_set1_pd(-0.0);
+                Avx2(_mm256_xor_pd(self.0, sign), _mm256_xor_pd(self.1, sign))
+            }
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe {
+                let sign = _mm256_set1_pd(-0.0);
+                Avx2(
+                    _mm256_andnot_pd(sign, self.0),
+                    _mm256_andnot_pd(sign, self.1),
+                )
+            }
+        }
+        compare!(le, _CMP_LE_OQ);
+        compare!(lt, _CMP_LT_OQ);
+        compare!(ge, _CMP_GE_OQ);
+        compare!(gt, _CMP_GT_OQ);
+        compare!(eq, _CMP_EQ_OQ);
+        compare!(ne, _CMP_NEQ_UQ);
+        compare!(not_le, _CMP_NLE_UQ);
+        #[inline(always)]
+        fn none() -> Mask {
+            unsafe { Mask(_mm256_setzero_pd(), _mm256_setzero_pd()) }
+        }
+        #[inline(always)]
+        fn not(m: Mask) -> Mask {
+            unsafe {
+                let ones = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+                Mask(_mm256_xor_pd(m.0, ones), _mm256_xor_pd(m.1, ones))
+            }
+        }
+        logic!(and, _mm256_and_pd);
+        logic!(or, _mm256_or_pd);
+        #[inline(always)]
+        fn any(m: Mask) -> bool {
+            unsafe { (_mm256_movemask_pd(m.0) | _mm256_movemask_pd(m.1)) != 0 }
+        }
+        #[inline(always)]
+        fn bools(m: Mask) -> [bool; W] {
+            let bits = unsafe { _mm256_movemask_pd(m.0) | _mm256_movemask_pd(m.1) << 4 };
+            core::array::from_fn(|l| bits >> l & 1 == 1)
+        }
+        #[inline(always)]
+        fn select(m: Mask, a: Self, b: Self) -> Self {
+            // lanes of `m` from `a`, the others from `b`
+            unsafe {
+                Avx2(
+                    _mm256_blendv_pd(b.0, a.0, m.0),
+                    _mm256_blendv_pd(b.1, a.1, m.1),
+                )
+            }
         }
     }
 }
