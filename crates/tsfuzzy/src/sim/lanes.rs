@@ -1,30 +1,47 @@
 //! Several runs of one structure advanced in lockstep (scheme §7), for
-//! sweeps and comparisons: [`run_batch`].
+//! sweeps and comparisons: [`run_batch`], [`run_batch_into`].
 //!
 //! A batch holds [`LANES`] runs side by side, structure of arrays: every
-//! state component and every parameter is an array with one number per
-//! lane, so that one instruction advances all lanes and the independent
-//! runs fill the execution units that one run's dependent chains leave
-//! idle. Lanes differ in their parameters, initial states and step sizes;
-//! a lane whose run diverges or ends is finished on its own and takes the
-//! next run of the batch.
+//! state component and every parameter is a row with one number per lane,
+//! and one vector instruction (`simd.rs`: AVX-512, else AVX2, chosen when
+//! the batch starts) advances all lanes. Lanes differ in their parameters,
+//! initial states, step sizes and lengths; a lane whose run diverges or
+//! ends is finished on its own and takes the next run of the batch. Each
+//! run keeps its scalar loop (`ClosedLoop`), which records its rows from
+//! the lane's state at the recorded steps, so that rows, metrics and
+//! summaries are made by the same code as for a run on its own.
 //!
 //! Each lane's numbers are those of the scalar run of its scenario, bit for
-//! bit (the tests run sweeps both ways and compare every row and summary):
-//! each operation of the general path is done in the same order, and its
-//! branches become per-lane selects where both sides are plain arithmetic.
-//! Two rewrites keep the values:
+//! bit (`lanes_tests.rs` compares every row and summary, on every
+//! instruction set the CPU has; the sweep and compare tests compare their
+//! files byte for byte): the fast path's operations (`kernel.rs`) in its
+//! order, its branches as per-lane selects between finished values, and no
+//! reciprocal, fused multiply-add or reordered sum. What changes is only
+//! which rules are visited:
 //!
-//! - the rule weights are computed for every rule from every set's grade
-//!   (the general path's per-rule walk, which equals its sparse walk); a
-//!   rule outside the live sets gets grade products of exactly 0;
-//! - the law's and the estimator's sums run over every rule and skip (by a
-//!   select) those with `h_i = 0`, which the general path skips by a branch.
+//! - each premise's grades come from the two slopes of the interval that
+//!   holds it (two divisions for three sets); its two live sets make the
+//!   four rules with `w_i != 0`, and only those four are normalized and
+//!   enter the law (their `a_hat_i` and `b_hat_i` rows picked per lane);
+//!   every other rule gets `h_i = +0`, the quotient `0 / sum` it would get;
+//! - a NaN premise has no live sets: that stage takes every rule's product
+//!   and quotient, as the general path does;
+//! - the adaptive laws run over every rule: a rule with `h_i = 0` gets the
+//!   signed zero its formula gives.
 //!
-//! Covered: what the fast path (`kernel.rs`) covers, restricted to the
-//! flexible joint (either coordinates) with two premises of three sets
-//! each (nine rules), continuous control, the paper's law and regulation.
-//! Every other run of a batch runs on its own, as [`super::run`] does.
+//! Covered: the flexible joint (either coordinates) with two premises of
+//! three triangular sets (nine rules), the paper's law, continuous control,
+//! regulation, the exact or smooth inverse, adapting or frozen estimates,
+//! and none of the uncertain-world features ([`runs_in_lockstep`]). Every
+//! other run of a batch runs on its own, as [`super::run`] does; so do all
+//! runs on a CPU with neither AVX2 nor AVX-512, where the plain lanes would
+//! be slower than the scalar loop.
+//!
+//! A run's `wall_time_s` is the time from its start to its end, during
+//! which its batch also advanced the other lanes.
+
+// lane and component loops index several arrays in step
+#![allow(clippy::needless_range_loop)]
 
 use super::run::Recorder;
 #[cfg(target_arch = "x86_64")]

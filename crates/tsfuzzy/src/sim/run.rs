@@ -154,7 +154,7 @@ impl Recorder {
     ) -> Result<bool, RunError> {
         let k = cl.step_index();
         let over = diverged.is_some() || k == self.big_n;
-        if k % self.record_every == 0 || over {
+        if k.is_multiple_of(self.record_every) || over {
             let (u, _) = cl.fill_row(&mut self.row);
             sink.row(&self.row).map_err(io_error)?;
             self.metrics.observe(self.row[0], self.row[1], u);

@@ -14,6 +14,9 @@
 //! [`Avx512`] value from and to an `[f64; 8]`, and calling the functions
 //! compiled for AVX-512 after the CPU was checked for it.
 
+// lane and component loops index several arrays in step
+#![allow(clippy::needless_range_loop)]
+
 /// How many lanes a [`Simd`] value holds.
 pub(super) const W: usize = 8;
 
