@@ -474,34 +474,37 @@ pub fn run_compare(
         tsfuzzy::sim::run_batch_into(&refs, &mut rows)
     };
     drop(sinks);
-    let mut rows = Vec::new();
-    let mut pending = dirs
-        .into_iter()
-        .zip(results)
-        .zip(variants.into_iter().zip(&setups));
-    while let Some(((d, result), ((name, scenario), setup))) = pending.next() {
-        let committed = match (result, setup.scenario().to_toml()) {
-            (Ok(summary), Ok(toml)) => d.commit(&summary, &toml).map(|()| summary),
-            (Err(e), _) => {
-                d.abandon();
-                Err(e.into())
-            }
-            (_, Err(e)) => {
-                d.abandon();
-                Err(e.into())
-            }
-        };
-        match committed {
-            Ok(summary) => rows.push(Row {
-                variant: name,
-                laws: laws(&scenario),
-                summary,
-            }),
+    // nothing is committed unless every variant ran and has its scenario
+    let mut done = Vec::with_capacity(dirs.len());
+    let mut failed = None;
+    for (result, setup) in results.into_iter().zip(&setups) {
+        let ran = result.map_err(Error::from).and_then(|summary| {
+            let toml = setup.scenario().to_toml()?;
+            Ok((summary, toml))
+        });
+        match ran {
+            Ok(r) => done.push(r),
             Err(e) => {
-                pending.for_each(|((d, _), _)| d.abandon());
-                return Err(e);
+                failed.get_or_insert(e);
             }
         }
+    }
+    if let Some(e) = failed {
+        dirs.into_iter().for_each(RunDir::abandon);
+        return Err(e);
+    }
+    let mut rows = Vec::new();
+    let mut pending = dirs.into_iter().zip(done).zip(variants);
+    while let Some(((d, (summary, toml)), (name, scenario))) = pending.next() {
+        if let Err(e) = d.commit(&summary, &toml) {
+            pending.for_each(|((d, _), _)| d.abandon());
+            return Err(e);
+        }
+        rows.push(Row {
+            variant: name,
+            laws: laws(&scenario),
+            summary,
+        });
     }
     let n = rows.first().map_or(0, |r| r.summary.final_z.len());
     let mut csv = csv_header(n).join(",") + "\n";

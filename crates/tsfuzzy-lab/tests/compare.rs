@@ -155,7 +155,7 @@ fn compare_writes_reproducible_rows() {
         b.wall_time_s = 0.0;
         assert_eq!(a, b, "{}", row.variant);
         // and its trajectory is the one its own run writes, byte for byte
-        // (compare runs the variants that share a structure in lockstep)
+        // (compare runs the variants through tsfuzzy::sim::run_batch_into)
         let alone = dir.join("alone").join(&row.variant);
         let setup = Setup::new(&saved).unwrap();
         tsfuzzy_lab::run_to_dir(&setup, &alone).unwrap();
@@ -167,7 +167,14 @@ fn compare_writes_reproducible_rows() {
         assert!(ours == theirs, "{}: {file} differs", row.variant);
         lockstep += tsfuzzy::sim::runs_in_lockstep(&setup) as usize;
     }
-    assert!(lockstep >= 3, "only {lockstep} variants ran in lockstep");
+    // three share the paper's structure (too few for a batch to pay: they
+    // run one by one, through the same call)
+    if tsfuzzy::sim::runs_in_lockstep(&Setup::new(&base).unwrap()) {
+        assert!(
+            lockstep >= 3,
+            "only {lockstep} variants share the structure"
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

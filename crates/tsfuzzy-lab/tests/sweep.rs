@@ -519,37 +519,53 @@ fn one_value_axis_with_draws_shows_the_median_and_spread_and_skips_are_said() {
 #[test]
 fn a_sweep_in_lockstep_batches_equals_the_run_by_run_sweep_byte_for_byte() {
     let dir = temp("batch");
-    // 3 x 3 x 3 = 27 runs of mixed structures, in groups of the batch's
-    // width that mix them: the certainty-equivalence law takes the scalar
-    // loop, the coordinates and the frozen estimates make different batch
-    // structures, m = -1 is an invalid row, and the gains differ per run
-    let body = "seed = 7\nsamples = 3\n\
-        [[axis]]\nkey = \"controller.law\"\nvalues = [\"paper\", \"certainty-equivalence\", \"paper\"]\n\
-        [[axis]]\nkey = \"deadzone.m\"\nvalues = [1.0, -1.0, 1.2]\n\
+    // 2 x 2 x 2 x 2 x 5 = 80 runs of mixed structures: the certainty-
+    // equivalence law takes the scalar loop, the coordinates and the frozen
+    // estimates make four batch structures, m = -1 is an invalid row, and
+    // the gains differ per run
+    let body = "seed = 7\nsamples = 5\n\
+        [[axis]]\nkey = \"controller.law\"\nvalues = [\"paper\", \"certainty-equivalence\"]\n\
+        [[axis]]\nkey = \"deadzone.m\"\nvalues = [1.0, -1.0]\n\
+        [[axis]]\nkey = \"plant.coordinates\"\nvalues = [\"normal-form\", \"physical\"]\n\
+        [[axis]]\nkey = \"estimator.adapt\"\nvalues = [true, false]\n\
         [[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n";
     let sweep = sweep_in(&dir, body);
-    assert_eq!(sweep.total, 27);
+    assert_eq!(sweep.total, 80);
+    // where the CPU can, half of the valid runs go in lockstep: five of each
+    // of the four structures, enough for a batch
+    let lockstep = (0..80)
+        .filter(|&i| {
+            let setup = Setup::new(&sweep.scenario(i).unwrap());
+            setup.is_ok_and(|s| tsfuzzy::sim::runs_in_lockstep(&s))
+        })
+        .count();
+    if tsfuzzy::sim::runs_in_lockstep(&Setup::new(&Scenario::paper()).unwrap()) {
+        assert_eq!(lockstep, 20);
+    }
     let mut texts = vec![];
-    for (name, batch, threads) in [
-        ("one", false, 1),
-        ("batched", true, 2),
-        ("batched1", true, 1),
+    // one chunk (the structures' runs batched), and chunks of 30 (some
+    // groups too small for a batch)
+    for (name, batch, threads, chunk) in [
+        ("one", false, 1, 256),
+        ("batched", true, 2, 256),
+        ("batched1", true, 1, 256),
+        ("chunks", true, 2, 30),
     ] {
         let out = dir.join(name);
         let opts = SweepOptions {
             batch,
             threads: Some(threads),
-            chunk: 10,
+            chunk,
             ..Default::default()
         };
         let outcome = run_sweep(&sweep, &out, opts, &|_, _| {}).unwrap();
-        assert_eq!(outcome.ran, 27);
+        assert_eq!(outcome.ran, 80);
         texts.push((csv(&out), outcome));
     }
     assert_eq!(texts[0].0, texts[1].0, "batched on 2 threads");
     assert_eq!(texts[0].0, texts[2].0, "batched on 1 thread");
+    assert_eq!(texts[0].0, texts[3].0, "batched in chunks of 30");
     assert_eq!(texts[0].1, texts[1].1);
-    // the mix is what it says: invalid rows, diverged rows, finished rows
     let o = &texts[0].1;
-    assert_eq!(o.invalid, 9, "{o:?}");
+    assert_eq!(o.invalid, 40, "{o:?}");
 }

@@ -148,7 +148,12 @@ fn batched_runs_allocate_the_same_whatever_their_length() {
             })
             .collect();
         let refs: Vec<&Setup> = setups.iter().collect();
-        assert!(refs.iter().all(|s| tsfuzzy::sim::runs_in_lockstep(s)));
+        // in lockstep where the CPU has AVX2 or AVX-512 (eleven runs of one
+        // structure), one by one elsewhere
+        let lockstep = tsfuzzy::sim::runs_in_lockstep(refs[0]);
+        assert!(refs
+            .iter()
+            .all(|s| tsfuzzy::sim::runs_in_lockstep(s) == lockstep));
         let before = allocations();
         let mut results = vec![];
         let peak = peak_during(|| results = tsfuzzy::sim::run_batch(&refs));

@@ -184,32 +184,60 @@ fn run_one_inner(sweep: &Sweep, i: u64, dir: &Path) -> Result<Summary, String> {
     }
 }
 
-/// Runs `group` (summaries only) as [`run_one`] does, those that share a
-/// structure in one lockstep batch.
-fn run_group(sweep: &Sweep, group: &[u64]) -> Vec<(u64, Result<Summary, String>)> {
-    let setups: Vec<Result<Setup, String>> = group
-        .iter()
+/// Runs `chunk` (summaries only) as [`run_one`] does, in index order: the
+/// set-ups first (in parallel), then the runs that share a lockstep
+/// structure in groups of `tsfuzzy::sim::LANES` (`run_batch`), the others
+/// on their own, all in parallel.
+fn run_chunk_in_lockstep(sweep: &Sweep, chunk: &[u64]) -> Vec<(u64, Result<Summary, String>)> {
+    let setups: Vec<Result<Setup, String>> = chunk
+        .par_iter()
         .map(|&i| {
-            let scenario = sweep.scenario(i).map_err(|e| e.to_string())?;
-            Setup::new(&scenario).map_err(|e| e.to_string())
+            let scenario = sweep.scenario(i).map_err(|e| one_line(&e.to_string()))?;
+            Setup::new(&scenario).map_err(|e| one_line(&e.to_string()))
         })
         .collect();
-    let valid: Vec<&Setup> = setups.iter().filter_map(|s| s.as_ref().ok()).collect();
-    let mut ran = tsfuzzy::sim::run_batch(&valid).into_iter();
-    group
-        .iter()
-        .zip(&setups)
-        .map(|(&i, setup)| {
-            let result = match setup {
-                Err(e) => Err(e.clone()),
-                Ok(_) => match ran.next() {
-                    Some(r) => r.map_err(|e| e.to_string()),
-                    None => Err("the batch lost a run".to_string()),
-                },
-            };
-            (i, result.map_err(|e| one_line(&e)))
+    // positions in `chunk`: by structure (in index order within each),
+    // then the rest one per group
+    let mut keyed: Vec<(tsfuzzy::sim::LockstepKey, usize)> = Vec::new();
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for (pos, setup) in setups.iter().enumerate() {
+        match setup.as_ref().ok().and_then(tsfuzzy::sim::lockstep_key) {
+            Some(key) => keyed.push((key, pos)),
+            None => groups.push(vec![pos]),
+        }
+    }
+    keyed.sort();
+    for same in keyed.chunk_by(|a, b| a.0 == b.0) {
+        for group in same.chunks(tsfuzzy::sim::LANES) {
+            groups.push(group.iter().map(|&(_, pos)| pos).collect());
+        }
+    }
+    let mut ran: Vec<(usize, Result<Summary, String>)> = groups
+        .par_iter()
+        .flat_map_iter(|group| {
+            let refs: Vec<&Setup> = group
+                .iter()
+                .filter_map(|&p| setups[p].as_ref().ok())
+                .collect();
+            let mut results = tsfuzzy::sim::run_batch(&refs).into_iter();
+            let out: Vec<(usize, Result<Summary, String>)> = group
+                .iter()
+                .map(|&p| {
+                    let result = match &setups[p] {
+                        Err(e) => Err(e.clone()),
+                        Ok(_) => match results.next() {
+                            Some(r) => r.map_err(|e| one_line(&e.to_string())),
+                            None => Err("the batch lost a run".to_string()),
+                        },
+                    };
+                    (p, result)
+                })
+                .collect();
+            out
         })
-        .collect()
+        .collect();
+    ran.sort_by_key(|(p, _)| *p);
+    ran.into_iter().map(|(p, r)| (chunk[p], r)).collect()
 }
 
 fn one_line(s: &str) -> String {
@@ -523,10 +551,7 @@ pub fn run_sweep(
         let batched = opts.batch && sweep.spec.keep == Keep::None;
         let results: Vec<(u64, Result<Summary, String>)> = pool.install(|| {
             if batched {
-                chunk
-                    .par_chunks(tsfuzzy::sim::LANES)
-                    .flat_map_iter(|group| run_group(sweep, group))
-                    .collect()
+                run_chunk_in_lockstep(sweep, &chunk)
             } else {
                 chunk
                     .par_iter()

@@ -43,10 +43,11 @@
 // lane and component loops index several arrays in step
 #![allow(clippy::needless_range_loop)]
 
+// the vector types: private to the batch, whose step checks the CPU
+#[path = "simd.rs"]
+mod simd;
+
 use super::run::Recorder;
-#[cfg(target_arch = "x86_64")]
-use super::simd::{Avx2, Avx512};
-use super::simd::{Plain, Row, Simd};
 use super::ClosedLoop;
 use crate::error::RunError;
 use crate::output::{NullSink, RowSink};
@@ -54,11 +55,22 @@ use crate::plant::{Builtin, FlexibleJointLanes, Plant};
 use crate::scenario::ControlMode;
 use crate::setup::Setup;
 use crate::summary::Summary;
+#[cfg(target_arch = "x86_64")]
+use simd::{Avx2, Avx512};
+use simd::{Plain, Row, Simd};
 use tsfuzzy_core::control::Law;
 use tsfuzzy_core::deadzone::Inverse;
 
+/// How often the batches took their NaN branches (for the tests).
+#[cfg(test)]
+pub(super) static NAN_PREMISE_STAGES: core::sync::atomic::AtomicUsize =
+    core::sync::atomic::AtomicUsize::new(0);
+#[cfg(test)]
+pub(super) static NAN_NUMERATORS: core::sync::atomic::AtomicUsize =
+    core::sync::atomic::AtomicUsize::new(0);
+
 /// How many runs one batch advances at once.
-pub const LANES: usize = super::simd::W;
+pub const LANES: usize = simd::W;
 
 /// One number per lane.
 type V = Row;
@@ -101,7 +113,7 @@ pub fn run_batch_into(
                 None => super::run(setup, &mut NullSink),
             })
             .collect(),
-        isa => run_batch_on(setups, sinks, isa),
+        isa => run_batch_on(setups, sinks, isa, isa.min_runs()),
     }
 }
 
@@ -111,6 +123,7 @@ pub(super) fn run_batch_on(
     setups: &[&Setup],
     sinks: &mut [&mut dyn RowSink],
     isa: Isa,
+    min_runs: usize,
 ) -> Vec<Result<Summary, RunError>> {
     let mut out: Vec<Option<Result<Summary, RunError>>> = setups.iter().map(|_| None).collect();
     let mut null = NullSink;
@@ -132,7 +145,18 @@ pub(super) fn run_batch_on(
         }
     }
     for (_, members) in groups {
-        Batch::run(setups, &members, sinks, &mut out, isa);
+        if members.len() >= min_runs {
+            Batch::run(setups, &members, sinks, &mut out, isa);
+            continue;
+        }
+        // too few to fill a batch: one by one is faster
+        for i in members {
+            let sink: &mut dyn RowSink = match sinks.get_mut(i) {
+                Some(s) => &mut **s,
+                None => &mut null,
+            };
+            out[i] = Some(super::run(setups[i], sink));
+        }
     }
     out.into_iter()
         .map(|r| {
@@ -145,7 +169,7 @@ pub(super) fn run_batch_on(
 
 /// What the lanes of one batch must share: the premises, the inverse's
 /// kind and whether the estimates adapt (the rest is per lane).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub(super) struct Shape {
     premises: [usize; NP],
     smooth: bool,
@@ -153,13 +177,29 @@ pub(super) struct Shape {
     physical: bool,
 }
 
-/// Whether [`run_batch`] advances `setup`'s run in lockstep with others of
-/// its structure (else it runs on its own, as [`super::run`]): the paper's
-/// structure (the flexible joint in either coordinates, two premises of
-/// three triangular sets, the paper's law, continuous control, regulation,
-/// none of the uncertain-world features), whatever its numbers.
+/// The structure [`run_batch`] advances in lockstep, of a run that has one
+/// ([`runs_in_lockstep`]): runs with equal keys can share a batch. A sweep
+/// groups its runs by it before it hands them to [`run_batch`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LockstepKey(Shape);
+
+/// `setup`'s [`LockstepKey`], if [`runs_in_lockstep`].
+pub fn lockstep_key(setup: &Setup) -> Option<LockstepKey> {
+    if Isa::detect() == Isa::Plain {
+        return None;
+    }
+    shape_of(setup).map(LockstepKey)
+}
+
+/// Whether [`run_batch`] can advance `setup`'s run in lockstep with others
+/// of its structure (else it runs on its own, as [`super::run`]): the
+/// paper's structure (the flexible joint in either coordinates, two
+/// premises of three triangular sets, the paper's law, continuous control,
+/// regulation, none of the uncertain-world features), whatever its numbers,
+/// on a CPU with AVX2 or AVX-512. It does when the batch holds at least
+/// four runs of that structure (six with AVX2); fewer are faster one by one.
 pub fn runs_in_lockstep(setup: &Setup) -> bool {
-    shape_of(setup).is_some() && Isa::detect() != Isa::Plain
+    lockstep_key(setup).is_some()
 }
 
 /// The batch's [`Shape`] of `setup`, if the batch covers it.
@@ -343,6 +383,11 @@ impl<'s> Batch<'s> {
                 Some(s) => &mut **s,
                 None => &mut null,
             };
+            if shape_of(setup) != Some(self.shape) {
+                // not the batch's structure: on its own (nothing written yet)
+                out[index] = Some(super::run(setup, sink));
+                continue;
+            }
             let started = ClosedLoop::with_kernel(setup, true).and_then(|mut cl| {
                 let mut rec = Recorder::new(setup, sink)?;
                 let diverged = cl.first_bad_component();
@@ -354,8 +399,10 @@ impl<'s> Batch<'s> {
                 Ok((cl, rec, diverged, true)) => out[index] = Some(rec.finish(&cl, diverged, sink)),
                 Ok((cl, rec, _, false)) => {
                     if !self.load(lane, setup, &cl) {
-                        // not the batch's shape after all: on its own
-                        out[index] = Some(super::run(setup, sink));
+                        // unreachable: its structure was checked above
+                        out[index] = Some(Err(RunError::Core(tsfuzzy_core::CoreError::Value {
+                            what: "a run of the batch's structure did not load into a lane",
+                        })));
                         continue;
                     }
                     self.end[lane] = rec.steps();
@@ -520,13 +567,14 @@ impl<'s> Batch<'s> {
     fn step(&mut self) {
         match self.isa {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: `Isa::detect` chose `Avx512` only where the CPU has
-            // AVX-512F, DQ and VL, the features `step_avx512` is compiled for.
-            Isa::Avx512 => unsafe { step_avx512(self) },
+            // SAFETY: the CPU has AVX-512F, DQ and VL (checked here: the
+            // test is a cached load), the features `step_avx512` is
+            // compiled for.
+            Isa::Avx512 if has_avx512() => unsafe { step_avx512(self) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above, for AVX2 and `step_avx2`.
-            Isa::Avx2 => unsafe { step_avx2(self) },
-            Isa::Plain => step_body::<Plain>(self),
+            Isa::Avx2 if std::is_x86_feature_detected!("avx2") => unsafe { step_avx2(self) },
+            _ => step_body::<Plain>(self),
         }
     }
 }
@@ -543,6 +591,21 @@ pub(super) enum Isa {
 }
 
 impl Isa {
+    /// The fewest runs of one structure for which a batch is faster than
+    /// running them one by one: a batch costs the same with one lane used
+    /// or eight. Sixteen paper runs take 18 ms in lockstep with AVX-512
+    /// and 28 ms with AVX2 against 44 ms one by one, so a batch pays from
+    /// about 3.3 (AVX-512) and 5.2 (AVX2) runs.
+    fn min_runs(self) -> usize {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => 4,
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => 6,
+            Isa::Plain => usize::MAX,
+        }
+    }
+
     /// Every instruction set this CPU can run the batch with.
     #[cfg(test)]
     pub(super) fn available() -> Vec<Isa> {
@@ -563,10 +626,7 @@ impl Isa {
     pub(super) fn detect() -> Isa {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::is_x86_feature_detected!("avx512f")
-                && std::is_x86_feature_detected!("avx512dq")
-                && std::is_x86_feature_detected!("avx512vl")
-            {
+            if has_avx512() {
                 return Isa::Avx512;
             }
             if std::is_x86_feature_detected!("avx2") {
@@ -575,6 +635,14 @@ impl Isa {
         }
         Isa::Plain
     }
+}
+
+/// Whether the CPU has the AVX-512 features `step_avx512` is compiled for.
+#[cfg(target_arch = "x86_64")]
+fn has_avx512() -> bool {
+    std::is_x86_feature_detected!("avx512f")
+        && std::is_x86_feature_detected!("avx512dq")
+        && std::is_x86_feature_detected!("avx512vl")
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -859,6 +927,8 @@ fn law_sums<S: Simd>(p: &Params, z: &[S; N], m: S, rules: &[RuleTerms<S>]) -> (S
         let mut d = S::select(num.eq(zero), zero, num.neg());
         let nan = num.ne(num);
         if S::any(nan) {
+            #[cfg(test)]
+            NAN_NUMERATORS.fetch_add(1, core::sync::atomic::Ordering::Relaxed);
             let mut own = zero;
             for j in 0..N {
                 own = own.add(a[j].sub(S::load(&p.a_d[j])).mul(z[j]));
@@ -900,6 +970,8 @@ fn rhs<S: Simd, O: Put<S>>(p: &Params, shape: &Shape, ys: &[Row; DIM], out: &mut
     let mut h = [zero; R];
     let (v, corr, bsum);
     if S::any(sum.ne(sum)) {
+        #[cfg(test)]
+        NAN_PREMISE_STAGES.fetch_add(1, core::sync::atomic::Ordering::Relaxed);
         // a NaN premise: every rule's product and quotient
         let mut sum = zero;
         for (i, h) in h.iter_mut().enumerate() {

@@ -3,7 +3,7 @@
 //! batch's structure (differing in parameters, initial states, step sizes
 //! and lengths, one diverging) and runs it leaves to the scalar loop.
 
-use super::lanes::{run_batch_on, Isa};
+use super::lanes::{run_batch_on, Isa, NAN_NUMERATORS, NAN_PREMISE_STAGES};
 use super::{run, runs_in_lockstep};
 use crate::output::{MemorySink, RowSink};
 use crate::{Scenario, Setup};
@@ -54,6 +54,14 @@ fn batched_runs_equal_the_scalar_runs() {
     // quotient), and NaN law sums from the start
     scenarios.push(scenario(paper, "estimator = { gamma_a = 1e7, gamma_b = 1e7, b_hat0 = 1.9, b_min = 0.0051, zhat0 = [1.0, 1.0, 1.0, 0.0] }\nsimulation = { duration = 10.0, step = 0.001, divergence_limit = 1e300 }"));
     scenarios.push(scenario(paper, "estimator = { a_hat0 = [[1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0], [1e308, -1e308, 0.0, 0.0]], b_hat0 = 1.9, gamma_a = 75.5, gamma_b = 1000.5, b_min = 0.0051, zhat0 = [1.0, 1.0, 1.0, 0.0] }\nsimulation = { duration = 1.0, step = 0.001, divergence_limit = 1.7e308 }\nplant = { model = \"flexible-joint\", coordinates = \"normal-form\", params = { MgL = 5.0, I = 1.0, J = 1.0, k = 40.0 }, z0 = [2.0, 2.0, 0.0, 0.0] }"));
+    // a plant whose a(z) is inf - inf in the first stage (z2^2 and z3
+    // overflow), on premises z3, z4: z4 is NaN in the second stage (a NaN
+    // premise: every rule's quotient; the estimator's s is NaN then too, so
+    // every derivative is NaN either way)
+    scenarios.push(scenario(paper, "simulation = { duration = 1.0, step = 0.001, divergence_limit = 1.7e308 }\nplant = { model = \"flexible-joint\", coordinates = \"normal-form\", params = { MgL = 5.0, I = 1.0, J = 1.0, k = 40.0 }, z0 = [0.5, 1e200, 1e307, 0.0] }\nfuzzy = { premises = [3, 4], peaks = [[-3.0, 0.0, 3.0], [-3.0, 0.0, 3.0]] }"));
+    // a gain of -0 (the scalar run takes the general path: the fast path's
+    // idle-rule zero would carry the wrong sign)
+    scenarios.push(scenario(paper, "estimator = { gamma_a = -0.0, gamma_b = 1000.5, b_hat0 = 1.9, b_min = 0.0051, zhat0 = [1.0, 1.0, 1.0, 0.0] }\nsimulation = { duration = 1.0, step = 0.001 }"));
     // more runs of the first structure than lanes: lanes take new runs
     for br in [0.55, 0.6, 0.7] {
         scenarios.push(scenario(
@@ -73,18 +81,31 @@ fn batched_runs_equal_the_scalar_runs() {
     let setups: Vec<Setup> = scenarios.iter().map(|s| Setup::new(s).unwrap()).collect();
     let refs: Vec<&Setup> = setups.iter().collect();
     let isas = Isa::available();
+    let nan = |c: &std::sync::atomic::AtomicUsize| c.load(std::sync::atomic::Ordering::Relaxed);
+    let before = (nan(&NAN_PREMISE_STAGES), nan(&NAN_NUMERATORS));
     for &isa in &isas {
         compare_with_scalar(&setups, isa);
     }
+    // the NaN branches were taken (on every instruction set)
+    assert!(
+        nan(&NAN_PREMISE_STAGES) >= before.0 + isas.len(),
+        "no NaN premise"
+    );
+    assert!(
+        nan(&NAN_NUMERATORS) >= before.1 + isas.len(),
+        "no NaN numerator"
+    );
     // and the batch did run them: all but the last two share its structure
     let shared = refs
         .iter()
         .filter(|s| super::lanes::shape_of(s).is_some())
         .count();
     assert_eq!(shared, refs.len() - 2);
-    // on x86-64 at least the AVX2 lanes are tested (this machine has AVX-512)
-    #[cfg(target_arch = "x86_64")]
-    assert!(isas.contains(&Isa::Avx2), "{isas:?}");
+    // tsfuzzy_core::dot's sum starts from -0, as the estimator's last row
+    // here does
+    let dot: f64 = tsfuzzy_core::dot(&[-1.0], &[0.0]);
+    assert!(dot == 0.0 && dot.is_sign_negative());
+    assert!(isas.contains(&Isa::detect()), "{isas:?}");
     let lockstep = refs.iter().filter(|s| runs_in_lockstep(s)).count();
     assert_eq!(lockstep, if isas.len() > 1 { shared } else { 0 });
 }
@@ -95,8 +116,8 @@ fn compare_with_scalar(setups: &[Setup], isa: Isa) {
     let refs: Vec<&Setup> = setups.iter().collect();
     let mut ours: Vec<MemorySink> = setups.iter().map(|_| MemorySink::default()).collect();
     let mut sinks: Vec<&mut dyn RowSink> = ours.iter_mut().map(|s| s as &mut dyn RowSink).collect();
-    let batched = run_batch_on(&refs, &mut sinks, isa);
-    let summaries_only = run_batch_on(&refs, &mut [], isa);
+    let batched = run_batch_on(&refs, &mut sinks, isa, 1);
+    let summaries_only = run_batch_on(&refs, &mut [], isa, 1);
     let mut diverged = 0;
     for (i, setup) in setups.iter().enumerate() {
         let mut theirs = MemorySink::default();

@@ -12,9 +12,8 @@ mod lanes;
 #[cfg(test)]
 mod lanes_tests;
 mod run;
-mod simd;
 
-pub use lanes::{run_batch, run_batch_into, runs_in_lockstep, LANES};
+pub use lanes::{lockstep_key, run_batch, run_batch_into, runs_in_lockstep, LockstepKey, LANES};
 pub use run::{run, run_cancellable, run_with_progress, PROGRESS_EVERY};
 
 use crate::controller_data::ControllerData;

@@ -1,6 +1,7 @@
-//! Eight `f64` lanes as one value, for the batched runs (`lanes.rs`): the
-//! [`Simd`] trait and its two implementations, [`Plain`] (an array, any
-//! CPU) and, on x86-64, [`Avx512`] (one 512-bit register).
+//! Eight `f64` lanes as one value, for the batched runs (`lanes.rs`, whose
+//! private module this is): the [`Simd`] trait and its implementations,
+//! [`Plain`] (an array, any CPU) and, on x86-64, [`Avx512`] (one 512-bit
+//! register) and [`Avx2`] (two 256-bit ones).
 //!
 //! Every operation is the IEEE operation of each lane on its own, so both
 //! give the numbers of the scalar code bit for bit: `+ - * /` round as the
@@ -10,9 +11,17 @@
 //! `lanes_tests.rs` runs the batches with each implementation against the
 //! scalar runs.
 //!
-//! This is the crate's only `unsafe` code: loading and storing a
-//! [`Avx512`] value from and to an `[f64; 8]`, and calling the functions
-//! compiled for AVX-512 after the CPU was checked for it.
+//! With the dispatch in `lanes.rs` this is the crate's only `unsafe` code:
+//! the intrinsics, and loading and storing a row. The vector types are
+//! private to `lanes.rs`, which makes their values only inside its step
+//! compiled for their instruction set, called only after the CPU was
+//! checked for it (`Batch::step`).
+//!
+//! NaN payloads: where two different NaNs meet in one operation, which one
+//! survives follows the operand order the compiler chose, in the scalar code
+//! and here alike; the tests compare the bits of every number, NaNs
+//! included, and pass with this compiler. Printed results (`NaN`) do not
+//! depend on it.
 
 // lane and component loops index several arrays in step
 #![allow(clippy::needless_range_loop)]
@@ -200,16 +209,17 @@ mod avx512 {
     use core::arch::x86_64::*;
 
     /// The lanes in one AVX-512 register. Only values made inside a function
-    /// compiled with AVX-512F and DQ (`#[target_feature]`), on a CPU checked
-    /// for them, may use it: `lanes.rs` calls such a function only after
-    /// `is_x86_feature_detected!`.
+    /// compiled with AVX-512F, DQ and VL (`#[target_feature]`), on a CPU
+    /// checked for them, may use it: `lanes.rs` calls such a function only
+    /// after `is_x86_feature_detected!`.
     #[derive(Clone, Copy, Debug)]
-    pub(in crate::sim) struct Avx512(__m512d);
+    pub(in crate::sim::lanes) struct Avx512(__m512d);
 
     // SAFETY (every `unsafe` below): an `Avx512` value exists only inside
     // the batch's step compiled for AVX-512 (`lanes.rs`, `step_avx512`),
-    // which runs only where `is_x86_feature_detected!` found AVX-512F and
-    // DQ; the operations are inlined into it, and the intrinsics with them.
+    // which runs only where `is_x86_feature_detected!` found AVX-512F, DQ
+    // and VL; the operations are inlined into it, and the intrinsics with
+    // them.
     impl Simd for Avx512 {
         type Mask = __mmask8;
         #[inline(always)]
@@ -321,11 +331,11 @@ mod avx2 {
     /// for it, may use it: `lanes.rs` calls such a function only after
     /// `is_x86_feature_detected!`.
     #[derive(Clone, Copy, Debug)]
-    pub(in crate::sim) struct Avx2(__m256d, __m256d);
+    pub(in crate::sim::lanes) struct Avx2(__m256d, __m256d);
 
     /// A condition per lane: all ones or all zeros, as the comparisons give.
     #[derive(Clone, Copy, Debug)]
-    pub(in crate::sim) struct Mask(__m256d, __m256d);
+    pub(in crate::sim::lanes) struct Mask(__m256d, __m256d);
 
     const _: () = assert!(W == 8);
 
