@@ -132,7 +132,7 @@ impl Coefficients {
 }
 
 /// The plant's equations for `L` runs side by side (one number per lane),
-/// for the batched runs of `sim/lanes.rs`: the same operations in the same
+/// for the batched runs of `sim/lanes/`: the same operations in the same
 /// order as [`Coefficients`]' scalar methods, lane by lane (the batched
 /// runs' tests compare them number for number).
 #[derive(Clone, Copy, Debug)]

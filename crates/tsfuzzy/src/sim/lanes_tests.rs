@@ -1,4 +1,4 @@
-//! The batched runs (`lanes.rs`) against the scalar ones: every row and
+//! The batched runs (`lanes/`) against the scalar ones: every row and
 //! every summary equal, bit for bit, for a mix of runs that share the
 //! batch's structure (differing in parameters, initial states, step sizes
 //! and lengths, one diverging) and runs it leaves to the scalar loop.

@@ -91,7 +91,7 @@ pub fn run_cancellable(
 /// What a run records along the way (scheme §8): rows to the sink at step
 /// 0, every `record_every`-th step, the last step and a divergence, and the
 /// metrics of the summary. [`run_cancellable`] and the batched runs of
-/// `sim/lanes.rs` share it, so both record alike.
+/// `sim/lanes/` share it, so both record alike.
 pub(crate) struct Recorder {
     start: Instant,
     tracking: bool,

@@ -1,4 +1,4 @@
-//! Eight `f64` lanes as one value, for the batched runs (`lanes.rs`, whose
+//! Eight `f64` lanes as one value, for the batched runs (`sim/lanes/`, whose
 //! private module this is): the [`Simd`] trait and its implementations,
 //! [`Plain`] (an array, any CPU) and, on x86-64, [`Avx512`] (one 512-bit
 //! register) and [`Avx2`] (two 256-bit ones).
@@ -11,9 +11,9 @@
 //! `lanes_tests.rs` runs the batches with each implementation against the
 //! scalar runs.
 //!
-//! With the dispatch in `lanes.rs` this is the crate's only `unsafe` code:
+//! With the dispatch in `isa.rs` this is the crate's only `unsafe` code:
 //! the intrinsics, and loading and storing a row. The vector types are
-//! private to `lanes.rs`, which makes their values only inside its step
+//! private to `sim/lanes/`, which makes their values only inside its step
 //! compiled for their instruction set, called only after the CPU was
 //! checked for it (`Batch::step`).
 //!
@@ -210,13 +210,13 @@ mod avx512 {
 
     /// The lanes in one AVX-512 register. Only values made inside a function
     /// compiled with AVX-512F, DQ and VL (`#[target_feature]`), on a CPU
-    /// checked for them, may use it: `lanes.rs` calls such a function only
+    /// checked for them, may use it: `lanes/isa.rs` calls such a function only
     /// after `is_x86_feature_detected!`.
     #[derive(Clone, Copy, Debug)]
     pub(in crate::sim::lanes) struct Avx512(__m512d);
 
     // SAFETY (every `unsafe` below): an `Avx512` value exists only inside
-    // the batch's step compiled for AVX-512 (`lanes.rs`, `step_avx512`),
+    // the batch's step compiled for AVX-512 (`lanes/isa.rs`, `step_avx512`),
     // which runs only where `is_x86_feature_detected!` found AVX-512F, DQ
     // and VL; the operations are inlined into it, and the intrinsics with
     // them.
@@ -328,7 +328,7 @@ mod avx2 {
 
     /// The lanes in two AVX registers of four. Only values made inside a
     /// function compiled with AVX2 (`#[target_feature]`), on a CPU checked
-    /// for it, may use it: `lanes.rs` calls such a function only after
+    /// for it, may use it: `lanes/isa.rs` calls such a function only after
     /// `is_x86_feature_detected!`.
     #[derive(Clone, Copy, Debug)]
     pub(in crate::sim::lanes) struct Avx2(__m256d, __m256d);
@@ -372,7 +372,7 @@ mod avx2 {
     }
 
     // SAFETY (every `unsafe` below): an `Avx2` value exists only inside the
-    // batch's step compiled for AVX2 (`lanes.rs`, `step_avx2`), which runs
+    // batch's step compiled for AVX2 (`lanes/isa.rs`, `step_avx2`), which runs
     // only where `is_x86_feature_detected!` found AVX2; the operations are
     // inlined into it, and the intrinsics with them.
     impl Simd for Avx2 {

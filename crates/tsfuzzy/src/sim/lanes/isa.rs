@@ -1,0 +1,107 @@
+//! The instruction sets a batch's step is compiled for, and the one
+//! dispatch to them (with `simd.rs`, the crate's only `unsafe` code).
+
+use super::simd::Plain;
+#[cfg(target_arch = "x86_64")]
+use super::simd::{Avx2, Avx512};
+use super::step::step_body;
+use super::Batch;
+
+impl Batch<'_> {
+    /// One RK4 step of every lane (scheme §7), compiled for the widest
+    /// vector instructions this CPU has ([`Isa`]); the numbers are the same
+    /// whichever (no instruction set changes an IEEE result, and none of
+    /// these fuse a multiply and an add unless asked).
+    #[allow(unsafe_code)]
+    pub(super) fn step(&mut self) {
+        match self.isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU has AVX-512F, DQ and VL (checked here: the
+            // test is a cached load), the features `step_avx512` is
+            // compiled for.
+            Isa::Avx512 if has_avx512() => unsafe { step_avx512(self) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as above, for AVX2 and `step_avx2`.
+            Isa::Avx2 if std::is_x86_feature_detected!("avx2") => unsafe { step_avx2(self) },
+            _ => step_body::<Plain>(self),
+        }
+    }
+}
+
+/// The instruction set a batch's step is compiled for, chosen once per
+/// batch from what the CPU reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(in crate::sim) enum Isa {
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    Plain,
+}
+
+impl Isa {
+    /// The fewest runs of one structure for which a batch is faster than
+    /// running them one by one: a batch costs the same with one lane used
+    /// or eight. Sixteen paper runs take 18 ms in lockstep with AVX-512
+    /// and 28 ms with AVX2 against 44 ms one by one, so a batch pays from
+    /// about 3.3 (AVX-512) and 5.2 (AVX2) runs.
+    pub(super) fn min_runs(self) -> usize {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => 4,
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => 6,
+            Isa::Plain => usize::MAX,
+        }
+    }
+
+    /// Every instruction set this CPU can run the batch with.
+    #[cfg(test)]
+    pub(in crate::sim) fn available() -> Vec<Isa> {
+        let mut all = vec![Isa::Plain];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                all.push(Isa::Avx2);
+            }
+            if Isa::detect() == Isa::Avx512 {
+                all.push(Isa::Avx512);
+            }
+        }
+        all
+    }
+
+    /// The widest this CPU has.
+    pub(in crate::sim) fn detect() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if has_avx512() {
+                return Isa::Avx512;
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Plain
+    }
+}
+
+/// Whether the CPU has the AVX-512 features `step_avx512` is compiled for.
+#[cfg(target_arch = "x86_64")]
+fn has_avx512() -> bool {
+    std::is_x86_feature_detected!("avx512f")
+        && std::is_x86_feature_detected!("avx512dq")
+        && std::is_x86_feature_detected!("avx512vl")
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+fn step_avx512(b: &mut Batch<'_>) {
+    step_body::<Avx512>(b)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn step_avx2(b: &mut Batch<'_>) {
+    step_body::<Avx2>(b)
+}
