@@ -105,20 +105,10 @@ fn run_with_steps(steps_duration: f64) -> (u64, i64) {
 #[test]
 fn whole_runs_allocate_the_same_whatever_their_length() {
     // 1e4 and 1e6 steps, CSV rows streamed every 1000 steps
-    let (short_allocs, short_peak) = run_with_steps(10.0);
-    let (long_allocs, long_peak) = run_with_steps(1000.0);
-    assert!(
-        short_allocs > 0 && short_peak > 0,
-        "the counter sees nothing"
-    );
-    assert_eq!(
-        short_allocs, long_allocs,
-        "allocations grew with the step count"
-    );
-    assert_eq!(
-        short_peak, long_peak,
-        "peak memory grew with the step count"
-    );
+    let short = run_with_steps(10.0);
+    assert_flat(short, run_with_steps(1000.0));
+    let short_peak = short.1;
+    assert!(short_peak > 0, "the counter sees nothing");
     assert!(short_peak < 64 * 1024, "set-up took {short_peak} bytes");
 }
 
@@ -163,8 +153,11 @@ fn batched_runs_allocate_the_same_whatever_their_length() {
         drop(results);
         (allocations() - before, peak)
     };
-    let (short_allocs, short_peak) = batch(2.0);
-    let (long_allocs, long_peak) = batch(40.0);
+    assert_flat(batch(2.0), batch(40.0));
+}
+
+/// `(allocations, peak bytes)` of a short and a long run: some, and the same.
+fn assert_flat((short_allocs, short_peak): (u64, i64), (long_allocs, long_peak): (u64, i64)) {
     assert!(short_allocs > 0, "the counter sees nothing");
     assert_eq!(
         short_allocs, long_allocs,

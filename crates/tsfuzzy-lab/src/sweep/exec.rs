@@ -158,9 +158,14 @@ fn run_one(sweep: &Sweep, i: u64, dir: &Path) -> Result<Summary, String> {
     run_one_inner(sweep, i, dir).map_err(|e| one_line(&e))
 }
 
-fn run_one_inner(sweep: &Sweep, i: u64, dir: &Path) -> Result<Summary, String> {
+/// Run `i`'s set-up, or why it has none.
+fn setup_of(sweep: &Sweep, i: u64) -> Result<Setup, String> {
     let scenario = sweep.scenario(i).map_err(|e| e.to_string())?;
-    let setup = Setup::new(&scenario).map_err(|e| e.to_string())?;
+    Setup::new(&scenario).map_err(|e| e.to_string())
+}
+
+fn run_one_inner(sweep: &Sweep, i: u64, dir: &Path) -> Result<Summary, String> {
+    let setup = setup_of(sweep, i)?;
     let keep_dir = dir.join("runs").join(format!("{i:06}"));
     // the sweep owns `runs/`: a run folder left by a killed chunk is replaced
     let opts = crate::RunDirOptions {
@@ -191,10 +196,7 @@ fn run_one_inner(sweep: &Sweep, i: u64, dir: &Path) -> Result<Summary, String> {
 fn run_chunk_in_lockstep(sweep: &Sweep, chunk: &[u64]) -> Vec<(u64, Result<Summary, String>)> {
     let setups: Vec<Result<Setup, String>> = chunk
         .par_iter()
-        .map(|&i| {
-            let scenario = sweep.scenario(i).map_err(|e| one_line(&e.to_string()))?;
-            Setup::new(&scenario).map_err(|e| one_line(&e.to_string()))
-        })
+        .map(|&i| setup_of(sweep, i).map_err(|e| one_line(&e)))
         .collect();
     // positions in `chunk`: by structure (in index order within each),
     // then the rest one per group

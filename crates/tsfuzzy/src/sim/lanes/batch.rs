@@ -1,7 +1,7 @@
 //! A batch's life: lanes filled with runs, stepped, emptied and refilled
 //! ([`Batch::run`]).
 
-use super::{shape_of, Batch, Isa, Params, Slot, DIM, K, LANES, N, NP, R};
+use super::{run_alone, shape_of, sink_at, Batch, Isa, Params, Slot, DIM, K, LANES, N, NP, R};
 use crate::error::RunError;
 use crate::output::{NullSink, RowSink};
 use crate::plant::{Builtin, FlexibleJointLanes};
@@ -73,10 +73,7 @@ impl<'s> Batch<'s> {
                     b.fill(lane, setups, &mut queue, sinks, out);
                     if b.slots[lane].is_none() {
                         // rerun the last run until the others end
-                        for (c, c0) in b.y.iter_mut().zip(&b.y0) {
-                            c[lane] = c0[lane];
-                        }
-                        b.k[lane] = b.k0[lane];
+                        b.restart(lane);
                     }
                 }
             }
@@ -96,16 +93,13 @@ impl<'s> Batch<'s> {
         self.slots[lane] = None;
         for index in queue.by_ref() {
             let setup = setups[index];
-            let mut null = NullSink;
-            let sink: &mut dyn RowSink = match sinks.get_mut(index) {
-                Some(s) => &mut **s,
-                None => &mut null,
-            };
             if shape_of(setup) != Some(self.shape) {
                 // not the batch's structure: on its own (nothing written yet)
-                out[index] = Some(crate::sim::run(setup, sink));
+                out[index] = Some(run_alone(setups, sinks, index));
                 continue;
             }
+            let mut null = NullSink;
+            let sink = sink_at(sinks, index, &mut null);
             let started = ClosedLoop::with_kernel(setup, true).and_then(|mut cl| {
                 let mut rec = Recorder::new(setup, sink)?;
                 let diverged = cl.first_bad_component();
@@ -133,7 +127,8 @@ impl<'s> Batch<'s> {
         }
     }
 
-    /// Loads `setup`'s parameters and `cl`'s state into `lane`.
+    /// Loads `setup`'s parameters and `cl`'s state into `lane` (`setup` of the
+    /// batch's structure: [`Batch::fill`] checked it).
     fn load(&mut self, lane: usize, setup: &'s Setup, cl: &ClosedLoop<'s>) -> bool {
         let Ok(ctrl) = setup.controller() else {
             return false;
@@ -142,7 +137,7 @@ impl<'s> Batch<'s> {
         let Some(Builtin::FlexibleJoint(fj)) = setup.plant().builtin() else {
             return false;
         };
-        if shape_of(setup) != Some(self.shape) || cl.state().len() != DIM {
+        if cl.state().len() != DIM {
             return false;
         }
         let q = &mut self.p;
@@ -207,10 +202,17 @@ impl<'s> Batch<'s> {
         for v in rows {
             v[to] = v[from];
         }
+        (self.k0[to], self.end[to]) = (self.k0[from], self.end[from]);
+        self.restart(to);
+    }
+
+    /// Puts `lane` back at the start of its last run (an empty lane waiting
+    /// for the others to end).
+    fn restart(&mut self, lane: usize) {
         for (c, c0) in self.y.iter_mut().zip(&self.y0) {
-            c[to] = c0[to];
+            c[lane] = c0[lane];
         }
-        (self.k[to], self.k0[to], self.end[to]) = (self.k0[from], self.k0[from], self.end[from]);
+        self.k[lane] = self.k0[lane];
     }
 
     /// After a step: the lane's divergence check and, at the recorded
@@ -227,10 +229,7 @@ impl<'s> Batch<'s> {
         let Some(slot) = self.slots[lane].as_mut() else {
             // an empty lane: rerun from the start when it ends or diverges
             if self.bad[lane] || k >= self.end[lane] {
-                for (c, c0) in self.y.iter_mut().zip(&self.y0) {
-                    c[lane] = c0[lane];
-                }
-                self.k[lane] = self.k0[lane];
+                self.restart(lane);
             }
             return false;
         };
@@ -256,10 +255,7 @@ impl<'s> Batch<'s> {
         }
         slot.cl.k = k;
         let mut null = NullSink;
-        let sink: &mut dyn RowSink = match sinks.get_mut(slot.index) {
-            Some(s) => &mut **s,
-            None => &mut null,
-        };
+        let sink = sink_at(sinks, slot.index, &mut null);
         match slot.rec.observe(&mut slot.cl, diverged, sink) {
             Ok(false) => false,
             Ok(true) => {

@@ -93,9 +93,7 @@ const IB: usize = IA + R * N;
 /// lockstep, [`LANES`] at a time, the others one by one. The results are
 /// in the order of `setups`.
 pub fn run_batch(setups: &[&Setup]) -> Vec<Result<Summary, RunError>> {
-    let mut sinks: Vec<NullSink> = setups.iter().map(|_| NullSink).collect();
-    let mut refs: Vec<&mut dyn RowSink> = sinks.iter_mut().map(|s| s as &mut dyn RowSink).collect();
-    run_batch_into(setups, &mut refs)
+    run_batch_into(setups, &mut [])
 }
 
 /// [`run_batch`] with each run's rows streamed to its own sink
@@ -106,13 +104,8 @@ pub fn run_batch_into(
 ) -> Vec<Result<Summary, RunError>> {
     match Isa::detect() {
         // the plain lanes are slower than the scalar fast path: one by one
-        Isa::Plain => setups
-            .iter()
-            .enumerate()
-            .map(|(i, setup)| match sinks.get_mut(i) {
-                Some(sink) => super::run(setup, &mut **sink),
-                None => super::run(setup, &mut NullSink),
-            })
+        Isa::Plain => (0..setups.len())
+            .map(|i| run_alone(setups, sinks, i))
             .collect(),
         isa => run_batch_on(setups, sinks, isa, isa.min_runs()),
     }
@@ -127,7 +120,6 @@ pub(super) fn run_batch_on(
     min_runs: usize,
 ) -> Vec<Result<Summary, RunError>> {
     let mut out: Vec<Option<Result<Summary, RunError>>> = setups.iter().map(|_| None).collect();
-    let mut null = NullSink;
     // the batched runs by structure, in order; the others on their own
     let mut groups: Vec<(Shape, Vec<usize>)> = Vec::new();
     for (i, setup) in setups.iter().enumerate() {
@@ -136,13 +128,7 @@ pub(super) fn run_batch_on(
                 Some((_, members)) => members.push(i),
                 None => groups.push((key, vec![i])),
             },
-            None => {
-                let sink: &mut dyn RowSink = match sinks.get_mut(i) {
-                    Some(s) => &mut **s,
-                    None => &mut null,
-                };
-                out[i] = Some(super::run(setup, sink));
-            }
+            None => out[i] = Some(run_alone(setups, sinks, i)),
         }
     }
     for (_, members) in groups {
@@ -152,11 +138,7 @@ pub(super) fn run_batch_on(
         }
         // too few to fill a batch: one by one is faster
         for i in members {
-            let sink: &mut dyn RowSink = match sinks.get_mut(i) {
-                Some(s) => &mut **s,
-                None => &mut null,
-            };
-            out[i] = Some(super::run(setups[i], sink));
+            out[i] = Some(run_alone(setups, sinks, i));
         }
     }
     out.into_iter()
@@ -166,6 +148,28 @@ pub(super) fn run_batch_on(
             })))
         })
         .collect()
+}
+
+/// `sinks[i]`, or `null` for a run past the end of `sinks` (one without a
+/// sink of its own).
+fn sink_at<'a>(
+    sinks: &'a mut [&mut dyn RowSink],
+    i: usize,
+    null: &'a mut NullSink,
+) -> &'a mut dyn RowSink {
+    match sinks.get_mut(i) {
+        Some(s) => &mut **s,
+        None => null,
+    }
+}
+
+/// `setups[i]` run on its own ([`super::run`]) into its sink.
+fn run_alone(
+    setups: &[&Setup],
+    sinks: &mut [&mut dyn RowSink],
+    i: usize,
+) -> Result<Summary, RunError> {
+    super::run(setups[i], sink_at(sinks, i, &mut NullSink))
 }
 
 /// What the lanes of one batch must share: the premises, the inverse's
