@@ -69,6 +69,11 @@ impl<'w, T: Real> Rk4<'w, T> {
 
     /// One step of size `h` from `(t, y)`; `f(t, y, dy)` writes `y'`.
     /// `y` must have `dim` numbers (extra ones are left alone).
+    ///
+    /// Always inlined, so that a caller compiled for wider vector
+    /// instructions (the simulator's fast path) gets its stage sums
+    /// compiled for them too; `f` stays a call of its own.
+    #[inline(always)]
     pub fn step<F: FnMut(T, &[T], &mut [T])>(&mut self, f: &mut F, t: T, h: T, y: &mut [T]) {
         let half = T::lit(0.5) * h;
         f(t, y, self.k1);
@@ -84,7 +89,7 @@ impl<'w, T: Real> Rk4<'w, T> {
 
 /// `out = y + a k`. The slices are arguments, so the optimizer knows they
 /// do not overlap and needs no run-time overlap check before vectorizing.
-#[inline]
+#[inline(always)]
 fn stage<T: Real>(out: &mut [T], y: &[T], a: T, k: &[T]) {
     for ((s, yi), ki) in out.iter_mut().zip(y).zip(k) {
         *s = *yi + a * *ki;
@@ -92,7 +97,7 @@ fn stage<T: Real>(out: &mut [T], y: &[T], a: T, k: &[T]) {
 }
 
 /// `y += sixth (k1 + 2 k2 + 2 k3 + k4)`, in that order.
-#[inline]
+#[inline(always)]
 fn combine<T: Real>(y: &mut [T], sixth: T, [k1, k2, k3, k4]: [&[T]; 4]) {
     let two = T::lit(2.0);
     let ks = k1.iter().zip(k2).zip(k3).zip(k4);

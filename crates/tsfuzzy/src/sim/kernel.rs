@@ -34,7 +34,6 @@ use tsfuzzy_core::control::{tracking_term, Law};
 use tsfuzzy_core::deadzone::{DeadZone, Inverse};
 use tsfuzzy_core::estimator::{adaptation_signal, project};
 use tsfuzzy_core::membership::{triangular_partition, Shape};
-use tsfuzzy_core::rk4::Rk4;
 use tsfuzzy_core::{dot, Controller, RuleBase};
 
 /// At most this many premises take the kernel (the core's sparse limit).
@@ -43,6 +42,13 @@ const MAX_PREMISES: usize = 4;
 const MAX_LIVE: usize = 1 << MAX_PREMISES;
 /// At most this many states take the kernel ([`select_plant`]).
 const MAX_N: usize = 6;
+
+#[cfg(test)]
+thread_local! {
+    /// How often this thread's kernels handed the weights to the general
+    /// code (a NaN premise): the tests check that the branch runs.
+    pub(super) static GENERAL_WEIGHTS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+}
 
 /// One RK4 step of the fast path: `y` from `t` to `t + step`, with the
 /// held command `held` of sampled control (`None`: continuous).
@@ -60,6 +66,11 @@ pub(super) trait Step {
         yd: Option<&[f64]>,
         h: &mut [f64],
     ) -> Option<(f64, f64)>;
+
+    /// Whether [`Step::advance`] is compiled with AVX2 where the CPU has
+    /// it (the default; the tests compare both).
+    #[cfg(test)]
+    fn set_wide(&mut self, on: bool);
 }
 
 /// The fast path for `setup`, if its structure is one the kernel covers.
@@ -106,9 +117,10 @@ fn select_plant<'s>(setup: &'s Setup, ctrl: &Controller<'s>) -> Option<Box<dyn S
 /// Up to this many rules take the kernel.
 const MAX_RULES: usize = 64;
 
-/// The kernel for `N` states: nine rules (two premises of three sets, the
-/// paper's and the most common layout) with a constant rule count, any
-/// other count up to [`MAX_RULES`] with a variable one.
+/// The kernel for `N` states: nine rules on two premises (three sets
+/// each, the paper's and the most common layout) with a constant rule
+/// count and written-out weights, any other layout up to [`MAX_RULES`]
+/// rules with a variable count.
 fn sized<'s, P: Plant + ?Sized, const N: usize>(
     plant: &'s P,
     setup: &'s Setup,
@@ -122,10 +134,11 @@ fn sized<'s, P: Plant + ?Sized, const N: usize>(
         let k = Kernel::<P, N, R, EXACT>::new(plant, setup, ctrl)?;
         Some(Box::new(k))
     }
-    match ctrl.rules() {
-        9 => boxed::<P, N, 9, true>(plant, setup, ctrl),
-        _ => boxed::<P, N, MAX_RULES, false>(plant, setup, ctrl),
-    }
+    let exact = match (ctrl.rules(), setup.premises().len()) {
+        (9, 2) => boxed::<P, N, 9, true>(plant, setup, ctrl),
+        _ => None,
+    };
+    exact.or_else(|| boxed::<P, N, MAX_RULES, false>(plant, setup, ctrl))
 }
 
 /// `v` (length `r <= R`) in an array of `R`, the rest 0.
@@ -147,12 +160,13 @@ struct Weights<const R: usize> {
 }
 
 impl<const R: usize> Weights<R> {
-    /// Sets every `h_i` of the last call back to 0.
+    /// Sets every `h_i` of the last call back to 0. `fixed`: the live
+    /// count when it is a constant of the kernel ([`Kernel::fixed_live`]).
     #[inline(always)]
-    fn clear(&mut self) {
+    fn clear(&mut self, fixed: Option<usize>) {
         match self.nlive {
             Some(k) => {
-                for &i in &self.live[..k] {
+                for &i in &self.live[..fixed.unwrap_or(k).min(MAX_LIVE)] {
                     if let Some(hi) = self.h.get_mut(i) {
                         *hi = 0.0;
                     }
@@ -162,12 +176,13 @@ impl<const R: usize> Weights<R> {
         }
     }
 
-    /// Calls `f(i, h_i)` for every rule that may fire, in rule order.
+    /// Calls `f(i, h_i)` for every rule that may fire, in rule order
+    /// (`fixed` as in [`Weights::clear`]).
     #[inline(always)]
-    fn for_live(&self, mut f: impl FnMut(usize, f64)) {
+    fn for_live(&self, fixed: Option<usize>, mut f: impl FnMut(usize, f64)) {
         match self.nlive {
             Some(k) => {
-                for &i in &self.live[..k] {
+                for &i in &self.live[..fixed.unwrap_or(k).min(MAX_LIVE)] {
                     f(i, self.h.get(i).copied().unwrap_or(0.0));
                 }
             }
@@ -182,7 +197,9 @@ impl<const R: usize> Weights<R> {
 
 /// The fast right-hand side for plant type `P`, state dimension `N` and
 /// at most `R` rules; with `EXACT`, exactly `R` rules (the loops over the
-/// rules then have a constant trip count and unroll).
+/// rules then have a constant trip count and unroll). `EXACT` with `R = 9`
+/// is the paper's layout, two premises of three sets each ([`sized`]):
+/// its weights are written out for it ([`Kernel::weights_3x3`]).
 struct Kernel<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> {
     plant: &'s P,
     nx: usize,
@@ -213,6 +230,10 @@ struct Kernel<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT
     w: Weights<R>,
     /// The reference, if the output tracks one.
     reference: Option<&'s Reference>,
+    /// `EXACT`: the two premises' peaks.
+    grid: [[f64; 3]; 2],
+    /// The RK4 step with AVX2 where the CPU has it (`lanes::wide`).
+    wide: bool,
 }
 
 impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
@@ -266,6 +287,8 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
                 nlive: None,
             },
             reference: setup.reference(),
+            grid: [[0.0; 3]; 2],
+            wide: true,
         };
         let mut start = 0;
         for q in 0..np {
@@ -281,6 +304,17 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             *o = (0..np)
                 .map(|q| ((combo >> (np - 1 - q)) & 1) * k.stride[q])
                 .sum();
+        }
+        if EXACT {
+            // nine rules: two premises of three sets (nine sets on one
+            // premise take the variable-count kernel, [`sized`])
+            let (Some(g0), Some(g1)) = (k.peaks.first_chunk(), k.peaks.last_chunk()) else {
+                return None;
+            };
+            if R != 9 || np != 2 || k.count[..2] != [3, 3] || k.peaks.len() != 6 {
+                return None;
+            }
+            k.grid = [*g0, *g1];
         }
         let consistent = start == k.peaks.len()
             && setup.layout().len() == N + r * N + r
@@ -303,11 +337,75 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     /// with the live rules kept in `self.w`.
     #[inline(always)]
     fn weights(&mut self, z: &[f64; N]) {
+        if EXACT {
+            return self.weights_3x3(z);
+        }
         match self.np {
             1 => self.weights_np::<1>(z),
             2 => self.weights_np::<2>(z),
             3 => self.weights_np::<3>(z),
             _ => self.weights_np::<MAX_PREMISES>(z),
+        }
+    }
+
+    /// The live rule count when it is a constant of the kernel: four
+    /// with the paper's layout (`EXACT`), whenever the live set is used.
+    #[inline(always)]
+    fn fixed_live(&self) -> Option<usize> {
+        EXACT.then_some(4)
+    }
+
+    /// [`Kernel::weights`] for the paper's layout, two premises of three
+    /// sets (nine rules, `EXACT`): [`Kernel::weights_np`] for `NP = 2`
+    /// written out, the same operations in the same order. Premise `p`'s
+    /// interval is `[c_j, c_{j+1})` with `j = (c_1 <= v)`; the live rules
+    /// are `base + {0, 1, 3, 4}` with `base = 3 j_0 + j_1`, their weights
+    /// `lo lo, lo hi, hi lo, hi hi`, summed from `+0` in that order.
+    #[inline(always)]
+    fn weights_3x3(&mut self, z: &[f64; N]) {
+        let mut lo = [0usize; 2];
+        let mut g = [[0.0; 2]; 2];
+        for p in 0..2 {
+            let v = z.get(self.premise[p]).copied().unwrap_or(f64::NAN);
+            if v.is_nan() {
+                return self.general(z);
+            }
+            let part = &self.grid[p];
+            let j = (part[1] <= v) as usize;
+            lo[p] = j;
+            g[p] = [
+                triangular_partition(part, j, v),
+                triangular_partition(part, j + 1, v),
+            ];
+        }
+        self.w.clear(self.fixed_live());
+        let base = lo[0] * 3 + lo[1];
+        let live = [base, base + 1, base + 3, base + 4];
+        let prods = [
+            g[0][0] * g[1][0],
+            g[0][0] * g[1][1],
+            g[0][1] * g[1][0],
+            g[0][1] * g[1][1],
+        ];
+        let mut sum = 0.0;
+        for (&i, &w) in live.iter().zip(&prods) {
+            if let Some(hi) = self.w.h.get_mut(i) {
+                *hi = w;
+            }
+            sum += w;
+        }
+        self.w.live[..4].copy_from_slice(&live);
+        self.w.nlive = Some(4);
+        if sum.is_finite() && sum != 0.0 {
+            for &i in &live {
+                if let Some(hi) = self.w.h.get_mut(i) {
+                    *hi /= sum;
+                }
+            }
+        } else {
+            // every h_i divided, as the general code does
+            self.w.h.iter_mut().take(R).for_each(|hi| *hi /= sum);
+            self.w.nlive = None;
         }
     }
 
@@ -334,7 +432,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             g_lo[p] = triangular_partition(part, j, v);
             g_hi[p] = triangular_partition(part, j + 1, v);
         }
-        self.w.clear();
+        self.w.clear(None);
         let mut sum = 0.0;
         let combos = 1usize << np;
         let base: usize = (0..np).map(|p| lo[p] * self.stride[p]).sum();
@@ -370,6 +468,8 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     /// The general weights, every rule live.
     #[cold]
     fn general(&mut self, z: &[f64; N]) {
+        #[cfg(test)]
+        GENERAL_WEIGHTS.with(|c| c.set(c.get() + 1));
         let r = self.rules();
         if let Some(h) = self.w.h.get_mut(..r) {
             self.rule_base.normalized_weights(z, h);
@@ -381,7 +481,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     /// in rule order: the rules the general code's sums do not skip.
     #[inline(always)]
     fn firing(&self, a_hat: &[[f64; N]], b_hat: &[f64], mut f: impl FnMut(f64, &[f64; N], f64)) {
-        self.w.for_live(|i, hi| {
+        self.w.for_live(self.fixed_live(), |i, hi| {
             if hi == 0.0 {
                 return;
             }
@@ -596,6 +696,21 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     }
 }
 
+/// The kernel's right-hand side with the held command of the step.
+struct WithHeld<'k, K> {
+    k: &'k mut K,
+    held: Option<f64>,
+}
+
+impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> super::lanes::Rhs
+    for WithHeld<'_, Kernel<'_, P, N, R, EXACT>>
+{
+    #[inline(always)]
+    fn rhs(&mut self, t: f64, ys: &[f64], dy: &mut [f64]) {
+        self.k.rhs(t, self.held, ys, dy);
+    }
+}
+
 impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> Step
     for Kernel<'_, P, N, R, EXACT>
 {
@@ -620,14 +735,12 @@ impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> Step
     }
 
     fn advance(&mut self, t: f64, step: f64, held: Option<f64>, y: &mut [f64], work: &mut [f64]) {
-        let dim = y.len();
-        if let Ok(mut rk) = Rk4::new(work, dim) {
-            rk.step(
-                &mut |t, ys: &[f64], dy: &mut [f64]| self.rhs(t, held, ys, dy),
-                t,
-                step,
-                y,
-            );
-        }
+        let mut f = WithHeld { k: self, held };
+        super::lanes::rk4_step(f.k.wide, &mut f, t, step, y, work);
+    }
+
+    #[cfg(test)]
+    fn set_wide(&mut self, on: bool) {
+        self.wide = on;
     }
 }

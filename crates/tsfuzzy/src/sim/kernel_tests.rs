@@ -40,35 +40,45 @@ fn bits(v: &[f64]) -> Vec<u64> {
 }
 
 /// Runs `sc` both ways to the end (or a divergence) and compares; returns
-/// how many steps ran.
+/// how many steps ran. The fast path runs twice: with its RK4 step
+/// compiled for AVX2 where the CPU has it (the default) and without.
 fn compare(name: &str, sc: &Scenario, expect_fast: bool) -> u64 {
     let setup = Setup::new(sc).unwrap();
     let mut fast = ClosedLoop::with_kernel(&setup, true).unwrap();
+    let mut narrow = ClosedLoop::with_kernel(&setup, true).unwrap();
+    if let Some(k) = &mut narrow.fast {
+        k.set_wide(false);
+    }
     let mut general = ClosedLoop::with_kernel(&setup, false).unwrap();
     assert_eq!(fast.fast.is_some(), expect_fast, "{name}: kernel selected");
     assert!(general.fast.is_none());
-    let (mut row_f, mut row_g) = (vec![0.0; 4096], vec![0.0; 4096]);
+    let mut rows = [vec![0.0; 4096], vec![0.0; 4096], vec![0.0; 4096]];
     loop {
-        let k = fast.step_index();
-        assert_eq!(
-            bits(fast.state()),
-            bits(general.state()),
-            "{name}: step {k}"
-        );
-        let bad = fast.first_bad_component();
-        assert_eq!(bad, general.first_bad_component(), "{name}: step {k}");
-        let uf = fast.fill_row(&mut row_f);
-        let ug = general.fill_row(&mut row_g);
-        assert_eq!(
-            bits(&[uf.0, uf.1]),
-            bits(&[ug.0, ug.1]),
-            "{name}: u at step {k}"
-        );
-        assert_eq!(bits(&row_f), bits(&row_g), "{name}: row at step {k}");
+        let k = general.step_index();
+        let bad = general.first_bad_component();
+        let [row_f, row_n, row_g] = &mut rows;
+        let ug = general.fill_row(row_g);
+        for (way, cl, row) in [("fast", &mut fast, row_f), ("narrow", &mut narrow, row_n)] {
+            assert_eq!(cl.step_index(), k);
+            assert_eq!(
+                bits(cl.state()),
+                bits(general.state()),
+                "{name} ({way}): step {k}"
+            );
+            assert_eq!(cl.first_bad_component(), bad, "{name} ({way}): step {k}");
+            let u = cl.fill_row(row);
+            assert_eq!(
+                bits(&[u.0, u.1]),
+                bits(&[ug.0, ug.1]),
+                "{name} ({way}): u at step {k}"
+            );
+            assert_eq!(bits(row), bits(row_g), "{name} ({way}): row at step {k}");
+        }
         if bad.is_some() || k == setup.steps() {
             return k;
         }
         fast.advance();
+        narrow.advance();
         general.advance();
     }
 }
@@ -140,6 +150,30 @@ fn paper_variants_step_alike_both_ways() {
         (
             "beyond the shoulders",
             vec![("plant.z0", floats(&[5.0, -4.0, 0.3, 0.0]))],
+        ),
+        // the paper's layout with other peaks, and nine rules on one
+        // premise (the variable-count kernel)
+        (
+            "other peaks",
+            vec![(
+                "fuzzy.peaks",
+                toml::Value::Array(vec![
+                    floats(&[-2.0, 0.25, 3.5]),
+                    floats(&[-1.5, -0.75, 2.0]),
+                ]),
+            )],
+        ),
+        (
+            "nine sets on one premise",
+            vec![
+                ("fuzzy.premises", toml::Value::Array(vec![1.into()])),
+                (
+                    "fuzzy.peaks",
+                    toml::Value::Array(vec![floats(&[
+                        -4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0,
+                    ])]),
+                ),
+            ],
         ),
         (
             "three premises",
@@ -264,6 +298,29 @@ fn a_diverging_run_diverges_alike_both_ways() {
         ],
     );
     compare("NaN sums", &nan, true);
+    // a(z) is inf - inf in the first stage (z2^2 and z3 overflow); on
+    // premises z3, z4, z4 is a NaN premise in the second stage: the
+    // paper layout's written-out weights hand over to the general ones
+    let nan_premise = with(
+        "chen-yu.toml",
+        &[
+            ("plant.z0", floats(&[0.5, 1e200, 1e307, 0.0])),
+            (
+                "fuzzy.premises",
+                toml::Value::Array(vec![3.into(), 4.into()]),
+            ),
+            (
+                "fuzzy.peaks",
+                toml::Value::Array(vec![floats(&[-3.0, 0.0, 3.0]); 2]),
+            ),
+            ("simulation.divergence_limit", f(1.7e308)),
+        ],
+    );
+    let before = super::kernel::GENERAL_WEIGHTS.with(|c| c.get());
+    let steps = compare("NaN premise", &nan_premise, true);
+    assert!(steps < 3, "the run was meant to blow up at once: {steps}");
+    let after = super::kernel::GENERAL_WEIGHTS.with(|c| c.get());
+    assert!(after > before, "no NaN premise reached the weights");
 }
 
 #[test]

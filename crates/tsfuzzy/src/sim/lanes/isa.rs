@@ -1,11 +1,13 @@
-//! The instruction sets a batch's step is compiled for, and the one
-//! dispatch to them (with `simd.rs`, the crate's only `unsafe` code).
+//! The instruction sets a batch's step (and the scalar fast path's RK4
+//! step, [`rk4_step`]) is compiled for, and the dispatch to them (with
+//! `simd.rs`, the crate's only `unsafe` code).
 
 use super::simd::Plain;
 #[cfg(target_arch = "x86_64")]
 use super::simd::{Avx2, Avx512};
 use super::step::step_body;
 use super::Batch;
+use tsfuzzy_core::rk4::Rk4;
 
 impl Batch<'_> {
     /// One RK4 step of every lane (scheme §7), compiled for the widest
@@ -104,4 +106,59 @@ fn step_avx512(b: &mut Batch<'_>) {
 #[target_feature(enable = "avx2")]
 fn step_avx2(b: &mut Batch<'_>) {
     step_body::<Avx2>(b)
+}
+
+/// A right-hand side `f(t, y, dy)` for [`rk4_step`]: the scalar fast
+/// path's (`sim/kernel.rs`), `#[inline(always)]`.
+pub(in crate::sim) trait Rhs {
+    fn rhs(&mut self, t: f64, ys: &[f64], dy: &mut [f64]);
+}
+
+/// One RK4 step of `f` (scheme §7, [`Rk4::step`]) from `(t, y)`, compiled
+/// with AVX2 where the CPU has it and `wide` asks for it: the scalar fast
+/// path's step (`sim/kernel.rs`), whose stage sums over the whole state
+/// then take four numbers per instruction instead of two, and whose
+/// right-hand side is inlined into a closure compiled with AVX2 too. The
+/// numbers are the same either way: AVX2 alone has no fused multiply-add,
+/// and Rust never contracts one.
+#[allow(unsafe_code)]
+#[inline(always)]
+pub(in crate::sim) fn rk4_step<F: Rhs>(
+    wide: bool,
+    f: &mut F,
+    t: f64,
+    h: f64,
+    y: &mut [f64],
+    work: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if wide && std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked here: a cached load), the one
+        // feature `rk4_step_avx2` is compiled for.
+        return unsafe { rk4_step_avx2(f, t, h, y, work) };
+    }
+    let _ = wide;
+    if let Ok(mut rk) = Rk4::new(work, y.len()) {
+        rk.step(
+            &mut |t, ys: &[f64], dy: &mut [f64]| f.rhs(t, ys, dy),
+            t,
+            h,
+            y,
+        );
+    }
+}
+
+/// [`rk4_step`] for AVX2: the closure is defined here, so that it is
+/// compiled with AVX2 as well ([`Rk4::step`] is always inlined).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rk4_step_avx2<F: Rhs>(f: &mut F, t: f64, h: f64, y: &mut [f64], work: &mut [f64]) {
+    if let Ok(mut rk) = Rk4::new(work, y.len()) {
+        rk.step(
+            &mut |t, ys: &[f64], dy: &mut [f64]| f.rhs(t, ys, dy),
+            t,
+            h,
+            y,
+        );
+    }
 }

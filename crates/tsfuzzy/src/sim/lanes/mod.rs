@@ -57,7 +57,7 @@ use crate::plant::{Builtin, FlexibleJointLanes, Plant};
 use crate::scenario::ControlMode;
 use crate::setup::Setup;
 use crate::summary::Summary;
-pub(super) use isa::Isa;
+pub(super) use isa::{rk4_step, Isa, Rhs};
 use simd::Row;
 use tsfuzzy_core::control::Law;
 use tsfuzzy_core::deadzone::Inverse;
