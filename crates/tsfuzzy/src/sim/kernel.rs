@@ -52,8 +52,18 @@ thread_local! {
 
 /// One RK4 step of the fast path: `y` from `t` to `t + step`, with the
 /// held command `held` of sampled control (`None`: continuous).
+/// It also applies the band of scheme §11 step 4 and scans for a
+/// divergence ([`super::lanes::Rhs::finish`]): it returns whether every
+/// component is finite and within the limit.
 pub(super) trait Step {
-    fn advance(&mut self, t: f64, step: f64, held: Option<f64>, y: &mut [f64], work: &mut [f64]);
+    fn advance(
+        &mut self,
+        t: f64,
+        step: f64,
+        held: Option<f64>,
+        y: &mut [f64],
+        work: &mut [f64],
+    ) -> bool;
 
     /// `(u, v)` of continuous control at the measured `z` with the
     /// estimates `theta = [z_hat | a_hat | b_hat]` and the reference `yd`,
@@ -232,8 +242,12 @@ struct Kernel<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT
     reference: Option<&'s Reference>,
     /// `EXACT`: the two premises' peaks.
     grid: [[f64; 3]; 2],
-    /// The RK4 step with AVX2 where the CPU has it (`lanes::wide`).
+    /// The RK4 step with AVX2 where the CPU has it (`lanes::rk4_step`).
     wide: bool,
+    /// The band's `b_min` of scheme §11 step 4, as the general step clips.
+    band: &'s [f64],
+    /// The divergence limit (scheme §7).
+    limit: f64,
 }
 
 impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
@@ -289,6 +303,8 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             reference: setup.reference(),
             grid: [[0.0; 3]; 2],
             wide: true,
+            band: setup.b_min(),
+            limit: setup.divergence_limit(),
         };
         let mut start = 0;
         for q in 0..np {
@@ -678,6 +694,28 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         let g0 = 0.0 * s;
         let idle_row = z.map(|zj| g0 * zj);
         let idle_b = g0 * u_plus_psi;
+        if let (Some(k), true) = (self.w.nlive, EXACT) {
+            // the paper's layout: every rule idle, then the live ones (the
+            // rules off the live set have h_i = 0)
+            da.iter_mut().for_each(|d| *d = idle_row);
+            db.iter_mut().for_each(|d| *d = idle_b);
+            for &i in &self.w.live[..k.min(4)] {
+                let hi = self.w.h.get(i).copied().unwrap_or(0.0);
+                let (Some(dai), Some(dbi), Some(bi)) = (da.get_mut(i), db.get_mut(i), b_hat.get(i))
+                else {
+                    continue;
+                };
+                if hi == 0.0 {
+                    continue;
+                }
+                let g = self.gamma_a[i] * hi * s;
+                for j in 0..N {
+                    dai[j] = g * z[j];
+                }
+                *dbi = project(*bi, self.gamma_b[i] * hi * s * u_plus_psi, self.b_min[i]).0;
+            }
+            return;
+        }
         let gains = self.gamma_a[..r].iter().zip(&self.gamma_b[..r]);
         let rules = da.iter_mut().zip(db.iter_mut()).zip(gains);
         let state = self.w.h[..r].iter().zip(b_hat).zip(&self.b_min[..r]);
@@ -696,18 +734,49 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     }
 }
 
-/// The kernel's right-hand side with the held command of the step.
-struct WithHeld<'k, K> {
-    k: &'k mut K,
+/// One step of the kernel: its right-hand side with the held command,
+/// and `b_hat` at the start of the step for the band of scheme §11 step 4.
+struct Stepping<'k, 's, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> {
+    k: &'k mut Kernel<'s, P, N, R, EXACT>,
     held: Option<f64>,
+    b_start: [f64; R],
 }
 
 impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> super::lanes::Rhs
-    for WithHeld<'_, Kernel<'_, P, N, R, EXACT>>
+    for Stepping<'_, '_, P, N, R, EXACT>
 {
     #[inline(always)]
     fn rhs(&mut self, t: f64, ys: &[f64], dy: &mut [f64]) {
         self.k.rhs(t, self.held, ys, dy);
+    }
+
+    /// After the step, as [`super::ClosedLoop::advance`] does after the
+    /// general one: with adaptation, the band of scheme §11 step 4
+    /// (`tsfuzzy_core::robust::clip`, which is the band alone for the
+    /// paper's laws: no bounds), each `b_hat_i` back to `side_i b_min_i`
+    /// if it crossed into it, the same operations in the same order; then
+    /// the divergence scan of [`super::ClosedLoop::first_bad_component`].
+    /// Returns whether every component is finite and within the limit.
+    #[inline(always)]
+    fn finish(&mut self, y: &mut [f64]) -> bool {
+        let k = &*self.k;
+        let (ib, r) = (k.nx + N + k.rules() * N, k.rules());
+        if k.adapt {
+            if let Some(b) = y.get_mut(ib..ib + r) {
+                let band = b.iter_mut().zip(k.band).zip(&self.b_start);
+                for ((x, &bm), &start) in band {
+                    let side = tsfuzzy_core::sign(start);
+                    if *x * side < bm {
+                        *x = side * bm;
+                    }
+                }
+            }
+        }
+        let limit = k.limit;
+        // NaN or beyond the limit in one comparison (NaN compares false)
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let bad = y.iter().fold(false, |acc, v| acc | !(v.abs() <= limit));
+        !bad
     }
 }
 
@@ -734,9 +803,34 @@ impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> Step
         Some(uv)
     }
 
-    fn advance(&mut self, t: f64, step: f64, held: Option<f64>, y: &mut [f64], work: &mut [f64]) {
-        let mut f = WithHeld { k: self, held };
-        super::lanes::rk4_step(f.k.wide, &mut f, t, step, y, work);
+    fn advance(
+        &mut self,
+        t: f64,
+        step: f64,
+        held: Option<f64>,
+        y: &mut [f64],
+        work: &mut [f64],
+    ) -> bool {
+        let (ib, r) = (self.nx + N + self.rules() * N, self.rules());
+        let mut b_start = [0.0; R];
+        if let (Some(d), Some(b)) = (b_start.get_mut(..r), y.get(ib..ib + r)) {
+            d.copy_from_slice(b);
+        }
+        let wide = self.wide;
+        let mut f = Stepping {
+            k: self,
+            held,
+            b_start,
+        };
+        use super::lanes::rk4_step;
+        // the paper's layout with four states (the flexible joint) or two
+        // (the inverted pendulum): a constant state length, so that the
+        // stage sums have a constant trip count
+        match (EXACT, N, y.len()) {
+            (true, 4, 53) => rk4_step::<_, 53>(wide, &mut f, t, step, y, work),
+            (true, 2, 31) => rk4_step::<_, 31>(wide, &mut f, t, step, y, work),
+            _ => rk4_step::<_, 0>(wide, &mut f, t, step, y, work),
+        }
     }
 
     #[cfg(test)]

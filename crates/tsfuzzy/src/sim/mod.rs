@@ -140,6 +140,9 @@ pub struct ClosedLoop<'s> {
     b_start: Vec<f64>,
     /// The fast path for this structure, if the kernel covers it.
     fast: Option<Box<dyn kernel::Step + 's>>,
+    /// The kernel's last step found every component finite and within
+    /// the divergence limit (its own scan).
+    clean: bool,
 }
 
 /// The `f32` controller of `controller_precision = "f32"` and its buffers.
@@ -273,6 +276,7 @@ impl<'s> ClosedLoop<'s> {
             } else {
                 None
             },
+            clean: false,
         };
         if cl.single.is_some() {
             // the f32 controller starts from theta_0 rounded to f32
@@ -407,18 +411,23 @@ impl<'s> ClosedLoop<'s> {
         let (nx, layout) = (self.nx, setup.layout());
         let t = self.k as f64 * setup.step();
         let discrete = self.discrete();
+        let held = self.sampled().then_some(self.held_u);
+        if let Some(fast) = &mut self.fast {
+            // the kernel applies scheme §11 step 4 and scans for a
+            // divergence itself
+            self.clean = fast.advance(t, setup.step(), held, &mut self.y, &mut self.work);
+            self.k += 1;
+            self.sample_if_due();
+            return;
+        }
+        self.clean = false;
         // scheme §11 step 4 needs b_hat at the start of the step
         let track_sides = !discrete && setup.adapt();
         if track_sides {
             let b = &self.y[nx + layout.b_hat().start..nx + layout.b_hat().end];
             self.b_start.copy_from_slice(b);
         }
-        let held = self.sampled().then_some(self.held_u);
-        if let Some(fast) = &mut self.fast {
-            fast.advance(t, setup.step(), held, &mut self.y, &mut self.work);
-        } else {
-            self.advance_general(t);
-        }
+        self.advance_general(t);
         if track_sides {
             let theta = &mut self.y[nx..];
             if let Some((_, a, b, _)) = layout.split_mut(theta) {
@@ -508,6 +517,9 @@ impl<'s> ClosedLoop<'s> {
     /// The first state component that is not finite or beyond the
     /// divergence limit (scheme §7).
     pub fn first_bad_component(&self) -> Option<usize> {
+        if self.clean {
+            return None; // the kernel's step scanned the state
+        }
         let limit = self.setup.divergence_limit();
         // NaN or beyond the limit in one comparison (NaN compares false)
         #[allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -108,57 +108,102 @@ fn step_avx2(b: &mut Batch<'_>) {
     step_body::<Avx2>(b)
 }
 
-/// A right-hand side `f(t, y, dy)` for [`rk4_step`]: the scalar fast
-/// path's (`sim/kernel.rs`), `#[inline(always)]`.
+/// A right-hand side `f(t, y, dy)` for [`rk4_step`], and what follows
+/// the step: the scalar fast path's (`sim/kernel.rs`), `#[inline(always)]`.
 pub(in crate::sim) trait Rhs {
     fn rhs(&mut self, t: f64, ys: &[f64], dy: &mut [f64]);
+
+    /// Called with the new `y` after the step; its result is
+    /// [`rk4_step`]'s.
+    fn finish(&mut self, y: &mut [f64]) -> bool;
 }
 
-/// One RK4 step of `f` (scheme §7, [`Rk4::step`]) from `(t, y)`, compiled
-/// with AVX2 where the CPU has it and `wide` asks for it: the scalar fast
-/// path's step (`sim/kernel.rs`), whose stage sums over the whole state
-/// then take four numbers per instruction instead of two, and whose
-/// right-hand side is inlined into a closure compiled with AVX2 too. The
-/// numbers are the same either way: AVX2 alone has no fused multiply-add,
-/// and Rust never contracts one.
+/// One RK4 step of `f` (scheme §7, [`Rk4::step`]) from `(t, y)`, then
+/// `f.finish(y)`, compiled with AVX2 where the CPU has it and `wide` asks
+/// for it: the scalar fast path's step (`sim/kernel.rs`), whose stage sums
+/// over the whole state then take four numbers per instruction instead of
+/// two, and whose right-hand side is inlined into a closure compiled with
+/// AVX2 too. `D > 0`: the state length is the constant `D` (the loops then
+/// have a constant trip count); `0`: `y.len()`. The numbers are the same
+/// either way: AVX2 alone has no fused multiply-add, and Rust never
+/// contracts one.
 #[allow(unsafe_code)]
 #[inline(always)]
-pub(in crate::sim) fn rk4_step<F: Rhs>(
+pub(in crate::sim) fn rk4_step<F: Rhs, const D: usize>(
     wide: bool,
     f: &mut F,
     t: f64,
     h: f64,
     y: &mut [f64],
     work: &mut [f64],
-) {
+) -> bool {
     #[cfg(target_arch = "x86_64")]
     if wide && std::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2 (checked here: a cached load), the one
         // feature `rk4_step_avx2` is compiled for.
-        return unsafe { rk4_step_avx2(f, t, h, y, work) };
+        return unsafe { rk4_step_avx2::<F, D>(f, t, h, y, work) };
     }
     let _ = wide;
-    if let Ok(mut rk) = Rk4::new(work, y.len()) {
-        rk.step(
-            &mut |t, ys: &[f64], dy: &mut [f64]| f.rhs(t, ys, dy),
-            t,
-            h,
-            y,
-        );
-    }
+    let Some((y, work)) = sized::<D>(y, work) else {
+        return false;
+    };
+    rk4_body(
+        &mut |t, ys: &[f64], dy: &mut [f64]| f.rhs(t, ys, dy),
+        t,
+        h,
+        y,
+        work,
+    );
+    f.finish(y)
 }
 
-/// [`rk4_step`] for AVX2: the closure is defined here, so that it is
-/// compiled with AVX2 as well ([`Rk4::step`] is always inlined).
+/// [`rk4_step`] for AVX2. The closure is defined here, so that it is
+/// compiled with AVX2 as well (closures take the target features of the
+/// function they are written in), and the right-hand side with it, being
+/// `#[inline(always)]`; [`Rk4::step`] is always inlined.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn rk4_step_avx2<F: Rhs>(f: &mut F, t: f64, h: f64, y: &mut [f64], work: &mut [f64]) {
+fn rk4_step_avx2<F: Rhs, const D: usize>(
+    f: &mut F,
+    t: f64,
+    h: f64,
+    y: &mut [f64],
+    work: &mut [f64],
+) -> bool {
+    let Some((y, work)) = sized::<D>(y, work) else {
+        return false;
+    };
+    rk4_body(
+        &mut |t, ys: &[f64], dy: &mut [f64]| f.rhs(t, ys, dy),
+        t,
+        h,
+        y,
+        work,
+    );
+    f.finish(y)
+}
+
+/// `y` and `work` cut to the state length: `D` if it is not 0, else
+/// `y.len()`.
+#[inline(always)]
+fn sized<'a, 'b, const D: usize>(
+    y: &'a mut [f64],
+    work: &'b mut [f64],
+) -> Option<(&'a mut [f64], &'b mut [f64])> {
+    let dim = if D > 0 { D } else { y.len() };
+    Some((y.get_mut(..dim)?, work.get_mut(..5 * dim)?))
+}
+
+/// The RK4 step itself, over `y` of the state length.
+#[inline(always)]
+fn rk4_body(
+    rhs: &mut impl FnMut(f64, &[f64], &mut [f64]),
+    t: f64,
+    h: f64,
+    y: &mut [f64],
+    work: &mut [f64],
+) {
     if let Ok(mut rk) = Rk4::new(work, y.len()) {
-        rk.step(
-            &mut |t, ys: &[f64], dy: &mut [f64]| f.rhs(t, ys, dy),
-            t,
-            h,
-            y,
-        );
+        rk.step(rhs, t, h, y);
     }
 }
