@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""Time tsfuzzy, the NumPy baseline and the Numba baseline in one go.
+"""Time tsfuzzy, the hand-written C loop, the NumPy baseline and the Numba baseline in one go.
 
 (a) One run of the scenario (default: the paper scenario, 10 s) per
 implementation, best and median of --repeat runs, in-process where
 possible: tsfuzzy through its Python package when it is importable, else
 the CLI's own wall time from summary.json (set-up and process start
-excluded); NumPy and Numba in this process, set-up included. Numba's JIT
+excluded); the hand-written C loop of c_baseline.py (paper scenario only;
+its trajectory is checked bit for bit first) by its own clock, no output;
+NumPy and Numba in this process, set-up included. Numba's JIT
 compile time (its first call) is reported on its own line, not in the runs.
 
 (b) A Monte Carlo sweep of --runs runs of the scenario, summaries only, the
@@ -109,6 +111,22 @@ def main():
                 rust.append(json.load(f)["wall_time_s"])
         table.append(("tsfuzzy (Rust, CLI)", rust, "summary.json wall_time_s: run + CSV, no set-up"))
         table.append(("tsfuzzy (Rust, CLI process)", proc, "start to exit: parse, set-up, run, files"))
+        # the hand-written C loop (benchmarks/c_baseline.c): its own clock
+        # around each run, no output (the rows computed, as cargo bench's
+        # paper_run_no_output does; `c_baseline.py --rounds N` times the two
+        # side by side)
+        c_run = subprocess.run([sys.executable, os.path.join(HERE, "c_baseline.py"), args.scenario,
+                                "--time", str(max(repeat, 10))], capture_output=True, text=True)
+        c_line = next((ln for ln in c_run.stdout.splitlines() if "C loop, one run" in ln), None)
+        if c_run.returncode == 0 and c_line:
+            best = float(c_line.split("best ")[1].split(" ms")[0]) / 1e3
+            median = float(c_line.split("median ")[1].split(" ms")[0]) / 1e3
+            # as a list whose min and median are the best and the median
+            table.append(("hand-written C (gcc -O3 -march=native)", [best, median, median],
+                          "in-process, no output; bit-identical trajectory; best and median of "
+                          f"{max(repeat, 10)}"))
+        else:
+            print(f"note: the C baseline is skipped: {(c_run.stderr or c_run.stdout).strip().splitlines()[-1:]}")
         np_times = timed(lambda: numpy_baseline.simulate(sc, os.path.join(tmp, "numpy.csv")),
                          max(1, min(repeat, 3)))
         table.append(("NumPy baseline", np_times, "set-up + loop + CSV"))
