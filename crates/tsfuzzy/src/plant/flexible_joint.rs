@@ -247,6 +247,37 @@ impl FlexibleJointPlant {
     }
 }
 
+/// The flexible joint is affine in `Phi`: `z4' = a(z) + b Phi` (normal
+/// form) and `x4' = k/J (x1 - x3) + Phi / J` (physical), each the sum of
+/// its input-free term and its `Phi` term, in that order.
+impl super::SplitPlant for FlexibleJointPlant {
+    #[inline(always)]
+    fn input_free(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        let c = &self.c;
+        if self.physical {
+            let (x1, x2, x3, x4) = (x[0], x[1], x[2], x[3]);
+            dx[0] = x2;
+            dx[1] = -c.g * x1.sin() - c.ki * (x1 - x3);
+            dx[2] = x4;
+            dx[3] = c.kj * (x1 - x3);
+        } else {
+            dx[0] = x[1];
+            dx[1] = x[2];
+            dx[2] = x[3];
+            dx[3] = c.a(x);
+        }
+    }
+
+    #[inline(always)]
+    fn with_input(&self, _t: f64, _x: &[f64], phi: f64, dx: &mut [f64]) {
+        if self.physical {
+            dx[3] += phi / self.c.j;
+        } else {
+            dx[3] += self.c.b * phi;
+        }
+    }
+}
+
 impl Plant for FlexibleJointPlant {
     fn name(&self) -> &str {
         "flexible-joint"

@@ -81,6 +81,27 @@ pub trait Plant: Send + Sync {
     }
 }
 
+/// A plant's derivative in two parts, for the simulator's fast path
+/// (`sim/kernel.rs`): the part that does not depend on the actuator's
+/// output `Phi`, computed before the command (its `sin` and `cos` then run
+/// while the command's divisions do), and the rest. The parts together
+/// give [`Plant::derivative_at`]'s numbers bit for bit. The default puts
+/// everything in the second part.
+pub(crate) trait SplitPlant: Plant {
+    /// `x'` less its `Phi` terms, into `dx`.
+    #[inline(always)]
+    fn input_free(&self, _t: f64, _x: &[f64], _dx: &mut [f64]) {}
+
+    /// `x'` from [`SplitPlant::input_free`]'s `dx`.
+    #[inline(always)]
+    fn with_input(&self, t: f64, x: &[f64], phi: f64, dx: &mut [f64]) {
+        self.derivative_at(t, x, phi, dx)
+    }
+}
+
+impl SplitPlant for dyn Plant + '_ {}
+impl SplitPlant for InvertedPendulum {}
+
 /// A built-in plant, by type ([`Plant::builtin`]).
 #[derive(Clone, Copy, Debug)]
 #[non_exhaustive]

@@ -27,7 +27,7 @@
 //!   the general code does; the adaptive laws (eq. 13, 14) still visit all
 //!   rules, so an idle rule's derivative is the same signed zero.
 
-use crate::plant::{Builtin, Plant};
+use crate::plant::{Builtin, SplitPlant};
 use crate::reference::Reference;
 use crate::setup::Setup;
 use tsfuzzy_core::control::{tracking_term, Law};
@@ -131,12 +131,12 @@ const MAX_RULES: usize = 64;
 /// each, the paper's and the most common layout) with a constant rule
 /// count and written-out weights, any other layout up to [`MAX_RULES`]
 /// rules with a variable count.
-fn sized<'s, P: Plant + ?Sized, const N: usize>(
+fn sized<'s, P: SplitPlant + ?Sized, const N: usize>(
     plant: &'s P,
     setup: &'s Setup,
     ctrl: &Controller<'s>,
 ) -> Option<Box<dyn Step + 's>> {
-    fn boxed<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>(
+    fn boxed<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>(
         plant: &'s P,
         setup: &'s Setup,
         ctrl: &Controller<'s>,
@@ -210,7 +210,7 @@ impl<const R: usize> Weights<R> {
 /// rules then have a constant trip count and unroll). `EXACT` with `R = 9`
 /// is the paper's layout, two premises of three sets each ([`sized`]):
 /// its weights are written out for it ([`Kernel::weights_3x3`]).
-struct Kernel<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> {
+struct Kernel<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> {
     plant: &'s P,
     nx: usize,
     r: usize,
@@ -250,7 +250,7 @@ struct Kernel<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT
     limit: f64,
 }
 
-impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
+impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     Kernel<'s, P, N, R, EXACT>
 {
     fn new(plant: &'s P, setup: &'s Setup, ctrl: &Controller<'s>) -> Option<Self> {
@@ -627,8 +627,14 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             return;
         };
         let (a_hat, _) = a_flat.as_chunks::<N>();
+        let Some((dx, drest)) = dy.split_at_mut_checked(nx) else {
+            return;
+        };
         let mut z = [0.0; N];
         self.plant.measure(x, &mut z);
+        // the plant's terms free of Phi first: its sin and cos overlap
+        // with the command's divisions
+        self.plant.input_free(t, x, dx);
         self.weights(&z);
         let (u, (corr, bsum)) = match held {
             // the paper's regulation law shares its sums with the estimator
@@ -652,10 +658,7 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
                 (u, self.estimator_sums(&z, a_hat, b_hat))
             }
         };
-        let Some((dx, drest)) = dy.split_at_mut_checked(nx) else {
-            return;
-        };
-        self.plant.derivative_at(t, x, self.truth.output(u), dx);
+        self.plant.with_input(t, x, self.truth.output(u), dx);
         let Some((dzhat, drest)) = drest.split_first_chunk_mut::<N>() else {
             return;
         };
@@ -736,13 +739,13 @@ impl<'s, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
 
 /// One step of the kernel: its right-hand side with the held command,
 /// and `b_hat` at the start of the step for the band of scheme §11 step 4.
-struct Stepping<'k, 's, P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> {
+struct Stepping<'k, 's, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> {
     k: &'k mut Kernel<'s, P, N, R, EXACT>,
     held: Option<f64>,
     b_start: [f64; R],
 }
 
-impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> super::lanes::Rhs
+impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> super::lanes::Rhs
     for Stepping<'_, '_, P, N, R, EXACT>
 {
     #[inline(always)]
@@ -780,7 +783,7 @@ impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> super
     }
 }
 
-impl<P: Plant + ?Sized, const N: usize, const R: usize, const EXACT: bool> Step
+impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> Step
     for Kernel<'_, P, N, R, EXACT>
 {
     fn command_at(
