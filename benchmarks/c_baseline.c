@@ -499,13 +499,21 @@ static int read_params(const char *path, Params *p)
         }
         if (c == ' ' || c == '\t' || c == '\n' || c == '\r')
             continue;
-        int len = 0;
+        int len = 0, too_long = 0;
         while (c != EOF && c != ' ' && c != '\t' && c != '\n' && c != '\r' && c != '#') {
             if (len < (int)sizeof tok - 1)
                 tok[len++] = (char)c;
+            else
+                too_long = 1;
             c = fgetc(f);
         }
         tok[len] = 0;
+        if (too_long) {
+            fprintf(stderr, "c_baseline: %s: a token longer than %d characters\n", path,
+                    (int)sizeof tok - 1);
+            fclose(f);
+            return 0;
+        }
         if (c == '#')
             ungetc(c, f);
         char *end;

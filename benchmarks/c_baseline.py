@@ -23,7 +23,7 @@ each, the paper's adaptive laws (no modification, dead-zone or bounds),
 adapt = true, no reference, disturbance, noise, parameter changes or u_max.
 
 Usage: c_baseline.py [SCENARIO.toml] [--time N] [--rounds N] [--keep DIR] [--cc CC]
-(builds target/release/tsfuzzy first if it is missing; --time N also times
+(builds target/release/tsfuzzy first, a no-op when it is up to date; --time N also times
 N runs of the C loop without output and prints its best and median; --keep
 DIR keeps the parameter file, the binary and both CSVs in DIR)
 
@@ -240,8 +240,12 @@ def compare_summary(summary, c):
     for key in ("max_abs_u", "iae_z1", "ise_z1", "total_variation_u", "settling_time_z1"):
         mine = None if c[key] == "none" else float(c[key])
         theirs = summary[key]
+        # summary.json writes a NaN metric as null; the C prints nan
+        nan = lambda v: v is None or (isinstance(v, float) and math.isnan(v))
         ok = (mine is None and theirs is None) or (
             mine is not None and theirs is not None and same(float(theirs), mine))
+        if key != "settling_time_z1":  # there, None means "never settled"
+            ok = ok or (nan(mine) and nan(theirs))
         if not ok:
             out.append(f"{key}: tsfuzzy {theirs!r}, C {mine!r}")
     for key in ("steps", "rows"):
@@ -261,8 +265,8 @@ def main():
     ap.add_argument("--keep", metavar="DIR", help="keep the parameter file, binary and CSVs here")
     ap.add_argument("--cc", default=os.environ.get("CC", "cc"), help="the C compiler (default $CC or cc)")
     args = ap.parse_args()
-    if not os.path.exists(EXE):
-        subprocess.run(["cargo", "build", "--release", "-q", "-p", "tsfuzzy-cli"], cwd=ROOT, check=True)
+    # always: cheap when up to date, and the bit check must see today's code
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "tsfuzzy-cli"], cwd=ROOT, check=True)
     with tempfile.TemporaryDirectory() as tmp:
         work = args.keep or tmp
         os.makedirs(work, exist_ok=True)

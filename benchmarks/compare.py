@@ -122,11 +122,13 @@ def main():
             best = float(c_line.split("best ")[1].split(" ms")[0]) / 1e3
             median = float(c_line.split("median ")[1].split(" ms")[0]) / 1e3
             # as a list whose min and median are the best and the median
-            table.append(("hand-written C (gcc -O3 -march=native)", [best, median, median],
+            table.append(("hand-written C, -O3 -march=native", [best, median, median],
                           "in-process, no output; bit-identical trajectory; best and median of "
                           f"{max(repeat, 10)}"))
         else:
-            print(f"note: the C baseline is skipped: {(c_run.stderr or c_run.stdout).strip().splitlines()[-1:]}")
+            why = (c_run.stderr.strip() or c_run.stdout.strip() or f"exit {c_run.returncode}").splitlines()
+            print(f"note: the C baseline is skipped (c_baseline.py exit {c_run.returncode}): "
+                  + " / ".join(why[-3:]))
         np_times = timed(lambda: numpy_baseline.simulate(sc, os.path.join(tmp, "numpy.csv")),
                          max(1, min(repeat, 3)))
         table.append(("NumPy baseline", np_times, "set-up + loop + CSV"))

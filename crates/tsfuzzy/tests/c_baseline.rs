@@ -143,10 +143,9 @@ fn compare(exe: &Path, dir: &Path, name: &str, sc: &Scenario) -> bool {
         ("total_variation_u", summary.total_variation_u),
     ] {
         let c = summary_value(line, key);
-        assert!(
-            c.to_bits() == ours.to_bits(),
-            "{name}: {key}: C {c:e} vs ours {ours:e}"
-        );
+        // as in the rows: the same bits, or NaN on both sides
+        let same = c.to_bits() == ours.to_bits() || (c.is_nan() && ours.is_nan());
+        assert!(same, "{name}: {key}: C {c:e} vs ours {ours:e}");
     }
     summary.diverged
 }

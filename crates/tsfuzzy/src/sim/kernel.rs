@@ -1,6 +1,8 @@
 //! The closed loop's fast path: one RK4 step (scheme §7) of the common
 //! structure with everything that does not change during a run fixed at
-//! set-up, so that the compiler sees straight-line code.
+//! set-up, so that the compiler sees straight-line code, followed (inside
+//! the same compiled step) by the band of scheme §11 step 4 and the
+//! divergence scan, which [`super::ClosedLoop`] then skips.
 //!
 //! It applies to continuous and sampled control of the adaptive fuzzy
 //! controller with the paper's laws (scheme §5; no §11 modification, no
@@ -25,7 +27,16 @@
 //!   the control law (eq. 12) and the estimator (eq. 8) instead of a scan
 //!   over all `R` rules. Both still skip a live rule whose `h_i` is 0, as
 //!   the general code does; the adaptive laws (eq. 13, 14) still visit all
-//!   rules, so an idle rule's derivative is the same signed zero.
+//!   rules, so an idle rule's derivative is the same signed zero;
+//! - the paper's layout (two premises of three sets, nine rules) has its
+//!   weights written out ([`Kernel::weights_3x3`]), a constant live count
+//!   and, with the flexible joint or the inverted pendulum, a constant state
+//!   length for the RK4 stage sums;
+//! - the plant's terms free of `Phi` (its `sin` and `cos`) are computed
+//!   before the command ([`crate::plant::SplitPlant`]);
+//! - the step is compiled with AVX2 where the CPU has it
+//!   ([`super::lanes::rk4_step`]): four numbers per instruction in the
+//!   stage sums, the same numbers.
 
 use crate::plant::{Builtin, SplitPlant};
 use crate::reference::Reference;
@@ -48,13 +59,16 @@ thread_local! {
     /// How often this thread's kernels handed the weights to the general
     /// code (a NaN premise): the tests check that the branch runs.
     pub(super) static GENERAL_WEIGHTS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    /// How many `b_hat_i` this thread's kernels moved back to the band
+    /// (scheme §11 step 4, [`Stepping`]'s `finish`).
+    pub(super) static BAND_MOVES: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
 }
 
 /// One RK4 step of the fast path: `y` from `t` to `t + step`, with the
 /// held command `held` of sampled control (`None`: continuous).
-/// It also applies the band of scheme §11 step 4 and scans for a
-/// divergence ([`super::lanes::Rhs::finish`]): it returns whether every
-/// component is finite and within the limit.
+/// It also applies the band of scheme §11 step 4 when the estimates adapt,
+/// and scans for a divergence ([`super::lanes::Rhs::finish`]): it returns
+/// whether every component is finite and within the limit.
 pub(super) trait Step {
     fn advance(
         &mut self,
@@ -81,6 +95,12 @@ pub(super) trait Step {
     /// it (the default; the tests compare both).
     #[cfg(test)]
     fn set_wide(&mut self, on: bool);
+
+    /// Which kernel this is, for the tests: whether it is the paper
+    /// layout's (`EXACT`), and the constant state length its step takes
+    /// for a state of `dim` (0: none, the length is read at run time).
+    #[cfg(test)]
+    fn describe(&self, dim: usize) -> (bool, usize);
 }
 
 /// The fast path for `setup`, if its structure is one the kernel covers.
@@ -737,6 +757,18 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
     }
 }
 
+/// The constant state length [`Step::advance`] takes for a state of
+/// `dim` with `N` states: the paper's layout (`exact`) with four states
+/// (the flexible joint, 53) or two (the inverted pendulum, 31); else 0
+/// (the length read at run time).
+fn fixed_len<const N: usize>(exact: bool, dim: usize) -> usize {
+    match (exact, N, dim) {
+        (true, 4, 53) => 53,
+        (true, 2, 31) => 31,
+        _ => 0,
+    }
+}
+
 /// One step of the kernel: its right-hand side with the held command,
 /// and `b_hat` at the start of the step for the band of scheme §11 step 4.
 struct Stepping<'k, 's, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> {
@@ -771,6 +803,8 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> 
                     let side = tsfuzzy_core::sign(start);
                     if *x * side < bm {
                         *x = side * bm;
+                        #[cfg(test)]
+                        BAND_MOVES.with(|c| c.set(c.get() + 1));
                     }
                 }
             }
@@ -829,11 +863,16 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> 
         // the paper's layout with four states (the flexible joint) or two
         // (the inverted pendulum): a constant state length, so that the
         // stage sums have a constant trip count
-        match (EXACT, N, y.len()) {
-            (true, 4, 53) => rk4_step::<_, 53>(wide, &mut f, t, step, y, work),
-            (true, 2, 31) => rk4_step::<_, 31>(wide, &mut f, t, step, y, work),
+        match fixed_len::<N>(EXACT, y.len()) {
+            53 => rk4_step::<_, 53>(wide, &mut f, t, step, y, work),
+            31 => rk4_step::<_, 31>(wide, &mut f, t, step, y, work),
             _ => rk4_step::<_, 0>(wide, &mut f, t, step, y, work),
         }
+    }
+
+    #[cfg(test)]
+    fn describe(&self, dim: usize) -> (bool, usize) {
+        (EXACT, fixed_len::<N>(EXACT, dim))
     }
 
     #[cfg(test)]

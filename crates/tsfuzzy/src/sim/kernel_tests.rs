@@ -39,6 +39,13 @@ fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
+/// Which kernel `sc` runs with ([`super::kernel::Step::describe`]).
+fn kernel_of(sc: &Scenario) -> Option<(bool, usize)> {
+    let setup = Setup::new(sc).unwrap();
+    let cl = ClosedLoop::with_kernel(&setup, true).unwrap();
+    cl.fast.as_ref().map(|k| k.describe(cl.state().len()))
+}
+
 /// Runs `sc` both ways to the end (or a divergence) and compares; returns
 /// how many steps ran. The fast path runs twice: with its RK4 step
 /// compiled for AVX2 where the CPU has it (the default) and without.
@@ -108,6 +115,12 @@ fn shipped_scenarios_step_alike_both_ways() {
         let steps = compare(file, &with(file, &[]), fast);
         assert!(steps > 0, "{file}");
     }
+    // the paper layout's kernel with the constant state length
+    assert_eq!(kernel_of(&with("chen-yu.toml", &[])), Some((true, 53)));
+    assert_eq!(
+        kernel_of(&with("inverted-pendulum.toml", &[])),
+        Some((true, 31))
+    );
 }
 
 #[test]
@@ -126,6 +139,16 @@ fn paper_variants_step_alike_both_ways() {
         (
             "sampled",
             vec![
+                ("simulation.control", s("sampled")),
+                ("simulation.sample_period", f(0.005)),
+            ],
+        ),
+        // b_min high enough for the projection and the band to act
+        ("projection", vec![("estimator.b_min", f(1.85))]),
+        (
+            "projection, sampled",
+            vec![
+                ("estimator.b_min", f(1.85)),
                 ("simulation.control", s("sampled")),
                 ("simulation.sample_period", f(0.005)),
             ],
@@ -220,7 +243,23 @@ fn paper_variants_step_alike_both_ways() {
         ),
     ];
     for (name, edits) in cases {
-        compare(name, &with(paper, &edits), true);
+        let sc = with(paper, &edits);
+        let moved = super::kernel::BAND_MOVES.with(|c| c.get());
+        compare(name, &sc, true);
+        if name.starts_with("projection") {
+            let now = super::kernel::BAND_MOVES.with(|c| c.get());
+            assert!(now > moved, "{name}: the band never moved a b_hat_i");
+        }
+        // the paper layout's kernel, with the constant state length, for
+        // two premises of three sets; the variable one for the others
+        let exact = ![
+            "nine sets on one premise",
+            "three premises",
+            "four premises",
+        ]
+        .contains(&name);
+        let want = if exact { (true, 53) } else { (false, 0) };
+        assert_eq!(kernel_of(&sc), Some(want), "{name}: the kernel");
     }
 }
 
@@ -316,6 +355,7 @@ fn a_diverging_run_diverges_alike_both_ways() {
             ("simulation.divergence_limit", f(1.7e308)),
         ],
     );
+    assert_eq!(kernel_of(&nan_premise), Some((true, 53)));
     let before = super::kernel::GENERAL_WEIGHTS.with(|c| c.get());
     let steps = compare("NaN premise", &nan_premise, true);
     assert!(steps < 3, "the run was meant to blow up at once: {steps}");

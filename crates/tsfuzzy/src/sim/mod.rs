@@ -140,9 +140,9 @@ pub struct ClosedLoop<'s> {
     b_start: Vec<f64>,
     /// The fast path for this structure, if the kernel covers it.
     fast: Option<Box<dyn kernel::Step + 's>>,
-    /// The kernel's last step found every component finite and within
-    /// the divergence limit (its own scan).
-    clean: bool,
+    /// `Some(k)`: the kernel's step to step `k` found every component
+    /// finite and within the divergence limit (its own scan).
+    scanned: Option<u64>,
 }
 
 /// The `f32` controller of `controller_precision = "f32"` and its buffers.
@@ -276,7 +276,7 @@ impl<'s> ClosedLoop<'s> {
             } else {
                 None
             },
-            clean: false,
+            scanned: None,
         };
         if cl.single.is_some() {
             // the f32 controller starts from theta_0 rounded to f32
@@ -415,12 +415,12 @@ impl<'s> ClosedLoop<'s> {
         if let Some(fast) = &mut self.fast {
             // the kernel applies scheme §11 step 4 and scans for a
             // divergence itself
-            self.clean = fast.advance(t, setup.step(), held, &mut self.y, &mut self.work);
+            let clean = fast.advance(t, setup.step(), held, &mut self.y, &mut self.work);
             self.k += 1;
+            self.scanned = clean.then_some(self.k);
             self.sample_if_due();
             return;
         }
-        self.clean = false;
         // scheme §11 step 4 needs b_hat at the start of the step
         let track_sides = !discrete && setup.adapt();
         if track_sides {
@@ -517,8 +517,8 @@ impl<'s> ClosedLoop<'s> {
     /// The first state component that is not finite or beyond the
     /// divergence limit (scheme §7).
     pub fn first_bad_component(&self) -> Option<usize> {
-        if self.clean {
-            return None; // the kernel's step scanned the state
+        if self.scanned == Some(self.k) {
+            return None; // the kernel's step to here scanned the state
         }
         let limit = self.setup.divergence_limit();
         // NaN or beyond the limit in one comparison (NaN compares false)

@@ -254,7 +254,7 @@ impl<'s> Batch<'s> {
             *d = c[lane];
         }
         slot.cl.k = k;
-        slot.cl.clean = false; // its state is the lane's, not its own step's
+        slot.cl.scanned = None; // its state is the lane's, not its own step's
         let mut null = NullSink;
         let sink = sink_at(sinks, slot.index, &mut null);
         match slot.rec.observe(&mut slot.cl, diverged, sink) {

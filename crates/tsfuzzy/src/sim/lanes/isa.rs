@@ -190,6 +190,7 @@ fn sized<'a, 'b, const D: usize>(
     y: &'a mut [f64],
     work: &'b mut [f64],
 ) -> Option<(&'a mut [f64], &'b mut [f64])> {
+    debug_assert!(D == 0 || y.len() == D, "a state of {} for D = {D}", y.len());
     let dim = if D > 0 { D } else { y.len() };
     Some((y.get_mut(..dim)?, work.get_mut(..5 * dim)?))
 }
