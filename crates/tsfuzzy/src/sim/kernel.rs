@@ -424,21 +424,21 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             g[0][1] * g[1][1],
         ];
         let mut sum = 0.0;
-        for (&i, &w) in live.iter().zip(&prods) {
-            if let Some(hi) = self.w.h.get_mut(i) {
-                *hi = w;
-            }
+        for w in prods {
             sum += w;
         }
         self.w.live[..4].copy_from_slice(&live);
         self.w.nlive = Some(4);
-        if sum.is_finite() && sum != 0.0 {
-            for &i in &live {
-                if let Some(hi) = self.w.h.get_mut(i) {
-                    *hi /= sum;
-                }
+        // h_i = w_i / sum straight from the products (the general code
+        // stores w_i and divides it in place: the same quotient), so that
+        // no wide load reads the narrow stores of w_i back
+        let finite = sum.is_finite() && sum != 0.0;
+        for (&i, &w) in live.iter().zip(&prods) {
+            if let Some(hi) = self.w.h.get_mut(i) {
+                *hi = if finite { w / sum } else { w };
             }
-        } else {
+        }
+        if !finite {
             // every h_i divided, as the general code does
             self.w.h.iter_mut().take(R).for_each(|hi| *hi /= sum);
             self.w.nlive = None;
