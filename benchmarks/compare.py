@@ -5,8 +5,9 @@
 implementation, best and median of --repeat runs, in-process where
 possible: tsfuzzy through its Python package when it is importable, else
 the CLI's own wall time from summary.json (set-up and process start
-excluded); the hand-written C loop of c_baseline.py (paper scenario only;
-its trajectory is checked bit for bit first) by its own clock, no output;
+excluded); tsfuzzy without output (cargo bench's paper_run_no_output) and
+the hand-written C loop of c_baseline.py (paper scenario only; its
+trajectory is checked bit for bit first) in alternating rounds;
 NumPy and Numba in this process, set-up included. Numba's JIT
 compile time (its first call) is reported on its own line, not in the runs.
 
@@ -111,20 +112,28 @@ def main():
                 rust.append(json.load(f)["wall_time_s"])
         table.append(("tsfuzzy (Rust, CLI)", rust, "summary.json wall_time_s: run + CSV, no set-up"))
         table.append(("tsfuzzy (Rust, CLI process)", proc, "start to exit: parse, set-up, run, files"))
-        # the hand-written C loop (benchmarks/c_baseline.c): its own clock
-        # around each run, no output (the rows computed, as cargo bench's
-        # paper_run_no_output does; `c_baseline.py --rounds N` times the two
-        # side by side)
+        # the hand-written C loop (benchmarks/c_baseline.c) against
+        # tsfuzzy's own no-output run (cargo bench's paper_run_no_output),
+        # in alternating rounds (c_baseline.py --rounds; the C's timed runs
+        # compute every recorded row, as the bench's do)
+        rounds = max(repeat, 5)
         c_run = subprocess.run([sys.executable, os.path.join(HERE, "c_baseline.py"), args.scenario,
-                                "--time", str(max(repeat, 10))], capture_output=True, text=True)
-        c_line = next((ln for ln in c_run.stdout.splitlines() if "C loop, one run" in ln), None)
-        if c_run.returncode == 0 and c_line:
-            best = float(c_line.split("best ")[1].split(" ms")[0]) / 1e3
-            median = float(c_line.split("median ")[1].split(" ms")[0]) / 1e3
-            # as a list whose min and median are the best and the median
-            table.append(("hand-written C, -O3 -march=native", [best, median, median],
-                          "in-process, no output; bit-identical trajectory; best and median of "
-                          f"{max(repeat, 10)}"))
+                                "--rounds", str(rounds)], capture_output=True, text=True)
+        side = {}
+        for ln in c_run.stdout.splitlines():
+            for key in ("tsfuzzy (cargo bench", "hand-written C"):
+                if ln.strip().startswith(key) and "fastest" in ln:
+                    side[key] = (float(ln.split("fastest")[1].split("ms")[0]) / 1e3,
+                                 float(ln.split("median")[1].split("ms")[0]) / 1e3)
+        if c_run.returncode == 0 and len(side) == 2:
+            # as lists whose min and median are the fastest and the median round
+            for key, label in (("tsfuzzy (cargo bench", "tsfuzzy (Rust, no output)"),
+                               ("hand-written C", "hand-written C, -O3 -march=native")):
+                best, median = side[key]
+                table.append((label, [best, median, median],
+                              f"in-process, no output; {rounds} alternating rounds"
+                              + ("; trajectory bit-identical to tsfuzzy's" if key != "tsfuzzy (cargo bench" else
+                                 " (cargo bench paper_run_no_output)")))
         else:
             why = (c_run.stderr.strip() or c_run.stdout.strip() or f"exit {c_run.returncode}").splitlines()
             print(f"note: the C baseline is skipped (c_baseline.py exit {c_run.returncode}): "
