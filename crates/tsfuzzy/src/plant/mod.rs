@@ -82,7 +82,7 @@ pub trait Plant: Send + Sync {
 }
 
 /// A plant's derivative in two parts, for the simulator's fast path
-/// (`sim/kernel.rs`): the part that does not depend on the actuator's
+/// (`sim/kernel/`): the part that does not depend on the actuator's
 /// output `Phi`, computed before the command (its `sin` and `cos` then run
 /// while the command's divisions do), and the rest. The parts together
 /// give [`Plant::derivative_at`]'s numbers bit for bit. The default puts

@@ -1,4 +1,4 @@
-//! The fast path (`kernel.rs`) against the general right-hand side: on
+//! The fast path (`kernel/`) against the general right-hand side: on
 //! every shipped scenario and on variants that exercise each branch the
 //! kernel specializes, the whole simulated state and the row a recording
 //! would show are equal bit for bit after every step.

@@ -221,7 +221,7 @@ impl<'s> ClosedLoop<'s> {
         ClosedLoop::with_kernel(setup, true)
     }
 
-    /// [`ClosedLoop::new`], with the fast path (`sim/kernel.rs`) only if
+    /// [`ClosedLoop::new`], with the fast path (`sim/kernel/`) only if
     /// `fast`; without, every step takes the general right-hand side (the
     /// tests compare the two).
     fn with_kernel(setup: &'s Setup, fast: bool) -> Result<ClosedLoop<'s>, RunError> {

@@ -109,7 +109,7 @@ fn step_avx2(b: &mut Batch<'_>) {
 }
 
 /// A right-hand side `f(t, y, dy)` for [`rk4_step`], and what follows
-/// the step: the scalar fast path's (`sim/kernel.rs`), `#[inline(always)]`.
+/// the step: the scalar fast path's (`sim/kernel/`), `#[inline(always)]`.
 pub(in crate::sim) trait Rhs {
     fn rhs(&mut self, t: f64, ys: &[f64], dy: &mut [f64]);
 
@@ -120,7 +120,7 @@ pub(in crate::sim) trait Rhs {
 
 /// One RK4 step of `f` (scheme §7, [`Rk4::step`]) from `(t, y)`, then
 /// `f.finish(y)`, compiled with AVX2 where the CPU has it and `wide` asks
-/// for it: the scalar fast path's step (`sim/kernel.rs`), whose stage sums
+/// for it: the scalar fast path's step (`sim/kernel/`), whose stage sums
 /// over the whole state then take four numbers per instruction instead of
 /// two, and whose right-hand side is inlined into a closure compiled with
 /// AVX2 too. `D > 0`: the state length is the constant `D` (the loops then
@@ -144,6 +144,8 @@ pub(in crate::sim) fn rk4_step<F: Rhs, const D: usize>(
         return unsafe { rk4_step_avx2::<F, D>(f, t, h, y, work) };
     }
     let _ = wide;
+    // the body of `rk4_step_avx2` again: the closure must be written in
+    // each function for it to take that function's target features
     let Some((y, work)) = sized::<D>(y, work) else {
         return false;
     };

@@ -14,7 +14,7 @@
 //! Each lane's numbers are those of the scalar run of its scenario, bit for
 //! bit (`lanes_tests.rs` compares every row and summary, on every
 //! instruction set the CPU has; the sweep and compare tests compare their
-//! files byte for byte): the fast path's operations (`kernel.rs`) in its
+//! files byte for byte): the fast path's operations (`kernel/`) in its
 //! order, its branches as per-lane selects between finished values, and no
 //! reciprocal, fused multiply-add or reordered sum. What changes is only
 //! which rules are visited:

@@ -1,0 +1,224 @@
+//! The rule weights of the fast path (paper eq. 1, 2, 17): the live
+//! rules' `h_i`, exactly as [`tsfuzzy_core::RuleBase::normalized_weights`]
+//! computes them on its sparse path.
+
+#[cfg(test)]
+use super::GENERAL_WEIGHTS;
+use super::{Kernel, MAX_LIVE, MAX_PREMISES};
+use crate::plant::SplitPlant;
+use tsfuzzy_core::membership::triangular_partition;
+
+/// The rule weights `h` (length `R`) and the rules that may be non-zero.
+pub(super) struct Weights<const R: usize> {
+    /// `h_i` of the first `r` rules (the rest stay 0).
+    pub(super) h: [f64; R],
+    pub(super) r: usize,
+    pub(super) live: [usize; MAX_LIVE],
+    /// How many of `live` are in use; `None`: every rule (after the
+    /// general code computed `h`, for a NaN premise or a zero sum).
+    pub(super) nlive: Option<usize>,
+}
+
+impl<const R: usize> Weights<R> {
+    /// Sets every `h_i` of the last call back to 0. `fixed`: the live
+    /// count when it is a constant of the kernel ([`Kernel::fixed_live`]).
+    #[inline(always)]
+    pub(super) fn clear(&mut self, fixed: Option<usize>) {
+        match self.nlive {
+            Some(k) => {
+                for &i in &self.live[..fixed.unwrap_or(k).min(MAX_LIVE)] {
+                    if let Some(hi) = self.h.get_mut(i) {
+                        *hi = 0.0;
+                    }
+                }
+            }
+            None => self.h.iter_mut().take(self.r).for_each(|x| *x = 0.0),
+        }
+    }
+
+    /// Calls `f(i, h_i)` for every rule that may fire, in rule order
+    /// (`fixed` as in [`Weights::clear`]).
+    #[inline(always)]
+    pub(super) fn for_live(&self, fixed: Option<usize>, mut f: impl FnMut(usize, f64)) {
+        match self.nlive {
+            Some(k) => {
+                for &i in &self.live[..fixed.unwrap_or(k).min(MAX_LIVE)] {
+                    f(i, self.h.get(i).copied().unwrap_or(0.0));
+                }
+            }
+            None => {
+                for (i, hi) in self.h.iter().take(self.r).enumerate() {
+                    f(i, *hi);
+                }
+            }
+        }
+    }
+}
+
+impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
+    Kernel<'s, P, N, R, EXACT>
+{
+    /// `h_i(z)` (paper eq. 1, 2, 17), exactly as
+    /// [`RuleBase::normalized_weights`] computes them on its sparse path,
+    /// with the live rules kept in `self.w`.
+    #[inline(always)]
+    pub(super) fn weights(&mut self, z: &[f64; N]) {
+        if EXACT {
+            return self.weights_3x3(z);
+        }
+        match self.np {
+            1 => self.weights_np::<1>(z),
+            2 => self.weights_np::<2>(z),
+            3 => self.weights_np::<3>(z),
+            _ => self.weights_np::<MAX_PREMISES>(z),
+        }
+    }
+
+    /// The live rule count when it is a constant of the kernel: four
+    /// with the paper's layout (`EXACT`), whenever the live set is used.
+    #[inline(always)]
+    pub(super) fn fixed_live(&self) -> Option<usize> {
+        EXACT.then_some(4)
+    }
+
+    /// [`Kernel::weights`] for the paper's layout, two premises of three
+    /// sets (nine rules, `EXACT`): [`Kernel::weights_np`] for `NP = 2`
+    /// written out, the same operations in the same order. Premise `p`'s
+    /// interval is `[c_j, c_{j+1})` with `j = (c_1 <= v)`; the live rules
+    /// are `base + {0, 1, 3, 4}` with `base = 3 j_0 + j_1`, their weights
+    /// `lo lo, lo hi, hi lo, hi hi`, summed from `+0` in that order.
+    #[inline(always)]
+    pub(super) fn weights_3x3(&mut self, z: &[f64; N]) {
+        let mut lo = [0usize; 2];
+        let mut g = [[0.0; 2]; 2];
+        for p in 0..2 {
+            let v = z.get(self.premise[p]).copied().unwrap_or(f64::NAN);
+            if v.is_nan() {
+                return self.general(z);
+            }
+            let part = &self.grid[p];
+            let j = (part[1] <= v) as usize;
+            lo[p] = j;
+            g[p] = [
+                triangular_partition(part, j, v),
+                triangular_partition(part, j + 1, v),
+            ];
+        }
+        self.w.clear(self.fixed_live());
+        let base = lo[0] * 3 + lo[1];
+        let live = [base, base + 1, base + 3, base + 4];
+        let prods = [
+            g[0][0] * g[1][0],
+            g[0][0] * g[1][1],
+            g[0][1] * g[1][0],
+            g[0][1] * g[1][1],
+        ];
+        let mut sum = 0.0;
+        for w in prods {
+            sum += w;
+        }
+        self.w.live[..4].copy_from_slice(&live);
+        self.w.nlive = Some(4);
+        // h_i = w_i / sum straight from the products (the general code
+        // stores w_i and divides it in place: the same quotient), so that
+        // no wide load reads the narrow stores of w_i back
+        let finite = sum.is_finite() && sum != 0.0;
+        for (&i, &w) in live.iter().zip(&prods) {
+            if let Some(hi) = self.w.h.get_mut(i) {
+                *hi = if finite { w / sum } else { w };
+            }
+        }
+        if !finite {
+            // every h_i divided, as the general code does
+            self.w.h.iter_mut().take(R).for_each(|hi| *hi /= sum);
+            self.w.nlive = None;
+        }
+    }
+
+    /// [`Kernel::weights`] for `NP` premises.
+    #[inline(always)]
+    pub(super) fn weights_np<const NP: usize>(&mut self, z: &[f64; N]) {
+        let mut lo = [0usize; NP];
+        let mut g_lo = [0.0; NP];
+        let mut g_hi = [0.0; NP];
+        let np = NP.min(MAX_PREMISES);
+        for p in 0..np {
+            let v = z.get(self.premise[p]).copied().unwrap_or(f64::NAN);
+            let Some(part) = self.peaks.get(self.start[p]..self.start[p] + self.count[p]) else {
+                return self.general(z);
+            };
+            if v.is_nan() {
+                return self.general(z);
+            }
+            // the interval [c_j, c_{j+1}) holding v, clamped to the ends:
+            // the number of inner peaks <= v
+            let inner = part.get(1..part.len() - 1).unwrap_or(&[]);
+            let j = inner.iter().map(|c| (*c <= v) as usize).sum::<usize>();
+            lo[p] = j;
+            g_lo[p] = triangular_partition(part, j, v);
+            g_hi[p] = triangular_partition(part, j + 1, v);
+        }
+        self.w.clear(None);
+        let mut sum = 0.0;
+        let combos = 1usize << np;
+        let base: usize = (0..np).map(|p| lo[p] * self.stride[p]).sum();
+        for (combo, slot) in self.w.live.iter_mut().enumerate().take(combos) {
+            let index = base + self.offset[combo];
+            let mut prod = 1.0;
+            for p in 0..np {
+                let hi = (combo >> (np - 1 - p)) & 1 == 1;
+                let g = if hi { g_hi[p] } else { g_lo[p] };
+                prod = if p == 0 { g } else { prod * g };
+            }
+            if let Some(wi) = self.w.h.get_mut(index) {
+                *wi = prod;
+            }
+            *slot = index;
+            sum += prod;
+        }
+        self.w.nlive = Some(combos);
+        if sum.is_finite() && sum != 0.0 {
+            for &i in &self.w.live[..combos] {
+                if let Some(hi) = self.w.h.get_mut(i) {
+                    *hi /= sum;
+                }
+            }
+        } else {
+            // every h_i divided, as the general code does
+            let r = self.rules();
+            self.w.h.iter_mut().take(r).for_each(|hi| *hi /= sum);
+            self.w.nlive = None;
+        }
+    }
+
+    /// The general weights, every rule live.
+    #[cold]
+    pub(super) fn general(&mut self, z: &[f64; N]) {
+        #[cfg(test)]
+        GENERAL_WEIGHTS.with(|c| c.set(c.get() + 1));
+        let r = self.rules();
+        if let Some(h) = self.w.h.get_mut(..r) {
+            self.rule_base.normalized_weights(z, h);
+        }
+        self.w.nlive = None;
+    }
+
+    /// Calls `f(h_i, a_hat_i, b_hat_i)` for every live rule with `h_i != 0`,
+    /// in rule order: the rules the general code's sums do not skip.
+    #[inline(always)]
+    pub(super) fn firing(
+        &self,
+        a_hat: &[[f64; N]],
+        b_hat: &[f64],
+        mut f: impl FnMut(f64, &[f64; N], f64),
+    ) {
+        self.w.for_live(self.fixed_live(), |i, hi| {
+            if hi == 0.0 {
+                return;
+            }
+            if let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) {
+                f(hi, ai, *bi);
+            }
+        });
+    }
+}
