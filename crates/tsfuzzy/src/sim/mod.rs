@@ -418,7 +418,10 @@ impl<'s> ClosedLoop<'s> {
             let clean = fast.advance(t, setup.step(), held, &mut self.y, &mut self.work);
             self.k += 1;
             self.scanned = clean.then_some(self.k);
-            self.sample_if_due();
+            // continuous control without noise samples nothing
+            if held.is_some() || self.rng.is_some() {
+                self.sample_if_due();
+            }
             return;
         }
         // scheme §11 step 4 needs b_hat at the start of the step

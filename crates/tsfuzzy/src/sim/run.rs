@@ -100,6 +100,8 @@ pub(crate) struct Recorder {
     row: Vec<f64>,
     metrics: Metrics,
     record_every: u64,
+    /// The next step at which a row is due.
+    next_row: u64,
     big_n: u64,
 }
 
@@ -140,6 +142,7 @@ impl Recorder {
             row: vec![0.0; cols.len()],
             metrics: Metrics::new(),
             record_every: setup.record_every().max(1),
+            next_row: 0,
             big_n: setup.steps(),
         })
     }
@@ -154,7 +157,16 @@ impl Recorder {
     ) -> Result<bool, RunError> {
         let k = cl.step_index();
         let over = diverged.is_some() || k == self.big_n;
-        if k.is_multiple_of(self.record_every) || over {
+        // the next multiple of record_every, counted rather than divided
+        // for (a batch's lanes call only at rows, so k may jump)
+        if k > self.next_row {
+            self.next_row = k.next_multiple_of(self.record_every);
+        }
+        let due = k == self.next_row;
+        if due {
+            self.next_row += self.record_every;
+        }
+        if due || over {
             let (u, _) = cl.fill_row(&mut self.row);
             sink.row(&self.row).map_err(io_error)?;
             self.metrics.observe(self.row[0], self.row[1], u);
