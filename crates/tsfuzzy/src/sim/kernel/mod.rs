@@ -225,6 +225,8 @@ struct Kernel<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const 
     band: &'s [f64],
     /// The divergence limit (scheme §7).
     limit: f64,
+    /// `b_hat` at the start of the current step (scheme §11 step 4).
+    b_start: [f64; R],
 }
 
 impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
@@ -282,6 +284,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             wide: true,
             band: setup.b_min(),
             limit: setup.divergence_limit(),
+            b_start: [0.0; R],
         };
         let mut start = 0;
         for q in 0..np {

@@ -157,7 +157,6 @@ fn fixed_len<const N: usize>(exact: bool, dim: usize) -> usize {
 struct Stepping<'k, 's, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> {
     k: &'k mut Kernel<'s, P, N, R, EXACT>,
     held: Option<f64>,
-    b_start: [f64; R],
 }
 
 impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
@@ -166,6 +165,18 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
     #[inline(always)]
     fn rhs(&mut self, t: f64, ys: &[f64], dy: &mut [f64]) {
         self.k.rhs(t, self.held, ys, dy);
+    }
+
+    /// `b_hat` at the start of the step, for the band (with adaptation).
+    #[inline(always)]
+    fn start(&mut self, y: &[f64]) {
+        let k = &mut *self.k;
+        let (ib, r) = (k.nx + N + k.rules() * N, k.rules());
+        if k.adapt {
+            if let (Some(d), Some(b)) = (k.b_start.get_mut(..r), y.get(ib..ib + r)) {
+                d.copy_from_slice(b);
+            }
+        }
     }
 
     /// After the step, as [`crate::sim::ClosedLoop::advance`] does after the
@@ -181,7 +192,7 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         let (ib, r) = (k.nx + N + k.rules() * N, k.rules());
         if k.adapt {
             if let Some(b) = y.get_mut(ib..ib + r) {
-                let band = b.iter_mut().zip(k.band).zip(&self.b_start);
+                let band = b.iter_mut().zip(k.band).zip(&k.b_start);
                 for ((x, &bm), &start) in band {
                     let side = tsfuzzy_core::sign(start);
                     if *x * side < bm {
@@ -231,17 +242,8 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> 
         y: &mut [f64],
         work: &mut [f64],
     ) -> bool {
-        let (ib, r) = (self.nx + N + self.rules() * N, self.rules());
-        let mut b_start = [0.0; R];
-        if let (Some(d), Some(b)) = (b_start.get_mut(..r), y.get(ib..ib + r)) {
-            d.copy_from_slice(b);
-        }
         let wide = self.wide;
-        let mut f = Stepping {
-            k: self,
-            held,
-            b_start,
-        };
+        let mut f = Stepping { k: self, held };
         use crate::sim::lanes::rk4_step;
         // the paper's layout with four states (the flexible joint) or two
         // (the inverted pendulum): a constant state length, so that the

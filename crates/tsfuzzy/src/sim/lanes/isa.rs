@@ -113,13 +113,16 @@ fn step_avx2(b: &mut Batch<'_>) {
 pub(in crate::sim) trait Rhs {
     fn rhs(&mut self, t: f64, ys: &[f64], dy: &mut [f64]);
 
+    /// Called with `y` before the step.
+    fn start(&mut self, y: &[f64]);
+
     /// Called with the new `y` after the step; its result is
     /// [`rk4_step`]'s.
     fn finish(&mut self, y: &mut [f64]) -> bool;
 }
 
-/// One RK4 step of `f` (scheme §7, [`Rk4::step`]) from `(t, y)`, then
-/// `f.finish(y)`, compiled with AVX2 where the CPU has it and `wide` asks
+/// `f.start(y)`, one RK4 step of `f` (scheme §7, [`Rk4::step`]) from
+/// `(t, y)`, then `f.finish(y)`, compiled with AVX2 where the CPU has it and `wide` asks
 /// for it: the scalar fast path's step (`sim/kernel/`), whose stage sums
 /// over the whole state then take four numbers per instruction instead of
 /// two, and whose right-hand side is inlined into a closure compiled with
@@ -149,6 +152,7 @@ pub(in crate::sim) fn rk4_step<F: Rhs, const D: usize>(
     let Some((y, work)) = sized::<D>(y, work) else {
         return false;
     };
+    f.start(y);
     rk4_body(
         &mut |t, ys: &[f64], dy: &mut [f64]| f.rhs(t, ys, dy),
         t,
@@ -175,6 +179,7 @@ fn rk4_step_avx2<F: Rhs, const D: usize>(
     let Some((y, work)) = sized::<D>(y, work) else {
         return false;
     };
+    f.start(y);
     rk4_body(
         &mut |t, ys: &[f64], dy: &mut [f64]| f.rhs(t, ys, dy),
         t,
