@@ -113,24 +113,34 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             g[0][1] * g[1][0],
             g[0][1] * g[1][1],
         ];
+        self.w.live[..4].copy_from_slice(&live);
+        self.normalize(&prods);
+    }
+
+    /// `h_i = w_i / sum` for the live rules `self.w.live[..k]` with the
+    /// weights `prods` (length `k`), the sum taken from `+0` in rule order,
+    /// as the general code does; a sum that is zero or not finite divides
+    /// every `h_i`, as the general code does too. Each `h_i` is divided
+    /// straight from its product (the general code stores `w_i` and divides
+    /// it in place: the same quotient), so that no wide load reads the
+    /// narrow stores of `w_i` back (a store-forwarding stall).
+    #[inline(always)]
+    fn normalize(&mut self, prods: &[f64]) {
+        let k = prods.len().min(MAX_LIVE);
         let mut sum = 0.0;
         for w in prods {
-            sum += w;
+            sum += *w;
         }
-        self.w.live[..4].copy_from_slice(&live);
-        self.w.nlive = Some(4);
-        // h_i = w_i / sum straight from the products (the general code
-        // stores w_i and divides it in place: the same quotient), so that
-        // no wide load reads the narrow stores of w_i back
+        self.w.nlive = Some(k);
         let finite = sum.is_finite() && sum != 0.0;
-        for (&i, &w) in live.iter().zip(&prods) {
+        for (&i, &w) in self.w.live[..k].iter().zip(prods) {
             if let Some(hi) = self.w.h.get_mut(i) {
                 *hi = if finite { w / sum } else { w };
             }
         }
         if !finite {
-            // every h_i divided, as the general code does
-            self.w.h.iter_mut().take(R).for_each(|hi| *hi /= sum);
+            let r = self.rules();
+            self.w.h.iter_mut().take(r).for_each(|hi| *hi /= sum);
             self.w.nlive = None;
         }
     }
@@ -159,36 +169,21 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             g_hi[p] = triangular_partition(part, j + 1, v);
         }
         self.w.clear(None);
-        let mut sum = 0.0;
         let combos = 1usize << np;
         let base: usize = (0..np).map(|p| lo[p] * self.stride[p]).sum();
-        for (combo, slot) in self.w.live.iter_mut().enumerate().take(combos) {
-            let index = base + self.offset[combo];
+        let mut prods = [0.0; MAX_LIVE];
+        let slots = self.w.live.iter_mut().zip(prods.iter_mut()).enumerate();
+        for (combo, (slot, w)) in slots.take(combos) {
             let mut prod = 1.0;
             for p in 0..np {
                 let hi = (combo >> (np - 1 - p)) & 1 == 1;
                 let g = if hi { g_hi[p] } else { g_lo[p] };
                 prod = if p == 0 { g } else { prod * g };
             }
-            if let Some(wi) = self.w.h.get_mut(index) {
-                *wi = prod;
-            }
-            *slot = index;
-            sum += prod;
+            *slot = base + self.offset[combo];
+            *w = prod;
         }
-        self.w.nlive = Some(combos);
-        if sum.is_finite() && sum != 0.0 {
-            for &i in &self.w.live[..combos] {
-                if let Some(hi) = self.w.h.get_mut(i) {
-                    *hi /= sum;
-                }
-            }
-        } else {
-            // every h_i divided, as the general code does
-            let r = self.rules();
-            self.w.h.iter_mut().take(r).for_each(|hi| *hi /= sum);
-            self.w.nlive = None;
-        }
+        self.normalize(&prods[..combos]);
     }
 
     /// The general weights, every rule live.
