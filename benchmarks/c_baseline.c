@@ -258,6 +258,21 @@ static inline double psi_model(const Params *p, double u)
     return -u;
 }
 
+/* the weights at z = y[0..4], the paper law's v and the estimator's sums
+ * over the live rules (all nine after the general weights), and u through
+ * the exact inverse: the right-hand side's and a recorded row's command */
+static inline double command(const Params *p, Weights *w, const double *y,
+                             double *v, double *corr, double *bsum)
+{
+    double z0 = y[0], z1 = y[1], z2 = y[2], z3 = y[3];
+    weights(w, p->pk, z0, z1);
+    if (w->nlive == 4)
+        law_sums(p, w, y, z0, z1, z2, z3, 4, v, corr, bsum);
+    else
+        law_sums(p, w, y, z0, z1, z2, z3, NR, v, corr, bsum);
+    return inverse_exact(p, *v);
+}
+
 /* ---------------------------------------------------------- right-hand side */
 
 /* y' at ys into dy: the plant driven by Phi(u), the estimator (eq. 8), the
@@ -265,13 +280,8 @@ static inline double psi_model(const Params *p, double u)
 static inline void rhs(const Params *p, Weights *w, const double *ys, double *dy)
 {
     double z0 = ys[0], z1 = ys[1], z2 = ys[2], z3 = ys[3];
-    weights(w, p->pk, z0, z1);
     double v, corr, bsum;
-    if (w->nlive == 4)
-        law_sums(p, w, ys, z0, z1, z2, z3, 4, &v, &corr, &bsum);
-    else
-        law_sums(p, w, ys, z0, z1, z2, z3, NR, &v, &corr, &bsum);
-    double u = inverse_exact(p, v);
+    double u = command(p, w, ys, &v, &corr, &bsum);
     /* the plant in normal form (eq. 16): a(z) + b Phi(u) */
     double phi = dz_output(p->tm, p->tbr, p->tbl, u);
     double s0 = sin(z0), c0 = cos(z0);
@@ -379,14 +389,8 @@ static inline int first_bad(const double *y, double limit)
 static inline double fill_row(const Params *p, Weights *w, const double *y,
                               unsigned long long k, double *row)
 {
-    double z0 = y[0], z1 = y[1], z2 = y[2], z3 = y[3];
-    weights(w, p->pk, z0, z1);
     double v, corr, bsum;
-    if (w->nlive == 4)
-        law_sums(p, w, y, z0, z1, z2, z3, 4, &v, &corr, &bsum);
-    else
-        law_sums(p, w, y, z0, z1, z2, z3, NR, &v, &corr, &bsum);
-    double u = inverse_exact(p, v);
+    double u = command(p, w, y, &v, &corr, &bsum);
     row[0] = (double)k * p->h;
     for (int j = 0; j < 4; j++) {
         row[1 + j] = y[j];
