@@ -408,3 +408,64 @@ fn the_features_the_kernel_leaves_out_take_the_general_path() {
         compare(name, &sc, false);
     }
 }
+
+#[test]
+fn the_compact_step_stands_for_the_full_one() {
+    // the paper scenarios: nearly every step over the live rules' estimates
+    // alone, a few taken again in full (a premise crossing a peak within
+    // the step), and the paper's initial a_hat has estimates of -0 (the
+    // linearization at the peaks), which the compact step keeps as the
+    // full one does; `compare` checks every number of every step
+    for file in ["chen-yu.toml", "inverted-pendulum.toml"] {
+        let sc = with(file, &[]);
+        let setup = Setup::new(&sc).unwrap();
+        let cl = ClosedLoop::with_kernel(&setup, true).unwrap();
+        let est = &cl.state()[2 * setup.n()..];
+        let zeros = est
+            .iter()
+            .filter(|v| v.to_bits() == (-0.0f64).to_bits())
+            .count();
+        let count = |c: &'static std::thread::LocalKey<std::cell::Cell<usize>>| c.with(|c| c.get());
+        let (c0, b0, z0) = (
+            count(&super::kernel::COMPACT_STEPS),
+            count(&super::kernel::BROKEN_STEPS),
+            count(&super::kernel::SIGNED_ZEROS),
+        );
+        let steps = compare(file, &sc, true) as usize;
+        let (compact, broken, fixes) = (
+            count(&super::kernel::COMPACT_STEPS) - c0,
+            count(&super::kernel::BROKEN_STEPS) - b0,
+            count(&super::kernel::SIGNED_ZEROS) - z0,
+        );
+        // the fast way and the narrow one each take every step
+        assert!(
+            compact > 2 * steps * 99 / 100,
+            "{file}: {compact} of {steps} steps compact"
+        );
+        assert!(broken > 0, "{file}: no step left its live set");
+        if file == "chen-yu.toml" {
+            assert!(zeros > 0, "{file}: no -0 estimate");
+            assert!(fixes > 0, "{file}: the -0 estimates were never visited");
+        }
+    }
+}
+
+#[test]
+fn the_written_out_grades_are_the_partitions() {
+    use tsfuzzy_core::membership::triangular_partition;
+    for c in [[-1.0f64, 0.0, 1.0], [-0.3, 0.2, 2.5], [0.0, 1e-9, 3.0]] {
+        let mut vs = vec![f64::NEG_INFINITY, f64::INFINITY, -0.0, 0.0];
+        for &p in &c {
+            vs.extend([p, p.next_up(), p.next_down()]);
+        }
+        vs.extend((-400..=400).map(|k| k as f64 / 97.0));
+        for v in vs {
+            let (j, g) = super::kernel::live_grades_3(&c, v);
+            assert_eq!(j, (c[1] <= v) as usize, "{c:?} at {v}");
+            for (set, gs) in [j, j + 1].into_iter().zip(g) {
+                let want = triangular_partition(&c, set, v);
+                assert_eq!(gs.to_bits(), want.to_bits(), "{c:?}, set {set} at {v}");
+            }
+        }
+    }
+}

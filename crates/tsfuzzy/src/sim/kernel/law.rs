@@ -11,10 +11,12 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
 {
     /// `v` (scheme §6, eq. 12 or the certainty-equivalence law; with a
     /// reference, their tracking forms) over the live rules, and `u`
-    /// through the dead-zone inverse. `yd` is `[y_d, ..., y_d^(n)]`.
+    /// through the dead-zone inverse. `yd` is `[y_d, ..., y_d^(n)]`;
+    /// `slots` as in [`Kernel::firing`].
     #[inline(always)]
     pub(super) fn command(
         &self,
+        slots: bool,
         z: &[f64; N],
         a_hat: &[[f64; N]],
         b_hat: &[f64],
@@ -22,11 +24,11 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
     ) -> (f64, f64) {
         let m_hat = self.model.m;
         let v = match (self.law, yd) {
-            (Law::Paper, None) => return self.paper_fused(z, a_hat, b_hat).0,
+            (Law::Paper, None) => return self.paper_fused(slots, z, a_hat, b_hat).0,
             (Law::Paper, Some(yd)) => {
                 let r = tracking_term(&self.a_d, z, yd);
                 let mut v = 0.0;
-                self.firing(a_hat, b_hat, |hi, ai, bi| {
+                self.firing(slots, a_hat, b_hat, |hi, ai, bi| {
                     v += hi * (r - dot(ai, z)) / (m_hat * bi);
                 });
                 v
@@ -37,7 +39,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
                     Some(yd) => tracking_term(&self.a_d, z, yd),
                 };
                 let mut bsum = 0.0;
-                self.firing(a_hat, b_hat, |hi, ai, bi| {
+                self.firing(slots, a_hat, b_hat, |hi, ai, bi| {
                     num -= hi * dot(ai, z);
                     bsum += hi * bi;
                 });
@@ -52,12 +54,13 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
     #[inline(always)]
     pub(super) fn estimator_sums(
         &self,
+        slots: bool,
         z: &[f64; N],
         a_hat: &[[f64; N]],
         b_hat: &[f64],
     ) -> (f64, f64) {
         let (mut corr, mut bsum) = (0.0, 0.0);
-        self.firing(a_hat, b_hat, |hi, ai, bi| {
+        self.firing(slots, a_hat, b_hat, |hi, ai, bi| {
             corr += hi * self.correction(ai, z);
             bsum += hi * bi;
         });
@@ -91,13 +94,14 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
     #[inline(always)]
     pub(super) fn paper_fused(
         &self,
+        slots: bool,
         z: &[f64; N],
         a_hat: &[[f64; N]],
         b_hat: &[f64],
     ) -> ((f64, f64), (f64, f64)) {
         let m_hat = self.model.m;
         let (mut v, mut corr, mut bsum) = (0.0, 0.0, 0.0);
-        self.firing(a_hat, b_hat, |hi, ai, bi| {
+        self.firing(slots, a_hat, b_hat, |hi, ai, bi| {
             let mut num = 0.0;
             for j in 0..N {
                 num += (self.a_d[j] - ai[j]) * z[j];

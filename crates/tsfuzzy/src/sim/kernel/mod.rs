@@ -29,9 +29,13 @@
 //!   the general code does; the adaptive laws (eq. 13, 14) still visit all
 //!   rules, so an idle rule's derivative is the same signed zero;
 //! - the paper's layout (two premises of three sets, nine rules) has its
-//!   weights written out ([`Kernel::weights_3x3`]), a constant live count
-//!   and, with the flexible joint or the inverted pendulum, a constant state
-//!   length for the RK4 stage sums;
+//!   weights and grades written out ([`Kernel::weights_3x3`]), a constant
+//!   live count and, with the flexible joint or the inverted pendulum, a
+//!   constant state length for the RK4 stage sums;
+//! - with that layout and plant, a step integrates the compact state of
+//!   the four live rules (`compact.rs`): the other rules' estimates have a
+//!   zero derivative in every stage, so the full step leaves them as they
+//!   are (a -0 among them excepted, which it keeps as the full step does);
 //! - the plant's terms free of `Phi` (its `sin` and `cos`) are computed
 //!   before the command ([`crate::plant::SplitPlant`]);
 //! - the step is compiled with AVX2 where the CPU has it
@@ -44,8 +48,11 @@ use crate::setup::Setup;
 use tsfuzzy_core::control::Law;
 use tsfuzzy_core::deadzone::{DeadZone, Inverse};
 use tsfuzzy_core::membership::Shape;
+#[cfg(test)]
+pub(in crate::sim) use weights::live_grades_3;
 use weights::Weights;
 
+mod compact;
 mod law;
 mod step;
 mod weights;
@@ -66,6 +73,12 @@ thread_local! {
     /// How many `b_hat_i` this thread's kernels moved back to the band
     /// (scheme §11 step 4, [`Stepping`]'s `finish`).
     pub(super) static BAND_MOVES: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    /// How many steps this thread's kernels took over the compact state,
+    /// and how many compact steps they took again in full.
+    pub(super) static COMPACT_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    pub(super) static BROKEN_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    /// How often a compact step visited estimates that were -0.
+    pub(super) static SIGNED_ZEROS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
 }
 
 /// One RK4 step of the fast path: `y` from `t` to `t + step`, with the
@@ -227,6 +240,24 @@ struct Kernel<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const 
     limit: f64,
     /// `b_hat` at the start of the current step (scheme §11 step 4).
     b_start: [f64; R],
+    /// Whether the compact step stands for the full one in this run
+    /// (`step.rs`, `Kernel::compact_fits`; `None` before the first step).
+    compact: Option<bool>,
+    /// The live rules of the current compact step.
+    slots: [usize; 4],
+    /// Whether a stage of the current compact step left its live set.
+    broke: bool,
+    /// Whether the compact step's conditions were checked again after the
+    /// first full step.
+    rechecked: bool,
+    /// The estimates (`[a_hat | b_hat]`, bit `e` for estimate `e`) that
+    /// are -0.
+    negz: u64,
+    /// The bits of every stage's idle derivative of component `j` of
+    /// `a_hat_i` (`idle_neg`) and of `b_hat_i`, and'ed over the current
+    /// compact step (with `negz != 0`): those of -0 if all were -0.
+    idle_neg: [u64; N],
+    idle_neg_b: u64,
 }
 
 impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
@@ -285,6 +316,13 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             band: setup.b_min(),
             limit: setup.divergence_limit(),
             b_start: [0.0; R],
+            compact: None,
+            slots: [0; 4],
+            broke: false,
+            rechecked: false,
+            negz: 0,
+            idle_neg: [0; N],
+            idle_neg_b: 0,
         };
         let mut start = 0;
         for q in 0..np {

@@ -16,9 +16,22 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
     /// The right-hand side at `(t, ys)` into `dy` (scheme §7): the plant
     /// driven by `Phi(u)`, the estimator (eq. 8) and the adaptive laws with
     /// the projection (eq. 11, 13, 14).
+    ///
+    /// `SLOTS`: `ys` and `dy` are the compact state of a step whose live
+    /// rules are `self.slots` ([`Kernel::advance_compact`]): their `a_hat_i`
+    /// and `b_hat_i` only, in that order. A stage whose live set differs, or
+    /// whose idle rules would get a derivative other than a zero, sets
+    /// `self.broke` (the step is then taken again in full).
     #[inline(always)]
-    fn rhs(&mut self, t: f64, held: Option<f64>, ys: &[f64], dy: &mut [f64]) {
-        let (nx, r) = (self.nx, self.rules());
+    pub(super) fn rhs<const SLOTS: bool>(
+        &mut self,
+        t: f64,
+        held: Option<f64>,
+        ys: &[f64],
+        dy: &mut [f64],
+    ) {
+        let nx = self.nx;
+        let r = if SLOTS { 4 } else { self.rules() };
         let (Some(x), Some(theta)) = (ys.get(..nx), ys.get(nx..)) else {
             return;
         };
@@ -39,13 +52,16 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
         // with the command's divisions
         self.plant.input_free(t, x, dx);
         self.weights(&z);
+        if SLOTS && (self.w.nlive != Some(4) || self.w.live[..4] != self.slots) {
+            self.broke = true;
+        }
         let (u, (corr, bsum)) = match held {
             // the paper's regulation law shares its sums with the estimator
             None if self.reference.is_none() && self.law == Law::Paper => {
-                let ((u, _), sums) = self.paper_fused(&z, a_hat, b_hat);
+                let ((u, _), sums) = self.paper_fused(SLOTS, &z, a_hat, b_hat);
                 (u, sums)
             }
-            Some(u) => (u, self.estimator_sums(&z, a_hat, b_hat)),
+            Some(u) => (u, self.estimator_sums(SLOTS, &z, a_hat, b_hat)),
             None => {
                 // the reference at the stage's own time
                 let mut buf = [0.0; MAX_N + 1];
@@ -57,8 +73,8 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
                     }
                     None => None,
                 };
-                let (u, _) = self.command(&z, a_hat, b_hat, yd);
-                (u, self.estimator_sums(&z, a_hat, b_hat))
+                let (u, _) = self.command(SLOTS, &z, a_hat, b_hat, yd);
+                (u, self.estimator_sums(SLOTS, &z, a_hat, b_hat))
             }
         };
         self.plant.with_input(t, x, self.truth.output(u), dx);
@@ -100,6 +116,43 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
         let g0 = 0.0 * s;
         let idle_row = z.map(|zj| g0 * zj);
         let idle_b = g0 * u_plus_psi;
+        if SLOTS {
+            // the compact state: the live rules only. The rules off it get
+            // a zero derivative in every stage (checked here), so that
+            // their estimates stay as they are, as the full step leaves
+            // them (`y + a 0 = y` for a `y` that is not -0: advance_compact)
+            if !(idle_row.iter().all(|v| *v == 0.0) && idle_b == 0.0) {
+                self.broke = true;
+            }
+            if self.negz != 0 {
+                // whether every stage's idle derivative is -0 (a -0
+                // estimate then stays -0: Kernel::keep_signed_zeros): the
+                // bits of ±0 and'ed are those of -0 only if all are
+                for (neg, v) in self.idle_neg.iter_mut().zip(&idle_row) {
+                    *neg &= v.to_bits();
+                }
+                self.idle_neg_b &= idle_b.to_bits();
+            }
+            for slot in 0..4 {
+                let i = self.slots[slot];
+                let hi = self.w.h.get(i).copied().unwrap_or(0.0);
+                let (Some(dai), Some(dbi), Some(bi)) =
+                    (da.get_mut(slot), db.get_mut(slot), b_hat.get(slot))
+                else {
+                    continue;
+                };
+                if hi == 0.0 {
+                    (*dai, *dbi) = (idle_row, idle_b);
+                    continue;
+                }
+                let g = self.gamma_a[i] * hi * s;
+                for j in 0..N {
+                    dai[j] = g * z[j];
+                }
+                *dbi = project(*bi, self.gamma_b[i] * hi * s * u_plus_psi, self.b_min[i]).0;
+            }
+            return;
+        }
         if let (Some(k), true) = (self.w.nlive, EXACT) {
             // the paper's layout: every rule idle, then the live ones (the
             // rules off the live set have h_i = 0)
@@ -164,7 +217,7 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
 {
     #[inline(always)]
     fn rhs(&mut self, t: f64, ys: &[f64], dy: &mut [f64]) {
-        self.k.rhs(t, self.held, ys, dy);
+        self.k.rhs::<false>(t, self.held, ys, dy);
     }
 
     /// `b_hat` at the start of the step, for the band (with adaptation).
@@ -229,7 +282,7 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> 
         );
         let (a_hat, _) = a_flat.as_chunks::<N>();
         self.weights(z);
-        let uv = self.command(z, a_hat, b_hat, yd);
+        let uv = self.command(false, z, a_hat, b_hat, yd);
         h.get_mut(..r)?.copy_from_slice(self.w.h.get(..r)?);
         Some(uv)
     }
@@ -242,6 +295,23 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> 
         y: &mut [f64],
         work: &mut [f64],
     ) -> bool {
+        // the paper's layout: the compact step where it stands for the
+        // full one
+        let compact = match fixed_len::<N>(EXACT, y.len()) {
+            53 => self.advance_compact::<28, 53>(t, step, held, y, work),
+            31 => self.advance_compact::<16, 31>(t, step, held, y, work),
+            _ => None,
+        };
+        if let Some(clean) = compact {
+            return clean;
+        }
+        // after a full step, the compact one's conditions are checked anew
+        // (a full step may turn an idle -0 into +0; its band may move a
+        // b_hat_i out of the band)
+        if self.compact == Some(true) || !self.rechecked {
+            (self.compact, self.rechecked) = (None, true);
+        }
+        self.guess_slots();
         let wide = self.wide;
         let mut f = Stepping { k: self, held };
         use crate::sim::lanes::rk4_step;

@@ -36,19 +36,22 @@ impl<const R: usize> Weights<R> {
         }
     }
 
-    /// Calls `f(i, h_i)` for every rule that may fire, in rule order
-    /// (`fixed` as in [`Weights::clear`]).
+    /// Calls `f(s, i, h_i)` for every rule `i` that may fire, in rule
+    /// order, `s` counting them from 0 (`fixed` as in [`Weights::clear`]).
     #[inline(always)]
-    pub(super) fn for_live(&self, fixed: Option<usize>, mut f: impl FnMut(usize, f64)) {
+    pub(super) fn for_live(&self, fixed: Option<usize>, mut f: impl FnMut(usize, usize, f64)) {
         match self.nlive {
             Some(k) => {
-                for &i in &self.live[..fixed.unwrap_or(k).min(MAX_LIVE)] {
-                    f(i, self.h.get(i).copied().unwrap_or(0.0));
+                for (s, &i) in self.live[..fixed.unwrap_or(k).min(MAX_LIVE)]
+                    .iter()
+                    .enumerate()
+                {
+                    f(s, i, self.h.get(i).copied().unwrap_or(0.0));
                 }
             }
             None => {
                 for (i, hi) in self.h.iter().take(self.r).enumerate() {
-                    f(i, *hi);
+                    f(i, i, *hi);
                 }
             }
         }
@@ -96,13 +99,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             if v.is_nan() {
                 return self.general(z);
             }
-            let part = &self.grid[p];
-            let j = (part[1] <= v) as usize;
-            lo[p] = j;
-            g[p] = [
-                triangular_partition(part, j, v),
-                triangular_partition(part, j + 1, v),
-            ];
+            (lo[p], g[p]) = live_grades_3(&self.grid[p], v);
         }
         self.w.clear(self.fixed_live());
         let base = lo[0] * 3 + lo[1];
@@ -200,20 +197,65 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
 
     /// Calls `f(h_i, a_hat_i, b_hat_i)` for every live rule with `h_i != 0`,
     /// in rule order: the rules the general code's sums do not skip.
+    /// `slots`: `a_hat` and `b_hat` hold the live rules only, in the order
+    /// of the live set (the compact state of [`super::step`]), else every
+    /// rule.
     #[inline(always)]
     pub(super) fn firing(
         &self,
+        slots: bool,
         a_hat: &[[f64; N]],
         b_hat: &[f64],
         mut f: impl FnMut(f64, &[f64; N], f64),
     ) {
-        self.w.for_live(self.fixed_live(), |i, hi| {
+        self.w.for_live(self.fixed_live(), |s, i, hi| {
             if hi == 0.0 {
                 return;
             }
-            if let (Some(ai), Some(bi)) = (a_hat.get(i), b_hat.get(i)) {
+            let row = if slots { s } else { i };
+            if let (Some(ai), Some(bi)) = (a_hat.get(row), b_hat.get(row)) {
                 f(hi, ai, *bi);
             }
         });
+    }
+}
+
+/// The interval `j` (`[c_j, c_{j+1})`, `j = (c_1 <= v)`) of a partition
+/// of three triangular sets with peaks `c` that holds `v` (not NaN), and
+/// the grades of its two sets `j` and `j + 1`: `triangular_partition(c,
+/// j, v)` and `triangular_partition(c, j + 1, v)` written out for `j`,
+/// the same comparisons and quotients (`kernel_tests` checks them against
+/// it at and between the peaks).
+#[inline(always)]
+pub(in crate::sim) fn live_grades_3(c: &[f64; 3], v: f64) -> (usize, [f64; 2]) {
+    let [c0, c1, c2] = *c;
+    if c1 <= v {
+        // set 1 from its peak on (v = c_1: its rising side), set 2 rising
+        let g1 = if v <= c1 {
+            if v <= c0 {
+                0.0
+            } else {
+                (v - c0) / (c1 - c0)
+            }
+        } else if v >= c2 {
+            0.0
+        } else {
+            (c2 - v) / (c2 - c1)
+        };
+        let g2 = if v <= c2 {
+            if v <= c1 {
+                0.0
+            } else {
+                (v - c1) / (c2 - c1)
+            }
+        } else {
+            1.0
+        };
+        (1, [g1, g2])
+    } else {
+        // set 0 falling (1 up to c_0), set 1 rising
+        let g0 = if v <= c0 { 1.0 } else { (c1 - v) / (c1 - c0) };
+        let g1 = if v <= c0 { 0.0 } else { (v - c0) / (c1 - c0) };
+        (0, [g0, g1])
     }
 }
