@@ -3,9 +3,10 @@
 //! flexible joint's 53 numbers), standing for the full step whose other
 //! rules' estimates it leaves as they are ([`Kernel::advance_compact`]).
 
+use super::step::{band_one, clean};
 use super::Kernel;
 #[cfg(test)]
-use super::{BAND_MOVES, BROKEN_STEPS, COMPACT_STEPS, SIGNED_ZEROS};
+use super::{BROKEN_STEPS, COMPACT_STEPS, SIGNED_ZEROS};
 use crate::plant::SplitPlant;
 
 /// One step of the compact state ([`Kernel::advance_compact`]): its
@@ -44,22 +45,11 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
         if k.adapt {
             if let Some(b) = y.get_mut(ib..ib + 4) {
                 for ((x, &i), &start) in b.iter_mut().zip(&k.slots).zip(&self.b_start) {
-                    let (side, bm) = (
-                        tsfuzzy_core::sign(start),
-                        k.band.get(i).copied().unwrap_or(0.0),
-                    );
-                    if *x * side < bm {
-                        *x = side * bm;
-                        #[cfg(test)]
-                        BAND_MOVES.with(|c| c.set(c.get() + 1));
-                    }
+                    band_one(x, start, k.band.get(i).copied().unwrap_or(0.0));
                 }
             }
         }
-        let limit = k.limit;
-        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let bad = y.iter().fold(false, |acc, v| acc | !(v.abs() <= limit));
-        !bad
+        clean(y, k.limit)
     }
 }
 

@@ -247,21 +247,33 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool>
             if let Some(b) = y.get_mut(ib..ib + r) {
                 let band = b.iter_mut().zip(k.band).zip(&k.b_start);
                 for ((x, &bm), &start) in band {
-                    let side = tsfuzzy_core::sign(start);
-                    if *x * side < bm {
-                        *x = side * bm;
-                        #[cfg(test)]
-                        BAND_MOVES.with(|c| c.set(c.get() + 1));
-                    }
+                    band_one(x, start, bm);
                 }
             }
         }
-        let limit = k.limit;
-        // NaN or beyond the limit in one comparison (NaN compares false)
-        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let bad = y.iter().fold(false, |acc, v| acc | !(v.abs() <= limit));
-        !bad
+        clean(y, k.limit)
     }
+}
+
+/// `b_hat_i` back to `side_i b_min_i` if the step took it into the band
+/// (scheme §11 step 4), `side_i` the sign of its value at the start.
+#[inline(always)]
+pub(super) fn band_one(x: &mut f64, start: f64, bm: f64) {
+    let side = tsfuzzy_core::sign(start);
+    if *x * side < bm {
+        *x = side * bm;
+        #[cfg(test)]
+        BAND_MOVES.with(|c| c.set(c.get() + 1));
+    }
+}
+
+/// Whether every component of `y` is finite and within `limit`: NaN or
+/// beyond it in one comparison (NaN compares false), branch-free.
+#[inline(always)]
+pub(super) fn clean(y: &[f64], limit: f64) -> bool {
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let bad = y.iter().fold(false, |acc, v| acc | !(v.abs() <= limit));
+    !bad
 }
 
 impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> Step
