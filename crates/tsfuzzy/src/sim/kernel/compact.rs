@@ -6,7 +6,7 @@
 use super::step::{band_one, clean};
 use super::Kernel;
 #[cfg(test)]
-use super::{BROKEN_STEPS, COMPACT_STEPS, SIGNED_ZEROS};
+use super::{BAND_MOVES, BROKEN_STEPS, COMPACT_STEPS, SIGNED_ZEROS};
 use crate::plant::SplitPlant;
 
 /// One step of the compact state ([`Kernel::advance_compact`]): its
@@ -57,8 +57,10 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
     Kernel<'s, P, N, R, EXACT>
 {
     /// Whether the compact step may stand for the full one in this run:
-    /// checked at the first step and again after a full one (`y` changes
-    /// only through [`super::Step::advance`]). Each estimate is finite and within
+    /// checked at the first step, after the first full step and after every
+    /// full step that follows compact ones (`y` changes only through
+    /// [`super::Step::advance`]; the first step is always full, as the
+    /// live set is guessed from the last stage and there is none yet). Each estimate is finite and within
     /// the divergence limit (so that the scan may leave the idle ones out),
     /// and, with adaptation, each `b_hat_i` is outside its band (`|b_hat_i|
     /// >= b_min_i > 0`), so that the band leaves an idle rule's `b_hat_i`
@@ -131,7 +133,8 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
         // the live set of the last stage computed, which the first stage
         // checks
         let mut yc = [0.0; C];
-        // (the rule indices clamped, so that every index is in bounds)
+        // (the rule indices, all below R, clamped to it all the same, so
+        // that the compiler sees every index in bounds)
         let slots = self.slots.map(|i| i.min(R - 1));
         yc[..ia].copy_from_slice(&y[..ia]);
         for (slot, &i) in slots.iter().enumerate() {
@@ -142,6 +145,9 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
         }
         self.broke = false;
         (self.idle_neg, self.idle_neg_b) = ([NEG_ZERO; N], NEG_ZERO);
+        // (the band moves of a step taken again in full do not count)
+        #[cfg(test)]
+        let moves = BAND_MOVES.with(|c| c.get());
         let wide = self.wide;
         let mut f = Compacted {
             k: self,
@@ -152,8 +158,10 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
         let clean = rk4_step::<_, C>(wide, &mut f, t, step, &mut yc, work);
         if self.broke {
             #[cfg(test)]
-            BROKEN_STEPS.with(|c| c.set(c.get() + 1));
-            self.guess_slots();
+            {
+                BROKEN_STEPS.with(|c| c.set(c.get() + 1));
+                BAND_MOVES.with(|c| c.set(moves));
+            }
             return None;
         }
         y[..ia].copy_from_slice(&yc[..ia]);

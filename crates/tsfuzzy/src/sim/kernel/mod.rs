@@ -27,7 +27,8 @@
 //!   the control law (eq. 12) and the estimator (eq. 8) instead of a scan
 //!   over all `R` rules. Both still skip a live rule whose `h_i` is 0, as
 //!   the general code does; the adaptive laws (eq. 13, 14) still visit all
-//!   rules, so an idle rule's derivative is the same signed zero;
+//!   rules, so an idle rule's derivative is the same signed zero (except in
+//!   the compact step below, whose idle rules keep their estimates);
 //! - the paper's layout (two premises of three sets, nine rules) has its
 //!   weights and grades written out ([`Kernel::weights_3x3`]), a constant
 //!   live count and, with the flexible joint or the inverted pendulum, a
@@ -73,9 +74,9 @@ thread_local! {
     /// How many `b_hat_i` this thread's kernels moved back to the band
     /// (scheme §11 step 4, [`Stepping`]'s `finish`).
     pub(super) static BAND_MOVES: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
-    /// How many steps this thread's kernels took over the compact state,
-    /// and how many compact steps they took again in full.
+    /// How many steps this thread's kernels took over the compact state.
     pub(super) static COMPACT_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    /// How many compact steps they took again in full.
     pub(super) static BROKEN_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     /// How often a compact step visited estimates that were -0.
     pub(super) static SIGNED_ZEROS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };

@@ -104,6 +104,10 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
                 .flatten()
                 .chain(db.iter_mut())
                 .for_each(|d| *d = 0.0);
+            if SLOTS {
+                // the full step gives every estimate +0: an idle -0 turns +0
+                (self.idle_neg, self.idle_neg_b) = ([0; N], 0);
+            }
             return;
         }
         // eq. 13, 14 and the projection of eq. 11, as
@@ -309,7 +313,8 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> 
     ) -> bool {
         // the paper's layout: the compact step where it stands for the
         // full one
-        let compact = match fixed_len::<N>(EXACT, y.len()) {
+        let fixed = fixed_len::<N>(EXACT, y.len());
+        let compact = match fixed {
             53 => self.advance_compact::<28, 53>(t, step, held, y, work),
             31 => self.advance_compact::<16, 31>(t, step, held, y, work),
             _ => None,
@@ -317,13 +322,15 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> 
         if let Some(clean) = compact {
             return clean;
         }
-        // after a full step, the compact one's conditions are checked anew
-        // (a full step may turn an idle -0 into +0; its band may move a
-        // b_hat_i out of the band)
-        if self.compact == Some(true) || !self.rechecked {
-            (self.compact, self.rechecked) = (None, true);
+        if fixed != 0 {
+            // after a full step, the compact one's conditions are checked
+            // anew (a full step may turn an idle -0 into +0), and its live
+            // set is the one the last stage found
+            if self.compact == Some(true) || !self.rechecked {
+                (self.compact, self.rechecked) = (None, true);
+            }
+            self.guess_slots();
         }
-        self.guess_slots();
         let wide = self.wide;
         let mut f = Stepping { k: self, held };
         use crate::sim::lanes::rk4_step;

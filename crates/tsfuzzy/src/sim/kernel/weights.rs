@@ -224,8 +224,10 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
 /// of three triangular sets with peaks `c` that holds `v` (not NaN), and
 /// the grades of its two sets `j` and `j + 1`: `triangular_partition(c,
 /// j, v)` and `triangular_partition(c, j + 1, v)` written out for `j`,
-/// the same comparisons and quotients (`kernel_tests` checks them against
-/// it at and between the peaks).
+/// the same comparisons and quotients but for those the interval decides
+/// (set 0's `v >= c_1` is false on `v < c_1`; the peaks are finite and
+/// increasing: the scenario check), which `kernel_tests` compares at,
+/// beside and between the peaks and beyond the shoulders.
 #[inline(always)]
 pub(in crate::sim) fn live_grades_3(c: &[f64; 3], v: f64) -> (usize, [f64; 2]) {
     let [c0, c1, c2] = *c;
