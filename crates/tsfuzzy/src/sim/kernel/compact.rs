@@ -57,11 +57,10 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
     Kernel<'s, P, N, R, EXACT>
 {
     /// Whether the compact step may stand for the full one in this run:
-    /// checked at the first step, after the first full step and after every
-    /// full step that follows compact ones (`y` changes only through
-    /// [`super::Step::advance`]; the first step is always full, as the
-    /// live set is guessed from the last stage and there is none yet). Each estimate is finite and within
-    /// the divergence limit (so that the scan may leave the idle ones out),
+    /// checked at the first compact step and again after every full step
+    /// that follows compact ones (`y` changes only through
+    /// [`super::Step::advance`]). Each estimate is finite and within the
+    /// divergence limit (so that the scan may leave the idle ones out),
     /// and, with adaptation, each `b_hat_i` is outside its band (`|b_hat_i|
     /// >= b_min_i > 0`), so that the band leaves an idle rule's `b_hat_i`
     /// alone, as it does after every step. It also notes the estimates
@@ -120,6 +119,9 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             return None;
         }
         let y: &mut [f64; D] = y.try_into().ok()?;
+        // no live set to guess from yet (the run's first step) or the last
+        // stage took the general weights: the full step
+        self.w.nlive?;
         let fits = match self.compact {
             Some(fits) => fits,
             None => {

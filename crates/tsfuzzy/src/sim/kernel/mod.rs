@@ -248,9 +248,6 @@ struct Kernel<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const 
     slots: [usize; 4],
     /// Whether a stage of the current compact step left its live set.
     broke: bool,
-    /// Whether the compact step's conditions were checked again after the
-    /// first full step.
-    rechecked: bool,
     /// The estimates (`[a_hat | b_hat]`, bit `e` for estimate `e`) that
     /// are -0.
     negz: u64,
@@ -320,7 +317,6 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             compact: None,
             slots: [0; 4],
             broke: false,
-            rechecked: false,
             negz: 0,
             idle_neg: [0; N],
             idle_neg_b: 0,

@@ -322,26 +322,27 @@ impl<P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bool> 
         if let Some(clean) = compact {
             return clean;
         }
-        if fixed != 0 {
-            // after a full step, the compact one's conditions are checked
-            // anew (a full step may turn an idle -0 into +0), and its live
-            // set is the one the last stage found
-            if self.compact == Some(true) || !self.rechecked {
-                (self.compact, self.rechecked) = (None, true);
-            }
-            self.guess_slots();
-        }
         let wide = self.wide;
         let mut f = Stepping { k: self, held };
         use crate::sim::lanes::rk4_step;
         // the paper's layout with four states (the flexible joint) or two
         // (the inverted pendulum): a constant state length, so that the
         // stage sums have a constant trip count
-        match fixed_len::<N>(EXACT, y.len()) {
+        let clean = match fixed {
             53 => rk4_step::<_, 53>(wide, &mut f, t, step, y, work),
             31 => rk4_step::<_, 31>(wide, &mut f, t, step, y, work),
             _ => rk4_step::<_, 0>(wide, &mut f, t, step, y, work),
+        };
+        if fixed != 0 {
+            // after a full step, the compact one's conditions are checked
+            // anew (a full step may turn an idle -0 into +0), and its live
+            // set is the one this step's last stage found
+            if self.compact == Some(true) {
+                self.compact = None;
+            }
+            self.guess_slots();
         }
+        clean
     }
 
     #[cfg(test)]
