@@ -3,7 +3,10 @@
 //! batch's structure (differing in parameters, initial states, step sizes
 //! and lengths, one diverging) and runs it leaves to the scalar loop.
 
-use super::lanes::{run_batch_on, Isa, NAN_NUMERATORS, NAN_PREMISE_STAGES};
+use super::lanes::{
+    run_batch_on, Isa, BROKEN_STEPS, COMPACT_STEPS, NAN_NUMERATORS, NAN_PREMISE_STAGES,
+    NEG_ZERO_VISITS,
+};
 use super::{run, runs_in_lockstep};
 use crate::output::{MemorySink, RowSink};
 use crate::{Scenario, Setup};
@@ -84,7 +87,7 @@ fn batched_runs_equal_the_scalar_runs() {
     let nan = |c: &std::sync::atomic::AtomicUsize| c.load(std::sync::atomic::Ordering::Relaxed);
     let before = (nan(&NAN_PREMISE_STAGES), nan(&NAN_NUMERATORS));
     for &isa in &isas {
-        compare_with_scalar(&setups, isa);
+        compare_with_scalar(&setups, isa, true);
     }
     // the NaN branches were taken (on every instruction set)
     assert!(
@@ -110,9 +113,69 @@ fn batched_runs_equal_the_scalar_runs() {
     assert_eq!(lockstep, if isas.len() > 1 { shared } else { 0 });
 }
 
+/// The compact steps ([`super::lanes`]'s `Batch::step`) give the full
+/// steps' numbers (every row and summary against the scalar runs), and
+/// they are what runs: nearly every step of a Monte Carlo batch is one,
+/// some are taken again in full (a premise crossing its middle peak
+/// inside a step), and rules are visited for their -0 estimates alone.
+#[test]
+fn the_compact_steps_stand_for_the_full_ones() {
+    let count = |c: &'static std::thread::LocalKey<std::cell::Cell<usize>>| c.with(|c| c.get());
+    let counts = || {
+        (
+            count(&COMPACT_STEPS),
+            count(&BROKEN_STEPS),
+            count(&NEG_ZERO_VISITS),
+        )
+    };
+    // a Monte Carlo batch of the paper's scenario, as a sweep makes
+    let monte_carlo: Vec<Setup> = (0..8)
+        .map(|i| {
+            let (br, k) = (0.5 + 0.05 * i as f64, 39.0 + 0.25 * i as f64);
+            Setup::new(&scenario(
+                "chen-yu.toml",
+                &format!("deadzone = {{ m = 1.0, br = {br}, bl = -0.75 }}\nplant = {{ model = \"flexible-joint\", coordinates = \"normal-form\", params = {{ MgL = 5.0, I = 1.0, J = 1.0, k = {k} }}, z0 = [0.6, 0.0, 0.0, 0.0] }}"),
+            ))
+            .unwrap()
+        })
+        .collect();
+    // runs of different lengths, so that lanes take new runs while the
+    // others go on: each new run brings the paper's -0 estimates (rules 2
+    // and 4), which the compact steps then visit
+    let refills: Vec<Setup> = (0..20)
+        .map(|i| {
+            Setup::new(&scenario(
+                "chen-yu.toml",
+                &format!(
+                    "simulation = {{ duration = {}, step = 0.001 }}",
+                    0.3 + 0.1 * i as f64
+                ),
+            ))
+            .unwrap()
+        })
+        .collect();
+    for isa in Isa::available() {
+        let before = counts();
+        compare_with_scalar(&monte_carlo, isa, false);
+        let after = counts();
+        let (compact, broken) = (after.0 - before.0, after.1 - before.1);
+        // two batches (with rows, and summaries only) of 10,000 steps; the
+        // first step of each is a full one
+        assert!(
+            compact + broken == 2 * 9_999,
+            "{isa:?}: {compact} + {broken}"
+        );
+        assert!(compact > 2 * 9_900, "{isa:?}: {compact} compact steps");
+        assert!(broken > 0, "{isa:?}: no step was taken again in full");
+        compare_with_scalar(&refills, isa, false);
+        let neg_zero = count(&NEG_ZERO_VISITS) - after.2;
+        assert!(neg_zero > 0, "{isa:?}: no rule was visited for a -0");
+    }
+}
+
 /// Runs `setups` batched on `isa` (with rows, and summaries only) and one
 /// by one, and compares every row and summary.
-fn compare_with_scalar(setups: &[Setup], isa: Isa) {
+fn compare_with_scalar(setups: &[Setup], isa: Isa, diverging: bool) -> usize {
     let refs: Vec<&Setup> = setups.iter().collect();
     let mut ours: Vec<MemorySink> = setups.iter().map(|_| MemorySink::default()).collect();
     let mut sinks: Vec<&mut dyn RowSink> = ours.iter_mut().map(|s| s as &mut dyn RowSink).collect();
@@ -142,5 +205,6 @@ fn compare_with_scalar(setups: &[Setup], isa: Isa) {
         );
         diverged += scalar.diverged as usize;
     }
-    assert!(diverged >= 1, "a run was meant to diverge");
+    assert!(diverged >= 1 || !diverging, "a run was meant to diverge");
+    diverged
 }

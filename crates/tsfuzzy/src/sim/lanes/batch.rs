@@ -1,7 +1,8 @@
 //! A batch's life: lanes filled with runs, stepped, emptied and refilled
 //! ([`Batch::run`]).
 
-use super::{run_alone, shape_of, sink_at, Batch, Isa, Params, Slot, DIM, K, LANES, N, NP, R};
+use super::step::ALL;
+use super::{run_alone, shape_of, sink_at, Batch, Isa, Params, Slot, DIM, IA, K, LANES, N, NP, R};
 use crate::error::RunError;
 use crate::output::{NullSink, RowSink};
 use crate::plant::{Builtin, FlexibleJointLanes};
@@ -33,6 +34,9 @@ impl<'s> Batch<'s> {
             k0: [0; LANES],
             y0: [[0.0; LANES]; DIM],
             bad: [false; LANES],
+            live: ALL,
+            negz: 0,
+            gains: [true; LANES],
             p: Params {
                 plant: FlexibleJointLanes::new(shape.physical),
                 truth: [[1.0; LANES], [0.0; LANES], [0.0; LANES]],
@@ -165,6 +169,11 @@ impl<'s> Batch<'s> {
             q.gamma_b[i][lane] = p.gamma_b[i];
             q.b_min[i][lane] = p.b_min[i];
         }
+        self.gains[lane] = p
+            .gamma_a
+            .iter()
+            .chain(p.gamma_b.iter())
+            .all(|g| g.is_finite());
         for (pp, chunk) in q.peaks.iter_mut().zip(setup.peaks().chunks_exact(K)) {
             for (set, c) in pp.iter_mut().zip(chunk) {
                 set[lane] = *c;
@@ -178,7 +187,36 @@ impl<'s> Batch<'s> {
         }
         self.k[lane] = cl.step_index();
         self.k0[lane] = cl.step_index();
+        self.new_state(lane);
         true
+    }
+
+    /// After `lane` took a new state: the rules with a -0 estimate there
+    /// join [`Batch::negz`]. (Its live rules may not be the ones the next
+    /// step visits: the step's first stage then stops it.)
+    fn new_state(&mut self, lane: usize) {
+        for i in 0..R {
+            if self.rule_rows(i).any(|c| is_neg_zero(c[lane])) {
+                self.negz |= 1 << i;
+            }
+        }
+    }
+
+    /// Drops from [`Batch::negz`] the rules that no longer hold a -0
+    /// estimate in any lane.
+    pub(super) fn clear_negz(&mut self) {
+        for i in 0..R {
+            if self.negz >> i & 1 == 1 && !self.rule_rows(i).flatten().any(|&v| is_neg_zero(v)) {
+                self.negz &= !(1 << i);
+            }
+        }
+    }
+
+    /// Rule `i`'s estimate rows: `a_hat_i`, then `b_hat_i`.
+    fn rule_rows(&self, i: usize) -> impl Iterator<Item = &super::Row> {
+        self.y[IA + i * N..IA + (i + 1) * N]
+            .iter()
+            .chain(std::iter::once(&self.y[super::IB + i]))
     }
 
     /// Lane `to` takes lane `from`'s parameters and start (for a lane that
@@ -203,6 +241,7 @@ impl<'s> Batch<'s> {
             v[to] = v[from];
         }
         (self.k0[to], self.end[to]) = (self.k0[from], self.end[from]);
+        self.gains[to] = self.gains[from];
         self.restart(to);
     }
 
@@ -213,6 +252,7 @@ impl<'s> Batch<'s> {
             c[lane] = c0[lane];
         }
         self.k[lane] = self.k0[lane];
+        self.new_state(lane);
     }
 
     /// After a step: the lane's divergence check and, at the recorded
@@ -273,4 +313,9 @@ impl<'s> Batch<'s> {
             }
         }
     }
+}
+
+/// Whether `v` is -0.
+fn is_neg_zero(v: f64) -> bool {
+    v.to_bits() == (-0.0f64).to_bits()
 }

@@ -5,7 +5,7 @@
 use super::simd::Plain;
 #[cfg(target_arch = "x86_64")]
 use super::simd::{Avx2, Avx512};
-use super::step::step_body;
+use super::step::{step_body, ALL};
 use super::Batch;
 use tsfuzzy_core::rk4::Rk4;
 
@@ -14,18 +14,60 @@ impl Batch<'_> {
     /// vector instructions this CPU has ([`Isa`]); the numbers are the same
     /// whichever (no instruction set changes an IEEE result, and none of
     /// these fuse a multiply and an add unless asked).
-    #[allow(unsafe_code)]
+    ///
+    /// **The compact step.** Most steps advance only the estimates of the
+    /// rules live in some lane at the last step's end (and of those that
+    /// may hold a -0, [`Batch::negz`]): the others have `h_i = +0` in every
+    /// stage, so their derivatives are signed zeros and the full step
+    /// would leave them as they are (`y + h/6 (±0) = y` for every `y` but
+    /// -0; a -0 estimate can stay or become +0, so its rule is visited). A
+    /// stage that finds a rule left out live in some lane, a NaN premise or
+    /// a number that could make a left-out derivative other than a zero
+    /// stops the compact step before it writes the state, and the step is
+    /// taken again in full; so is every step while a lane's gains are not
+    /// finite.
     pub(super) fn step(&mut self) {
+        let visit = if self.gains.iter().all(|&g| g) {
+            self.live | self.negz
+        } else {
+            ALL
+        };
+        #[cfg(test)]
+        let neg_zero_only = self.negz & !self.live != 0;
+        let compact = visit != ALL && self.step_visiting(visit);
+        #[cfg(test)]
+        if visit != ALL {
+            let bump = |c: &'static std::thread::LocalKey<core::cell::Cell<usize>>| {
+                c.with(|c| c.set(c.get() + 1));
+            };
+            bump(if compact {
+                &super::COMPACT_STEPS
+            } else {
+                &super::BROKEN_STEPS
+            });
+            if compact && neg_zero_only {
+                bump(&super::NEG_ZERO_VISITS);
+            }
+        }
+        if !compact {
+            self.step_visiting(ALL);
+        }
+        self.clear_negz();
+    }
+
+    /// [`step_body`] for the rules in `visit`, compiled for [`Batch::isa`].
+    #[allow(unsafe_code)]
+    fn step_visiting(&mut self, visit: u32) -> bool {
         match self.isa {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: the CPU has AVX-512F, DQ and VL (checked here: the
             // test is a cached load), the features `step_avx512` is
             // compiled for.
-            Isa::Avx512 if has_avx512() => unsafe { step_avx512(self) },
+            Isa::Avx512 if has_avx512() => unsafe { step_avx512(self, visit) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above, for AVX2 and `step_avx2`.
-            Isa::Avx2 if std::is_x86_feature_detected!("avx2") => unsafe { step_avx2(self) },
-            _ => step_body::<Plain>(self),
+            Isa::Avx2 if std::is_x86_feature_detected!("avx2") => unsafe { step_avx2(self, visit) },
+            _ => step_body::<Plain>(self, visit),
         }
     }
 }
@@ -98,14 +140,14 @@ fn has_avx512() -> bool {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
-fn step_avx512(b: &mut Batch<'_>) {
-    step_body::<Avx512>(b)
+fn step_avx512(b: &mut Batch<'_>, visit: u32) -> bool {
+    step_body::<Avx512>(b, visit)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn step_avx2(b: &mut Batch<'_>) {
-    step_body::<Avx2>(b)
+fn step_avx2(b: &mut Batch<'_>, visit: u32) -> bool {
+    step_body::<Avx2>(b, visit)
 }
 
 /// A right-hand side `f(t, y, dy)` for [`rk4_step`], and what follows

@@ -26,8 +26,16 @@
 //!   every other rule gets `h_i = +0`, the quotient `0 / sum` it would get;
 //! - a NaN premise has no live sets: that stage takes every rule's product
 //!   and quotient, as the general path does;
-//! - the adaptive laws run over every rule: a rule with `h_i = 0` gets the
-//!   signed zero its formula gives.
+//! - where every lane has the same four live rules, their rows are loaded
+//!   as they are and their `h_i` set directly, without the masks;
+//! - the adaptive laws run over the rules live in some lane (and those
+//!   holding a -0 estimate somewhere), not over every rule: the others have
+//!   `h_i = +0`, derivatives that are signed zeros, and estimates the full
+//!   step would leave as they are. A stage that finds a rule left out live,
+//!   or a number that would make its derivative other than a zero, stops
+//!   the step before it writes the state, and the step is taken in full
+//!   (`Batch::step` has the argument; `lanes_tests.rs` checks that such
+//!   steps happen and that each check matters).
 //!
 //! Covered: the flexible joint (either coordinates) with two premises of
 //! three triangular sets (nine rules), the paper's law, continuous control,
@@ -69,6 +77,15 @@ pub(super) static NAN_PREMISE_STAGES: core::sync::atomic::AtomicUsize =
 #[cfg(test)]
 pub(super) static NAN_NUMERATORS: core::sync::atomic::AtomicUsize =
     core::sync::atomic::AtomicUsize::new(0);
+// On this thread (for the tests): how many compact steps stood for the
+// full one, how many were taken again in full, and how many of the first
+// visited a rule for its -0 estimates alone.
+#[cfg(test)]
+thread_local! {
+    pub(super) static COMPACT_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    pub(super) static BROKEN_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    pub(super) static NEG_ZERO_VISITS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+}
 
 /// How many runs one batch advances at once.
 pub const LANES: usize = simd::W;
@@ -292,6 +309,17 @@ struct Batch<'s> {
     k0: [u64; LANES],
     /// Whether a lane's state left the divergence bound in the last step.
     bad: [bool; LANES],
+    /// The rules live in some lane at the last step's last stage (bit `i`
+    /// for rule `i`; every rule before the first step): the rules the next
+    /// compact step visits ([`Batch::step`]).
+    live: u32,
+    /// The rules with a -0 estimate in some lane. A step never makes a -0
+    /// (`y + d` is -0 only for `y = d = -0`), so the mask only shrinks
+    /// between the loads and restarts of lanes.
+    negz: u32,
+    /// Whether each lane's adaptation gains are finite (a compact step
+    /// relies on it).
+    gains: [bool; LANES],
 }
 
 /// A value on a 64-byte boundary (for rows on the stack).

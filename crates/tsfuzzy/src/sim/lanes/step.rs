@@ -9,12 +9,21 @@ use super::{Aligned, Batch, Params, Shape, DIM, IA, IB, K, LANES, N, R};
 use super::{NAN_NUMERATORS, NAN_PREMISE_STAGES};
 use crate::plant::FlexibleJointLanes;
 
+/// Every rule: the rule mask of a full step.
+pub(super) const ALL: u32 = (1 << R) - 1;
+
 /// [`Batch::step`]'s body: RK4 as `tsfuzzy_core::rk4`, then the clip of
 /// scheme §11 step 4 and the divergence scan. Everything it calls is
 /// inlined into it, so that it is compiled with the caller's instruction
 /// set.
+///
+/// `visit` is the mask of the rules whose estimates the step advances:
+/// [`ALL`], or a compact step's (see [`Batch::step`]), which leaves the
+/// others as they are and returns `false`, with `b.y` untouched, as soon
+/// as a stage finds it cannot stand for the full step. `b.live` gets the
+/// rules live in some lane at the last stage.
 #[inline(always)]
-pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>) {
+pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>, visit: u32) -> bool {
     let h = S::load(&b.p.step);
     let half = S::splat(0.5).mul(h);
     let sixth = h.div(S::splat(6.0));
@@ -25,7 +34,7 @@ pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>) {
     // the last into the step's end), as rk4's `y + a k` and its
     // `y + h/6 (k1 + 2 k2 + 2 k3 + k4)`
     let (y, k1, sa) = (&b.y, &mut b.k1, &mut b.sa);
-    rhs::<S, _>(
+    if rhs::<S, _>(
         p,
         shape,
         y,
@@ -35,9 +44,14 @@ pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>) {
             k: k1,
             next: sa,
         },
-    );
+        visit,
+    )
+    .is_none()
+    {
+        return false;
+    }
     let (k2, sb) = (&mut b.k2, &mut b.sb);
-    rhs::<S, _>(
+    if rhs::<S, _>(
         p,
         shape,
         &b.sa,
@@ -47,9 +61,14 @@ pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>) {
             k: k2,
             next: sb,
         },
-    );
+        visit,
+    )
+    .is_none()
+    {
+        return false;
+    }
     let (k3, sa) = (&mut b.k3, &mut b.sa);
-    rhs::<S, _>(
+    if rhs::<S, _>(
         p,
         shape,
         &b.sb,
@@ -59,7 +78,12 @@ pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>) {
             k: k3,
             next: sa,
         },
-    );
+        visit,
+    )
+    .is_none()
+    {
+        return false;
+    }
     let mut end = End {
         y: &mut b.y,
         ks: [&b.k1, &b.k2, &b.k3],
@@ -67,8 +91,11 @@ pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>) {
         limit: S::load(&p.limit),
         bad: S::none(),
     };
-    rhs::<S, _>(p, shape, &b.sa, &mut end);
+    let Some(live) = rhs::<S, _>(p, shape, &b.sa, &mut end, visit) else {
+        return false;
+    };
     let (limit, mut bad) = (end.limit, end.bad);
+    b.live = live;
     if b.shape.adapt {
         // b_hat_i keeps the side of the start of the step
         let (zero, one) = (S::splat(0.0), S::splat(1.0));
@@ -83,6 +110,7 @@ pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>) {
         bad = S::or(bad, S::load(&b.y[c]).abs().not_le(limit));
     }
     b.bad = S::bools(bad);
+    true
 }
 
 /// Where a stage's right-hand side puts its derivative: component `c`'s
@@ -304,8 +332,22 @@ fn law_sums<S: Simd>(p: &Params, z: &[S; N], m: S, rules: &[RuleTerms<S>]) -> (S
 /// four only (as the fast path does) and the other rules get `h_i = +0`,
 /// the quotient they would get. A premise that is NaN has no live sets:
 /// every rule's quotient is taken then, as the general path does.
+///
+/// Only the rules in `visit` get their adaptive-law derivatives (all of
+/// them with [`ALL`]). Returns the rules live in some lane at this stage
+/// ([`ALL`] at a NaN premise); or, in a compact step (`visit` not
+/// [`ALL`]), `None` before anything is put where this stage's derivative
+/// of a rule left out might not be a zero: a rule left out is live in some
+/// lane, a premise is NaN, or (with adapting estimates) a `z_j`, the
+/// estimation error's `s` or `u + psi(u)` is not finite.
 #[inline(always)]
-fn rhs<S: Simd, O: Put<S>>(p: &Params, shape: &Shape, ys: &[Row; DIM], out: &mut O) {
+fn rhs<S: Simd, O: Put<S>>(
+    p: &Params,
+    shape: &Shape,
+    ys: &[Row; DIM],
+    out: &mut O,
+    visit: u32,
+) -> Option<u32> {
     let trig = sin_cos::<S>(&ys[0]);
     let zero = S::splat(0.0);
     let mut z = [zero; N];
@@ -321,7 +363,17 @@ fn rhs<S: Simd, O: Put<S>>(p: &Params, shape: &Shape, ys: &[Row; DIM], out: &mut
     let sum = zero.add(w[0]).add(w[1]).add(w[2]).add(w[3]);
     let mut h = [zero; R];
     let (v, corr, bsum);
-    if S::any(sum.ne(sum)) {
+    let nan_premise = S::any(sum.ne(sum));
+    let (live, block) = if nan_premise {
+        (ALL, None)
+    } else {
+        live_rules::<S>(low0, low1)
+    };
+    let compact = visit != ALL;
+    if compact && live & !visit != 0 {
+        return None;
+    }
+    if nan_premise {
         #[cfg(test)]
         NAN_PREMISE_STAGES.fetch_add(1, core::sync::atomic::Ordering::Relaxed);
         // a NaN premise: every rule's product and quotient
@@ -348,39 +400,49 @@ fn rhs<S: Simd, O: Put<S>>(p: &Params, shape: &Shape, ys: &[Row; DIM], out: &mut
         let hs = [w[0].div(sum), w[1].div(sum), w[2].div(sum), w[3].div(sum)];
         // slot (da, db) is rule (a + da) K + (b + db), with a (b) 0 where
         // the premise is low, else 1
-        let mut rules = [(zero, [zero; N], zero, zero); 4];
-        for (s, rule) in rules.iter_mut().enumerate() {
-            let (da, db) = (s / 2, s % 2);
-            let mut a = [zero; N];
-            for (j, a) in a.iter_mut().enumerate() {
-                *a = pick::<S>(ys, IA + j, N, da, db, low0, low1);
-            }
-            let num = numerator::<S>(p, &z, &a);
-            *rule = (hs[s], a, num, pick::<S>(ys, IB, 1, da, db, low0, low1));
-        }
+        // (an array of the four, not a zeroed one filled in: that cost a
+        // memset a stage)
+        let slot = |s: usize| slot_terms::<S>(p, ys, &z, hs[s], s, block, (low0, low1));
+        let rules = [slot(0), slot(1), slot(2), slot(3)];
         (v, corr, bsum) = law_sums::<S>(p, &z, m, &rules);
-        // each rule's h_i: its slot's quotient, or +0
-        for a in 0..K {
-            // set a is the lower live one, the upper one, or neither
-            let (al, au) = set_roles::<S>(a, low0);
-            for b in 0..K {
-                let (bl, bu) = set_roles::<S>(b, low1);
-                let mut hi = S::select(S::and(au, bu), hs[3], zero);
-                hi = S::select(S::and(au, bl), hs[2], hi);
-                hi = S::select(S::and(al, bu), hs[1], hi);
-                h[a * K + b] = S::select(S::and(al, bl), hs[0], hi);
+        if let Some(top) = block {
+            // every lane's slots are the same four rules
+            for (s, hs) in hs.into_iter().enumerate() {
+                h[top + s / 2 * K + s % 2] = hs;
             }
+        } else {
+            set_weights::<S>(&mut h, &hs, low0, low1);
         }
     }
     let u = inverse::<S>(&p.model, shape.smooth, &p.width, v);
     let upp = u.add(psi::<S>(&p.model, u));
     let phi = output::<S>(&p.truth, u);
-    derivative::<S>(&p.plant, x, trig, phi, out);
-    // eq. 8: the chain of integrators, then the last row
     let mut zhat = [zero; N];
     for (j, zh) in zhat.iter_mut().enumerate() {
         *zh = S::load(&ys[N + j]);
     }
+    // the estimation error's weighted sum of the adaptive laws (eq. 13, 14)
+    let mut s = zero;
+    if shape.adapt {
+        for j in 0..N {
+            s = s.add(S::load(&p.p1[j]).mul(z[j].sub(zhat[j])));
+        }
+        if compact {
+            // a rule left out has h_i = +0: its derivatives are the zeros
+            // `gamma h_i s z_j` and `gamma h_i s (u + psi(u))` only with
+            // these finite (the gains are: Batch::step checks them)
+            let max = S::splat(f64::MAX);
+            let mut wild = S::or(s.abs().not_le(max), upp.abs().not_le(max));
+            for zj in z {
+                wild = S::or(wild, zj.abs().not_le(max));
+            }
+            if S::any(wild) {
+                return None;
+            }
+        }
+    }
+    derivative::<S>(&p.plant, x, trig, phi, out);
+    // eq. 8: the chain of integrators, then the last row
     for j in 1..N {
         out.put(N + j - 1, zhat[j]);
     }
@@ -389,17 +451,14 @@ fn rhs<S: Simd, O: Put<S>>(p: &Params, shape: &Shape, ys: &[Row; DIM], out: &mut
         last = last.add(S::load(&p.a_d[j]).mul(zhat[j]));
     }
     out.put(2 * N - 1, last.add(corr.add(bsum.mul(m.mul(upp)))));
-    if !shape.adapt {
-        for c in IA..DIM {
-            out.put(c, zero);
+    for i in (0..R).filter(|i| visit >> i & 1 == 1) {
+        if !shape.adapt {
+            for j in 0..N {
+                out.put(IA + i * N + j, zero);
+            }
+            out.put(IB + i, zero);
+            continue;
         }
-        return;
-    }
-    let mut s = zero;
-    for j in 0..N {
-        s = s.add(S::load(&p.p1[j]).mul(z[j].sub(zhat[j])));
-    }
-    for i in 0..R {
         let (ga, gb) = (S::load(&p.gamma_a[i]), S::load(&p.gamma_b[i]));
         let g = ga.mul(h[i]).mul(s);
         for j in 0..N {
@@ -412,6 +471,85 @@ fn rhs<S: Simd, O: Put<S>>(p: &Params, shape: &Shape, ys: &[Row; DIM], out: &mut
         let side = S::select(b.ge(zero), one, one.neg());
         let hold = S::and(b.abs().le(S::load(&p.b_min[i])), db.mul(side).lt(zero));
         out.put(IB + i, S::select(hold, zero, db));
+    }
+    Some(live)
+}
+
+/// The rules live in some lane, given where each lane's premises are low
+/// (at or left of the middle peak): each lane's two live sets per premise
+/// make four rules, one of four blocks. With them, the first rule of the
+/// block if every lane has the same.
+#[inline(always)]
+fn live_rules<S: Simd>(low0: S::Mask, low1: S::Mask) -> (u32, Option<usize>) {
+    // the four rules of the sets from `a` (`b`) on of the first (second)
+    // premise
+    const fn block(a: usize, b: usize) -> u32 {
+        let top = a * K + b;
+        1 << top | 1 << (top + 1) | 1 << (top + K) | 1 << (top + K + 1)
+    }
+    let (high0, high1) = (S::not(low0), S::not(low1));
+    let (mut live, mut blocks, mut top) = (0, 0, 0);
+    for (mask, (a, b)) in [
+        (S::and(low0, low1), (0, 0)),
+        (S::and(low0, high1), (0, 1)),
+        (S::and(high0, low1), (1, 0)),
+        (S::and(high0, high1), (1, 1)),
+    ] {
+        if S::any(mask) {
+            live |= block(a, b);
+            blocks += 1;
+            top = a * K + b;
+        }
+    }
+    (live, (blocks == 1).then_some(top))
+}
+
+/// Slot `s`'s [`RuleTerms`], with its `h_i` `hs`: its rule's `a_hat_i` and
+/// `b_hat_i` picked per lane by where the premises are low, or loaded as
+/// they are where every lane's live rules are the `block` from rule `top`.
+#[inline(always)]
+fn slot_terms<S: Simd>(
+    p: &Params,
+    ys: &[Row; DIM],
+    z: &[S; N],
+    hs: S,
+    s: usize,
+    block: Option<usize>,
+    (low0, low1): (S::Mask, S::Mask),
+) -> RuleTerms<S> {
+    let (da, db) = (s / 2, s % 2);
+    let mut a = [S::splat(0.0); N];
+    if let Some(top) = block {
+        // the same rule in every lane: its rows as they are
+        let rule = top + da * K + db;
+        for (j, a) in a.iter_mut().enumerate() {
+            *a = S::load(&ys[IA + rule * N + j]);
+        }
+        let num = numerator::<S>(p, z, &a);
+        return (hs, a, num, S::load(&ys[IB + rule]));
+    }
+    for (j, a) in a.iter_mut().enumerate() {
+        *a = pick::<S>(ys, IA + j, N, da, db, low0, low1);
+    }
+    let num = numerator::<S>(p, z, &a);
+    (hs, a, num, pick::<S>(ys, IB, 1, da, db, low0, low1))
+}
+
+/// Each rule's `h_i`: its slot's quotient `hs`, or +0 (a rule no slot of
+/// its lane holds), lane by lane.
+#[inline(always)]
+fn set_weights<S: Simd>(h: &mut [S; R], hs: &[S; 4], low0: S::Mask, low1: S::Mask) {
+    let zero = S::splat(0.0);
+    for a in 0..K {
+        // set a is the lower live one, the upper one, or neither
+        let (al, au) = set_roles::<S>(a, low0);
+        for b in 0..K {
+            let (bl, bu) = set_roles::<S>(b, low1);
+            let mut hi = S::select(S::and(au, bu), hs[3], zero);
+            hi = S::select(S::and(au, bl), hs[2], hi);
+            hi = S::select(S::and(al, bu), hs[1], hi);
+            h[a * K + b] = S::select(S::and(al, bl), hs[0], hi);
+        }
     }
 }
 
