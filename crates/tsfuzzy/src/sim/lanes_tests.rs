@@ -5,7 +5,7 @@
 
 use super::lanes::{
     run_batch_on, Isa, BROKEN_STEPS, COMPACT_STEPS, NAN_NUMERATORS, NAN_PREMISE_STAGES,
-    NEG_ZERO_VISITS,
+    NEG_ZERO_VISITS, STOPS_LIVE, STOPS_NOT_FINITE,
 };
 use super::{run, runs_in_lockstep};
 use crate::output::{MemorySink, RowSink};
@@ -86,9 +86,17 @@ fn batched_runs_equal_the_scalar_runs() {
     let isas = Isa::available();
     let nan = |c: &std::sync::atomic::AtomicUsize| c.load(std::sync::atomic::Ordering::Relaxed);
     let before = (nan(&NAN_PREMISE_STAGES), nan(&NAN_NUMERATORS));
+    let not_finite = || STOPS_NOT_FINITE.with(|c| c.get());
+    let not_finite_before = not_finite();
     for &isa in &isas {
         compare_with_scalar(&setups, isa, true);
     }
+    // a compact step met an overflow and was taken in full (on every
+    // instruction set)
+    assert!(
+        not_finite() >= not_finite_before + isas.len(),
+        "no compact step stopped at a number not finite"
+    );
     // the NaN branches were taken (on every instruction set)
     assert!(
         nan(&NAN_PREMISE_STAGES) >= before.0 + isas.len(),
@@ -126,6 +134,7 @@ fn the_compact_steps_stand_for_the_full_ones() {
             count(&COMPACT_STEPS),
             count(&BROKEN_STEPS),
             count(&NEG_ZERO_VISITS),
+            count(&STOPS_LIVE),
         )
     };
     // a Monte Carlo batch of the paper's scenario, as a sweep makes
@@ -159,6 +168,7 @@ fn the_compact_steps_stand_for_the_full_ones() {
         compare_with_scalar(&monte_carlo, isa, false);
         let after = counts();
         let (compact, broken) = (after.0 - before.0, after.1 - before.1);
+        let live_stops = after.3 - before.3;
         // two batches (with rows, and summaries only) of 10,000 steps; the
         // first step of each is a full one
         assert!(
@@ -167,6 +177,10 @@ fn the_compact_steps_stand_for_the_full_ones() {
         );
         assert!(compact > 2 * 9_900, "{isa:?}: {compact} compact steps");
         assert!(broken > 0, "{isa:?}: no step was taken again in full");
+        assert!(
+            live_stops > 0,
+            "{isa:?}: no stage found a rule left out live"
+        );
         compare_with_scalar(&refills, isa, false);
         let neg_zero = count(&NEG_ZERO_VISITS) - after.2;
         assert!(neg_zero > 0, "{isa:?}: no rule was visited for a -0");

@@ -36,7 +36,7 @@ impl<'s> Batch<'s> {
             bad: [false; LANES],
             live: ALL,
             negz: 0,
-            gains: [true; LANES],
+            compactable: [true; LANES],
             p: Params {
                 plant: FlexibleJointLanes::new(shape.physical),
                 truth: [[1.0; LANES], [0.0; LANES], [0.0; LANES]],
@@ -169,11 +169,12 @@ impl<'s> Batch<'s> {
             q.gamma_b[i][lane] = p.gamma_b[i];
             q.b_min[i][lane] = p.b_min[i];
         }
-        self.gains[lane] = p
+        let finite = p
             .gamma_a
             .iter()
             .chain(p.gamma_b.iter())
             .all(|g| g.is_finite());
+        self.compactable[lane] = finite && p.b_min.iter().all(|&b| b > 0.0);
         for (pp, chunk) in q.peaks.iter_mut().zip(setup.peaks().chunks_exact(K)) {
             for (set, c) in pp.iter_mut().zip(chunk) {
                 set[lane] = *c;
@@ -241,7 +242,7 @@ impl<'s> Batch<'s> {
             v[to] = v[from];
         }
         (self.k0[to], self.end[to]) = (self.k0[from], self.end[from]);
-        self.gains[to] = self.gains[from];
+        self.compactable[to] = self.compactable[from];
         self.restart(to);
     }
 

@@ -24,10 +24,10 @@ impl Batch<'_> {
     /// stage that finds a rule left out live in some lane, a NaN premise or
     /// a number that could make a left-out derivative other than a zero
     /// stops the compact step before it writes the state, and the step is
-    /// taken again in full; so is every step while a lane's gains are not
-    /// finite.
+    /// taken again in full; so is every step while a lane's numbers are not
+    /// [`Batch::compactable`].
     pub(super) fn step(&mut self) {
-        let visit = if self.gains.iter().all(|&g| g) {
+        let visit = if self.compactable.iter().all(|&c| c) {
             self.live | self.negz
         } else {
             ALL
@@ -37,9 +37,7 @@ impl Batch<'_> {
         let compact = visit != ALL && self.step_visiting(visit);
         #[cfg(test)]
         if visit != ALL {
-            let bump = |c: &'static std::thread::LocalKey<core::cell::Cell<usize>>| {
-                c.with(|c| c.set(c.get() + 1));
-            };
+            use super::bump;
             bump(if compact {
                 &super::COMPACT_STEPS
             } else {

@@ -34,8 +34,10 @@
 //!   step would leave as they are. A stage that finds a rule left out live,
 //!   or a number that would make its derivative other than a zero, stops
 //!   the step before it writes the state, and the step is taken in full
-//!   (`Batch::step` has the argument; `lanes_tests.rs` checks that such
-//!   steps happen and that each check matters).
+//!   (`Batch::step` has the argument; `lanes_tests.rs` checks that compact
+//!   steps are nearly all steps, that stages stop them for a rule left out
+//!   live and for a number not finite, and that rules are visited for a -0
+//!   alone).
 //!
 //! Covered: the flexible joint (either coordinates) with two premises of
 //! three triangular sets (nine rules), the paper's law, continuous control,
@@ -78,13 +80,24 @@ pub(super) static NAN_PREMISE_STAGES: core::sync::atomic::AtomicUsize =
 pub(super) static NAN_NUMERATORS: core::sync::atomic::AtomicUsize =
     core::sync::atomic::AtomicUsize::new(0);
 // On this thread (for the tests): how many compact steps stood for the
-// full one, how many were taken again in full, and how many of the first
-// visited a rule for its -0 estimates alone.
+// full one, how many were taken again in full, how many of the first
+// visited a rule for its -0 estimates alone, and how many stages stopped a
+// compact step, by reason (a rule left out live, a NaN premise, a number
+// not finite).
 #[cfg(test)]
 thread_local! {
     pub(super) static COMPACT_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static BROKEN_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static NEG_ZERO_VISITS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    pub(super) static STOPS_LIVE: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    pub(super) static STOPS_NAN_PREMISE: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    pub(super) static STOPS_NOT_FINITE: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+}
+
+/// Adds one to a test counter of this thread.
+#[cfg(test)]
+fn bump(c: &'static std::thread::LocalKey<core::cell::Cell<usize>>) {
+    c.with(|c| c.set(c.get() + 1));
 }
 
 /// How many runs one batch advances at once.
@@ -314,12 +327,15 @@ struct Batch<'s> {
     /// compact step visits ([`Batch::step`]).
     live: u32,
     /// The rules with a -0 estimate in some lane. A step never makes a -0
-    /// (`y + d` is -0 only for `y = d = -0`), so the mask only shrinks
-    /// between the loads and restarts of lanes.
+    /// (`y + d` is -0 only for `y = d = -0`, and the clip of scheme §11
+    /// step 4 writes `±b_min_i`, not zero, with every `b_min_i > 0`), so the
+    /// mask only shrinks between the loads and restarts of lanes.
     negz: u32,
-    /// Whether each lane's adaptation gains are finite (a compact step
-    /// relies on it).
-    gains: [bool; LANES],
+    /// Whether each lane's numbers allow compact steps: finite adaptation
+    /// gains and every `b_min_i > 0` (both checked when a scenario is
+    /// read; [`Batch::load`] checks them again, since the compact step
+    /// relies on them).
+    compactable: [bool; LANES],
 }
 
 /// A value on a 64-byte boundary (for rows on the stack).

@@ -20,8 +20,9 @@ pub(super) const ALL: u32 = (1 << R) - 1;
 /// `visit` is the mask of the rules whose estimates the step advances:
 /// [`ALL`], or a compact step's (see [`Batch::step`]), which leaves the
 /// others as they are and returns `false`, with `b.y` untouched, as soon
-/// as a stage finds it cannot stand for the full step. `b.live` gets the
-/// rules live in some lane at the last stage.
+/// as a stage finds it cannot stand for the full step. A step that
+/// completes sets `b.live` to the rules live in some lane at its last
+/// stage.
 #[inline(always)]
 pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>, visit: u32) -> bool {
     let h = S::load(&b.p.step);
@@ -139,7 +140,10 @@ impl<S: Simd> Put<S> for Stage<'_, S> {
 
 /// The last stage: the step's end `y + h/6 (k1 + 2 k2 + 2 k3 + k4)`, with
 /// the divergence scan (ClosedLoop::first_bad_component) of the rows the
-/// clip leaves alone.
+/// clip leaves alone. A compact step puts, and so scans, only the rows it
+/// visits: the others keep the values of the step's start, which every
+/// lane starts within its bound (a lane that left it has been refilled or
+/// restarted).
 struct End<'a, S: Simd> {
     y: &'a mut [Row; DIM],
     ks: [&'a [Row; DIM]; 3],
@@ -371,6 +375,14 @@ fn rhs<S: Simd, O: Put<S>>(
     };
     let compact = visit != ALL;
     if compact && live & !visit != 0 {
+        // a rule left out is live, or a NaN premise (whose branch reads
+        // every rule's rows, stale in the stage points for those left out)
+        #[cfg(test)]
+        super::bump(if nan_premise {
+            &super::STOPS_NAN_PREMISE
+        } else {
+            &super::STOPS_LIVE
+        });
         return None;
     }
     if nan_premise {
@@ -437,6 +449,8 @@ fn rhs<S: Simd, O: Put<S>>(
                 wild = S::or(wild, zj.abs().not_le(max));
             }
             if S::any(wild) {
+                #[cfg(test)]
+                super::bump(&super::STOPS_NOT_FINITE);
                 return None;
             }
         }
