@@ -84,15 +84,16 @@ pub(in crate::sim) enum Isa {
 impl Isa {
     /// The fewest runs of one structure for which a batch is faster than
     /// running them one by one: a batch costs the same with one lane used
-    /// or eight. Sixteen paper runs take 18 ms in lockstep with AVX-512
-    /// and 28 ms with AVX2 against 44 ms one by one, so a batch pays from
-    /// about 3.3 (AVX-512) and 5.2 (AVX2) runs.
+    /// or eight. With compact steps, sixteen paper runs took 17.9 ms in
+    /// lockstep with AVX-512 and 25.8 ms with AVX2 against 48.2 ms one by
+    /// one (fastest of 20 samples each, alternately, on the AMD processor),
+    /// so a batch pays from about 3.0 (AVX-512) and 4.3 (AVX2) runs.
     pub(super) fn min_runs(self) -> usize {
         match self {
             #[cfg(target_arch = "x86_64")]
             Isa::Avx512 => 4,
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => 6,
+            Isa::Avx2 => 5,
             Isa::Plain => usize::MAX,
         }
     }

@@ -232,7 +232,7 @@ pub fn lockstep_key(setup: &Setup) -> Option<LockstepKey> {
 /// premises of three triangular sets, the paper's law, continuous control,
 /// regulation, none of the uncertain-world features), whatever its numbers,
 /// on a CPU with AVX2 or AVX-512. It does when the batch holds at least
-/// four runs of that structure (six with AVX2); fewer are faster one by one.
+/// four runs of that structure (five with AVX2); fewer are faster one by one.
 pub fn runs_in_lockstep(setup: &Setup) -> bool {
     lockstep_key(setup).is_some()
 }
