@@ -82,15 +82,13 @@ pub(super) static NAN_NUMERATORS: core::sync::atomic::AtomicUsize =
 // On this thread (for the tests): how many compact steps stood for the
 // full one, how many were taken again in full, how many of the first
 // visited a rule for its -0 estimates alone, and how many stages stopped a
-// compact step, by reason (a rule left out live, a NaN premise, a number
-// not finite).
+// compact step for a rule left out live and for a number not finite.
 #[cfg(test)]
 thread_local! {
     pub(super) static COMPACT_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static BROKEN_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static NEG_ZERO_VISITS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static STOPS_LIVE: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
-    pub(super) static STOPS_NAN_PREMISE: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static STOPS_NOT_FINITE: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
 }
 

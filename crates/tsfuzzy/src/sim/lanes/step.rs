@@ -378,11 +378,9 @@ fn rhs<S: Simd, O: Put<S>>(
         // a rule left out is live, or a NaN premise (whose branch reads
         // every rule's rows, stale in the stage points for those left out)
         #[cfg(test)]
-        super::bump(if nan_premise {
-            &super::STOPS_NAN_PREMISE
-        } else {
-            &super::STOPS_LIVE
-        });
+        if !nan_premise {
+            super::bump(&super::STOPS_LIVE);
+        }
         return None;
     }
     if nan_premise {
