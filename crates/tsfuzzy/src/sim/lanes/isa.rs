@@ -87,7 +87,9 @@ impl Isa {
     /// or eight. With compact steps, sixteen paper runs took 17.9 ms in
     /// lockstep with AVX-512 and 25.8 ms with AVX2 against 48.2 ms one by
     /// one (fastest of 20 samples each, alternately, on the AMD processor),
-    /// so a batch pays from about 3.0 (AVX-512) and 4.3 (AVX2) runs.
+    /// so a batch pays from about 3.0 (AVX-512) and 4.3 (AVX2) runs. On a
+    /// first-generation EPYC (128-bit units) an AVX2 batch cost 5.8 runs
+    /// (63.0 ms against 87.0 ms for the sixteen): five sits between.
     pub(super) fn min_runs(self) -> usize {
         match self {
             #[cfg(target_arch = "x86_64")]
