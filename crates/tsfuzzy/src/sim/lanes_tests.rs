@@ -169,13 +169,17 @@ fn the_compact_steps_stand_for_the_full_ones() {
         let after = counts();
         let (compact, broken) = (after.0 - before.0, after.1 - before.1);
         let live_stops = after.3 - before.3;
-        // two batches (with rows, and summaries only) of 10,000 steps; the
-        // first step of each is a full one
+        // two batches (with rows, and summaries only) of 10,000 steps, each
+        // step taken in `parts` parts; the first step of each is a full one
+        let parts = isa.parts();
         assert!(
-            compact + broken == 2 * 9_999,
+            compact + broken == parts * 2 * 9_999,
             "{isa:?}: {compact} + {broken}"
         );
-        assert!(compact > 2 * 9_900, "{isa:?}: {compact} compact steps");
+        assert!(
+            compact > parts * 2 * 9_900,
+            "{isa:?}: {compact} compact steps"
+        );
         assert!(broken > 0, "{isa:?}: no step was taken again in full");
         assert!(
             live_stops > 0,

@@ -34,7 +34,7 @@ impl<'s> Batch<'s> {
             k0: [0; LANES],
             y0: [[0.0; LANES]; DIM],
             bad: [false; LANES],
-            live: ALL,
+            live: [ALL; LANES],
             negz: 0,
             compactable: [true; LANES],
             p: Params {

@@ -6,7 +6,7 @@ use super::simd::Plain;
 #[cfg(target_arch = "x86_64")]
 use super::simd::{Avx2, Avx512};
 use super::step::{step_body, ALL};
-use super::Batch;
+use super::{Batch, LANES};
 use tsfuzzy_core::rk4::Rk4;
 
 impl Batch<'_> {
@@ -25,37 +25,44 @@ impl Batch<'_> {
     /// a number that could make a left-out derivative other than a zero
     /// stops the compact step before it writes the state, and the step is
     /// taken again in full; so is every step while a lane's numbers are not
-    /// [`Batch::compactable`].
+    /// [`Batch::compactable`]. With AVX2 the step runs for each half of the
+    /// lanes in turn ([`Isa::parts`]; the lanes are independent), each half
+    /// visiting the rules live in its own lanes.
     pub(super) fn step(&mut self) {
-        let visit = if self.compactable.iter().all(|&c| c) {
-            self.live | self.negz
-        } else {
-            ALL
-        };
-        #[cfg(test)]
-        let neg_zero_only = self.negz & !self.live != 0;
-        let compact = visit != ALL && self.step_visiting(visit);
-        #[cfg(test)]
-        if visit != ALL {
-            use super::bump;
-            bump(if compact {
-                &super::COMPACT_STEPS
+        for part in 0..self.isa.parts() {
+            let lanes = self.isa.lanes(part);
+            let live = self.live[lanes.clone()].iter().fold(0, |v, l| v | l);
+            let visit = if self.compactable[lanes].iter().all(|&c| c) {
+                live | self.negz
             } else {
-                &super::BROKEN_STEPS
-            });
-            if compact && neg_zero_only {
-                bump(&super::NEG_ZERO_VISITS);
+                ALL
+            };
+            #[cfg(test)]
+            let neg_zero_only = self.negz & !live != 0;
+            let compact = visit != ALL && self.step_visiting(part, visit);
+            #[cfg(test)]
+            if visit != ALL {
+                use super::bump;
+                bump(if compact {
+                    &super::COMPACT_STEPS
+                } else {
+                    &super::BROKEN_STEPS
+                });
+                if compact && neg_zero_only {
+                    bump(&super::NEG_ZERO_VISITS);
+                }
             }
-        }
-        if !compact {
-            self.step_visiting(ALL);
+            if !compact {
+                self.step_visiting(part, ALL);
+            }
         }
         self.clear_negz();
     }
 
-    /// [`step_body`] for the rules in `visit`, compiled for [`Batch::isa`].
+    /// [`step_body`] for the rules in `visit` and the lanes of `part`,
+    /// compiled for [`Batch::isa`].
     #[allow(unsafe_code)]
-    fn step_visiting(&mut self, visit: u32) -> bool {
+    fn step_visiting(&mut self, part: usize, visit: u32) -> bool {
         match self.isa {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: the CPU has AVX-512F, DQ and VL (checked here: the
@@ -64,7 +71,13 @@ impl Batch<'_> {
             Isa::Avx512 if has_avx512() => unsafe { step_avx512(self, visit) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above, for AVX2 and `step_avx2`.
-            Isa::Avx2 if std::is_x86_feature_detected!("avx2") => unsafe { step_avx2(self, visit) },
+            Isa::Avx2 if std::is_x86_feature_detected!("avx2") => unsafe {
+                if part == 0 {
+                    step_avx2::<0>(self, visit)
+                } else {
+                    step_avx2::<1>(self, visit)
+                }
+            },
             _ => step_body::<Plain>(self, visit),
         }
     }
@@ -88,8 +101,8 @@ impl Isa {
     /// lockstep with AVX-512 and 25.8 ms with AVX2 against 48.2 ms one by
     /// one (fastest of 20 samples each, alternately, on the AMD processor),
     /// so a batch pays from about 3.0 (AVX-512) and 4.3 (AVX2) runs. On a
-    /// first-generation EPYC (128-bit units) an AVX2 batch cost 5.8 runs
-    /// (63.0 ms against 87.0 ms for the sixteen): five sits between.
+    /// first-generation EPYC (128-bit units), with the AVX2 step in halves
+    /// ([`Isa::parts`]), sixteen took 50.9 ms against 87.0 ms, 4.7 runs.
     pub(super) fn min_runs(self) -> usize {
         match self {
             #[cfg(target_arch = "x86_64")]
@@ -98,6 +111,23 @@ impl Isa {
             Isa::Avx2 => 5,
             Isa::Plain => usize::MAX,
         }
+    }
+
+    /// How many parts a step takes the lanes in, one after the other: two
+    /// halves with AVX2, whose sixteen registers hold the step's values of
+    /// four lanes but not of eight; else one.
+    pub(in crate::sim) fn parts(self) -> usize {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => 2,
+            _ => 1,
+        }
+    }
+
+    /// The lanes of `part` ([`Isa::parts`]).
+    fn lanes(self, part: usize) -> core::ops::Range<usize> {
+        let n = LANES / self.parts();
+        part * n..part * n + n
     }
 
     /// Every instruction set this CPU can run the batch with.
@@ -147,8 +177,8 @@ fn step_avx512(b: &mut Batch<'_>, visit: u32) -> bool {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn step_avx2(b: &mut Batch<'_>, visit: u32) -> bool {
-    step_body::<Avx2>(b, visit)
+fn step_avx2<const H: usize>(b: &mut Batch<'_>, visit: u32) -> bool {
+    step_body::<Avx2<H>>(b, visit)
 }
 
 /// A right-hand side `f(t, y, dy)` for [`rk4_step`], and what follows

@@ -4,7 +4,9 @@
 //! A batch holds [`LANES`] runs side by side, structure of arrays: every
 //! state component and every parameter is a row with one number per lane,
 //! and one vector instruction (`simd.rs`: AVX-512, else AVX2, chosen when
-//! the batch starts) advances all lanes. Lanes differ in their parameters,
+//! the batch starts) advances all lanes, or with AVX2 four of them (the
+//! step runs once for each half, its compact step chosen for each). Lanes
+//! differ in their parameters,
 //! initial states, step sizes and lengths; a lane whose run diverges or
 //! ends is finished on its own and takes the next run of the batch. Each
 //! run keeps its scalar loop (`ClosedLoop`), which records its rows from
@@ -320,10 +322,11 @@ struct Batch<'s> {
     k0: [u64; LANES],
     /// Whether a lane's state left the divergence bound in the last step.
     bad: [bool; LANES],
-    /// The rules live in some lane at the last step's last stage (bit `i`
-    /// for rule `i`; every rule before the first step): the rules the next
-    /// compact step visits ([`Batch::step`]).
-    live: u32,
+    /// Per lane, the rules live in some lane of its part of the batch
+    /// ([`Isa::parts`]) at the last step's last stage (bit `i` for rule
+    /// `i`; every rule before the first step): the rules the next compact
+    /// step of that part visits ([`Batch::step`]).
+    live: [u32; LANES],
     /// The rules with a -0 estimate in some lane. A step never makes a -0
     /// (`y + d` is -0 only for `y = d = -0`, and the clip of scheme §11
     /// step 4 writes `±b_min_i`, not zero, with every `b_min_i > 0`), so the

@@ -1,10 +1,14 @@
-//! Eight `f64` lanes as one value, for the batched runs (`sim/lanes/`, whose
-//! private module this is): the [`Simd`] trait and its implementations,
-//! [`Plain`] (an array, any CPU) and, on x86-64, [`Avx512`] (one 512-bit
-//! register) and [`Avx2`] (two 256-bit ones).
+//! A row of eight `f64` lanes as vector values, for the batched runs
+//! (`sim/lanes/`, whose private module this is): the [`Simd`] trait and its
+//! implementations, [`Plain`] (an array, any CPU) and, on x86-64,
+//! [`Avx512`] (the eight in one 512-bit register) and [`Avx2`] (four of
+//! them in one 256-bit register: a step runs once for each half, so that
+//! its values fit AVX2's sixteen registers; in two registers each, eight
+//! lanes at once made the compiler spill a third of its instructions to
+//! the stack).
 //!
-//! Every operation is the IEEE operation of each lane on its own, so both
-//! give the numbers of the scalar code bit for bit: `+ - * /` round as the
+//! Every operation is the IEEE operation of each lane on its own, so each
+//! gives the numbers of the scalar code bit for bit: `+ - * /` round as the
 //! scalar instructions do, no multiply and add are fused, comparisons are
 //! Rust's (false when a lane is NaN; `!=` true), `abs` and the negation
 //! touch the sign bit only, and a select picks one of two finished values.
@@ -36,6 +40,11 @@ pub(super) type Row = [f64; W];
 pub(super) trait Simd: Copy {
     /// A per-lane condition.
     type Mask: Copy;
+    /// The lanes of a [`Row`] a value holds: all [`W`], or a part (AVX2's
+    /// four, so that a step's values fit its sixteen registers). Operations
+    /// read and write these lanes only; [`Simd::bools`] is false for the
+    /// others.
+    const LANES: core::ops::Range<usize> = 0..W;
     fn load(a: &Row) -> Self;
     fn store(self, a: &mut Row);
     fn splat(v: f64) -> Self;
@@ -326,16 +335,17 @@ mod avx2 {
     use super::{Row, Simd, W};
     use core::arch::x86_64::*;
 
-    /// The lanes in two AVX registers of four. Only values made inside a
+    /// Half of the lanes, `H` = 0 (lanes 0 to 3) or 1 (4 to 7), in one AVX
+    /// register: a step runs once for each half. Only values made inside a
     /// function compiled with AVX2 (`#[target_feature]`), on a CPU checked
     /// for it, may use it: `lanes/isa.rs` calls such a function only after
     /// `is_x86_feature_detected!`.
     #[derive(Clone, Copy, Debug)]
-    pub(in crate::sim::lanes) struct Avx2(__m256d, __m256d);
+    pub(in crate::sim::lanes) struct Avx2<const H: usize>(__m256d);
 
     /// A condition per lane: all ones or all zeros, as the comparisons give.
     #[derive(Clone, Copy, Debug)]
-    pub(in crate::sim::lanes) struct Mask(__m256d, __m256d);
+    pub(in crate::sim::lanes) struct Mask(__m256d);
 
     const _: () = assert!(W == 8);
 
@@ -343,7 +353,7 @@ mod avx2 {
         ($name:ident, $op:ident) => {
             #[inline(always)]
             fn $name(self, o: Self) -> Self {
-                unsafe { Avx2($op(self.0, o.0), $op(self.1, o.1)) }
+                unsafe { Avx2($op(self.0, o.0)) }
             }
         };
     }
@@ -352,12 +362,7 @@ mod avx2 {
         ($name:ident, $pred:ident) => {
             #[inline(always)]
             fn $name(self, o: Self) -> Mask {
-                unsafe {
-                    Mask(
-                        _mm256_cmp_pd::<$pred>(self.0, o.0),
-                        _mm256_cmp_pd::<$pred>(self.1, o.1),
-                    )
-                }
+                unsafe { Mask(_mm256_cmp_pd::<$pred>(self.0, o.0)) }
             }
         };
     }
@@ -366,7 +371,7 @@ mod avx2 {
         ($name:ident, $op:ident) => {
             #[inline(always)]
             fn $name(a: Mask, b: Mask) -> Mask {
-                unsafe { Mask($op(a.0, b.0), $op(a.1, b.1)) }
+                unsafe { Mask($op(a.0, b.0)) }
             }
         };
     }
@@ -375,29 +380,24 @@ mod avx2 {
     // batch's step compiled for AVX2 (`lanes/isa.rs`, `step_avx2`), which runs
     // only where `is_x86_feature_detected!` found AVX2; the operations are
     // inlined into it, and the intrinsics with them.
-    impl Simd for Avx2 {
+    impl<const H: usize> Simd for Avx2<H> {
         type Mask = Mask;
+        const LANES: core::ops::Range<usize> = 4 * H..4 * H + 4;
         #[inline(always)]
         fn load(a: &Row) -> Self {
-            // SAFETY: `a` is 8 readable `f64`s; `loadu` needs no alignment.
-            unsafe {
-                Avx2(
-                    _mm256_loadu_pd(a.as_ptr()),
-                    _mm256_loadu_pd(a.as_ptr().add(4)),
-                )
-            }
+            let half = &a[4 * H..4 * H + 4];
+            // SAFETY: `half` is 4 readable `f64`s; `loadu` needs no alignment.
+            unsafe { Avx2(_mm256_loadu_pd(half.as_ptr())) }
         }
         #[inline(always)]
         fn store(self, a: &mut Row) {
-            // SAFETY: `a` is 8 writable `f64`s; `storeu` needs no alignment.
-            unsafe {
-                _mm256_storeu_pd(a.as_mut_ptr(), self.0);
-                _mm256_storeu_pd(a.as_mut_ptr().add(4), self.1);
-            }
+            let half = &mut a[4 * H..4 * H + 4];
+            // SAFETY: `half` is 4 writable `f64`s; `storeu` needs no alignment.
+            unsafe { _mm256_storeu_pd(half.as_mut_ptr(), self.0) }
         }
         #[inline(always)]
         fn splat(v: f64) -> Self {
-            unsafe { Avx2(_mm256_set1_pd(v), _mm256_set1_pd(v)) }
+            unsafe { Avx2(_mm256_set1_pd(v)) }
         }
         binary!(add, _mm256_add_pd);
         binary!(sub, _mm256_sub_pd);
@@ -405,20 +405,11 @@ mod avx2 {
         binary!(div, _mm256_div_pd);
         #[inline(always)]
         fn neg(self) -> Self {
-            unsafe {
-                let sign = _mm256_set1_pd(-0.0);
-                Avx2(_mm256_xor_pd(self.0, sign), _mm256_xor_pd(self.1, sign))
-            }
+            unsafe { Avx2(_mm256_xor_pd(self.0, _mm256_set1_pd(-0.0))) }
         }
         #[inline(always)]
         fn abs(self) -> Self {
-            unsafe {
-                let sign = _mm256_set1_pd(-0.0);
-                Avx2(
-                    _mm256_andnot_pd(sign, self.0),
-                    _mm256_andnot_pd(sign, self.1),
-                )
-            }
+            unsafe { Avx2(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
         }
         compare!(le, _CMP_LE_OQ);
         compare!(lt, _CMP_LT_OQ);
@@ -429,35 +420,32 @@ mod avx2 {
         compare!(not_le, _CMP_NLE_UQ);
         #[inline(always)]
         fn none() -> Mask {
-            unsafe { Mask(_mm256_setzero_pd(), _mm256_setzero_pd()) }
+            unsafe { Mask(_mm256_setzero_pd()) }
         }
         #[inline(always)]
         fn not(m: Mask) -> Mask {
             unsafe {
-                let ones = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-                Mask(_mm256_xor_pd(m.0, ones), _mm256_xor_pd(m.1, ones))
+                Mask(_mm256_xor_pd(
+                    m.0,
+                    _mm256_castsi256_pd(_mm256_set1_epi64x(-1)),
+                ))
             }
         }
         logic!(and, _mm256_and_pd);
         logic!(or, _mm256_or_pd);
         #[inline(always)]
         fn any(m: Mask) -> bool {
-            unsafe { (_mm256_movemask_pd(m.0) | _mm256_movemask_pd(m.1)) != 0 }
+            unsafe { _mm256_movemask_pd(m.0) != 0 }
         }
         #[inline(always)]
         fn bools(m: Mask) -> [bool; W] {
-            let bits = unsafe { _mm256_movemask_pd(m.0) | _mm256_movemask_pd(m.1) << 4 };
+            let bits = unsafe { _mm256_movemask_pd(m.0) } << (4 * H);
             core::array::from_fn(|l| bits >> l & 1 == 1)
         }
         #[inline(always)]
         fn select(m: Mask, a: Self, b: Self) -> Self {
             // lanes of `m` from `a`, the others from `b`
-            unsafe {
-                Avx2(
-                    _mm256_blendv_pd(b.0, a.0, m.0),
-                    _mm256_blendv_pd(b.1, a.1, m.1),
-                )
-            }
+            unsafe { Avx2(_mm256_blendv_pd(b.0, a.0, m.0)) }
         }
     }
 }

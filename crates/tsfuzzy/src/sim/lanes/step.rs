@@ -96,7 +96,9 @@ pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>, visit: u32) -> bool {
         return false;
     };
     let (limit, mut bad) = (end.limit, end.bad);
-    b.live = live;
+    for l in S::LANES {
+        b.live[l] = live;
+    }
     if b.shape.adapt {
         // b_hat_i keeps the side of the start of the step
         let (zero, one) = (S::splat(0.0), S::splat(1.0));
@@ -110,7 +112,8 @@ pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>, visit: u32) -> bool {
     for c in IB..DIM {
         bad = S::or(bad, S::load(&b.y[c]).abs().not_le(limit));
     }
-    b.bad = S::bools(bad);
+    let bad = S::bools(bad);
+    b.bad[S::LANES].copy_from_slice(&bad[S::LANES]);
     true
 }
 
@@ -219,7 +222,7 @@ fn inverse<S: Simd>(dz: &[Row; 3], smooth: bool, width: &Row, v: S) -> S {
     if smooth {
         let mut t = Aligned([0.0; LANES]);
         v.div(S::load(width)).store(&mut t.0);
-        for t in &mut t.0 {
+        for t in &mut t.0[S::LANES] {
             *t = tsfuzzy_core::real::Real::tanh(*t);
         }
         let half = S::splat(0.5);
@@ -241,7 +244,7 @@ fn inverse<S: Simd>(dz: &[Row; 3], smooth: bool, width: &Row, v: S) -> S {
 #[inline(always)]
 fn sin_cos<S: Simd>(x: &Row) -> (S, S) {
     let (mut s, mut c) = (Aligned([0.0; LANES]), Aligned([0.0; LANES]));
-    for l in 0..LANES {
+    for l in S::LANES {
         s.0[l] = x[l].sin();
         c.0[l] = x[l].cos();
     }
