@@ -35,7 +35,7 @@ impl<'s> Batch<'s> {
             y0: [[0.0; LANES]; DIM],
             bad: [false; LANES],
             live: [ALL; LANES],
-            negz: 0,
+            negz: [0; LANES],
             compactable: [true; LANES],
             p: Params {
                 plant: FlexibleJointLanes::new(shape.physical),
@@ -193,22 +193,26 @@ impl<'s> Batch<'s> {
     }
 
     /// After `lane` took a new state: the rules with a -0 estimate there
-    /// join [`Batch::negz`]. (Its live rules may not be the ones the next
-    /// step visits: the step's first stage then stops it.)
+    /// are its [`Batch::negz`]. (Its live rules may not be the ones the
+    /// next step visits: the step's first stage then stops it.)
     fn new_state(&mut self, lane: usize) {
+        self.negz[lane] = 0;
         for i in 0..R {
             if self.rule_rows(i).any(|c| is_neg_zero(c[lane])) {
-                self.negz |= 1 << i;
+                self.negz[lane] |= 1 << i;
             }
         }
     }
 
-    /// Drops from [`Batch::negz`] the rules that no longer hold a -0
-    /// estimate in any lane.
+    /// Drops from each lane's [`Batch::negz`] the rules that no longer hold
+    /// a -0 estimate there.
     pub(super) fn clear_negz(&mut self) {
-        for i in 0..R {
-            if self.negz >> i & 1 == 1 && !self.rule_rows(i).flatten().any(|&v| is_neg_zero(v)) {
-                self.negz &= !(1 << i);
+        for lane in 0..LANES {
+            for i in 0..R {
+                if self.negz[lane] >> i & 1 == 1 && !self.rule_rows(i).any(|c| is_neg_zero(c[lane]))
+                {
+                    self.negz[lane] &= !(1 << i);
+                }
             }
         }
     }

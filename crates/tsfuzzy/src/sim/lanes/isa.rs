@@ -2,9 +2,9 @@
 //! step, [`rk4_step`]) is compiled for, and the dispatch to them (with
 //! `simd.rs`, the crate's only `unsafe` code).
 
-use super::simd::Plain;
 #[cfg(target_arch = "x86_64")]
 use super::simd::{Avx2, Avx512};
+use super::simd::{Plain, Simd};
 use super::step::{step_body, ALL};
 use super::{Batch, LANES};
 use tsfuzzy_core::rk4::Rk4;
@@ -27,18 +27,20 @@ impl Batch<'_> {
     /// taken again in full; so is every step while a lane's numbers are not
     /// [`Batch::compactable`]. With AVX2 the step runs for each half of the
     /// lanes in turn ([`Isa::parts`]; the lanes are independent), each half
-    /// visiting the rules live in its own lanes.
+    /// visiting the rules live in its own lanes and taken in full only
+    /// while one of its own lanes is not compactable.
     pub(super) fn step(&mut self) {
         for part in 0..self.isa.parts() {
             let lanes = self.isa.lanes(part);
             let live = self.live[lanes.clone()].iter().fold(0, |v, l| v | l);
+            let negz = self.negz[lanes.clone()].iter().fold(0, |v, l| v | l);
             let visit = if self.compactable[lanes].iter().all(|&c| c) {
-                live | self.negz
+                live | negz
             } else {
                 ALL
             };
             #[cfg(test)]
-            let neg_zero_only = self.negz & !live != 0;
+            let neg_zero_only = negz & !live != 0;
             let compact = visit != ALL && self.step_visiting(part, visit);
             #[cfg(test)]
             if visit != ALL {
@@ -72,12 +74,14 @@ impl Batch<'_> {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: as above, for AVX2 and `step_avx2`.
             Isa::Avx2 if std::is_x86_feature_detected!("avx2") => unsafe {
-                if part == 0 {
-                    step_avx2::<0>(self, visit)
-                } else {
-                    step_avx2::<1>(self, visit)
+                match part {
+                    0 => step_avx2::<0>(self, visit),
+                    _ => step_avx2::<1>(self, visit),
                 }
             },
+            // the plain lanes take all eight at once: in the first part, and
+            // in full where `visit` was chosen for one part's lanes only
+            _ if self.isa.parts() > 1 => part > 0 || step_body::<Plain>(self, ALL),
             _ => step_body::<Plain>(self, visit),
         }
     }
@@ -98,9 +102,10 @@ impl Isa {
     /// The fewest runs of one structure for which a batch is faster than
     /// running them one by one: a batch costs the same with one lane used
     /// or eight. With compact steps, sixteen paper runs took 17.9 ms in
-    /// lockstep with AVX-512 and 25.8 ms with AVX2 against 48.2 ms one by
-    /// one (fastest of 20 samples each, alternately, on the AMD processor),
-    /// so a batch pays from about 3.0 (AVX-512) and 4.3 (AVX2) runs. On a
+    /// lockstep with AVX-512 and 25.8 ms with AVX2 (eight lanes at once,
+    /// before the halves) against 48.2 ms one by one (fastest of 20 samples
+    /// each, alternately, on the AMD processor with AVX-512), so a batch
+    /// pays from about 3.0 (AVX-512) and 4.3 (AVX2) runs. On a
     /// first-generation EPYC (128-bit units), with the AVX2 step in halves
     /// ([`Isa::parts`]), sixteen took 50.9 ms against 87.0 ms, 4.7 runs.
     pub(super) fn min_runs(self) -> usize {
@@ -124,10 +129,15 @@ impl Isa {
         }
     }
 
-    /// The lanes of `part` ([`Isa::parts`]).
+    /// The lanes of `part` ([`Isa::parts`]): those its step's values hold.
     fn lanes(self, part: usize) -> core::ops::Range<usize> {
-        let n = LANES / self.parts();
-        part * n..part * n + n
+        match (self, part) {
+            #[cfg(target_arch = "x86_64")]
+            (Isa::Avx2, 0) => Avx2::<0>::LANES,
+            #[cfg(target_arch = "x86_64")]
+            (Isa::Avx2, _) => Avx2::<1>::LANES,
+            _ => 0..LANES,
+        }
     }
 
     /// Every instruction set this CPU can run the batch with.

@@ -6,9 +6,9 @@
 //! and one vector instruction (`simd.rs`: AVX-512, else AVX2, chosen when
 //! the batch starts) advances all lanes, or with AVX2 four of them (the
 //! step runs once for each half, its compact step chosen for each). Lanes
-//! differ in their parameters,
-//! initial states, step sizes and lengths; a lane whose run diverges or
-//! ends is finished on its own and takes the next run of the batch. Each
+//! differ in their parameters, initial states, step sizes and lengths; a
+//! lane whose run diverges or ends is finished on its own and takes the
+//! next run of the batch. Each
 //! run keeps its scalar loop (`ClosedLoop`), which records its rows from
 //! the lane's state at the recorded steps, so that rows, metrics and
 //! summaries are made by the same code as for a run on its own.
@@ -30,8 +30,9 @@
 //!   and quotient, as the general path does;
 //! - where every lane has the same four live rules, their rows are loaded
 //!   as they are and their `h_i` set directly, without the masks;
-//! - the adaptive laws run over the rules live in some lane (and those
-//!   holding a -0 estimate somewhere), not over every rule: the others have
+//! - the adaptive laws run over the rules live in some lane (of the step's
+//!   part, with AVX2; and those holding a -0 estimate somewhere), not over
+//!   every rule: the others have
 //!   `h_i = +0`, derivatives that are signed zeros, and estimates the full
 //!   step would leave as they are. A stage that finds a rule left out live,
 //!   or a number that would make its derivative other than a zero, stops
@@ -327,11 +328,11 @@ struct Batch<'s> {
     /// `i`; every rule before the first step): the rules the next compact
     /// step of that part visits ([`Batch::step`]).
     live: [u32; LANES],
-    /// The rules with a -0 estimate in some lane. A step never makes a -0
+    /// Per lane, the rules with a -0 estimate there. A step never makes a -0
     /// (`y + d` is -0 only for `y = d = -0`, and the clip of scheme §11
     /// step 4 writes `±b_min_i`, not zero, with every `b_min_i > 0`), so the
-    /// mask only shrinks between the loads and restarts of lanes.
-    negz: u32,
+    /// mask only shrinks between the loads and restarts of its lane.
+    negz: [u32; LANES],
     /// Whether each lane's numbers allow compact steps: finite adaptation
     /// gains and every `b_min_i > 0` (both checked when a scenario is
     /// read; [`Batch::load`] checks them again, since the compact step

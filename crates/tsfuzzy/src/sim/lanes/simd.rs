@@ -30,13 +30,15 @@
 // lane and component loops index several arrays in step
 #![allow(clippy::needless_range_loop)]
 
-/// How many lanes a [`Simd`] value holds.
+/// How many lanes a [`Row`] has (a [`Simd`] value holds [`Simd::LANES`]
+/// of them).
 pub(super) const W: usize = 8;
 
 /// One number per lane.
 pub(super) type Row = [f64; W];
 
-/// Eight lanes of `f64` and the per-lane operations the batch needs.
+/// The lanes of a [`Row`] (all of them, or [`Simd::LANES`]) and the
+/// per-lane operations the batch needs.
 pub(super) trait Simd: Copy {
     /// A per-lane condition.
     type Mask: Copy;
@@ -73,7 +75,7 @@ pub(super) trait Simd: Copy {
     fn not(m: Self::Mask) -> Self::Mask;
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
-    /// Whether any lane's condition holds.
+    /// Whether the condition of any of [`Simd::LANES`] holds.
     fn any(m: Self::Mask) -> bool;
     /// The lanes' conditions as an array.
     fn bools(m: Self::Mask) -> [bool; W];
@@ -385,12 +387,14 @@ mod avx2 {
         const LANES: core::ops::Range<usize> = 4 * H..4 * H + 4;
         #[inline(always)]
         fn load(a: &Row) -> Self {
+            const { assert!(H < 2) };
             let half = &a[4 * H..4 * H + 4];
             // SAFETY: `half` is 4 readable `f64`s; `loadu` needs no alignment.
             unsafe { Avx2(_mm256_loadu_pd(half.as_ptr())) }
         }
         #[inline(always)]
         fn store(self, a: &mut Row) {
+            const { assert!(H < 2) };
             let half = &mut a[4 * H..4 * H + 4];
             // SAFETY: `half` is 4 writable `f64`s; `storeu` needs no alignment.
             unsafe { _mm256_storeu_pd(half.as_mut_ptr(), self.0) }

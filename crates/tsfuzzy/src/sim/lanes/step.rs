@@ -1,4 +1,5 @@
-//! One RK4 step of every lane of a batch: the right-hand side (the plant,
+//! One RK4 step of the lanes of a batch (all, or those of a part:
+//! [`Simd::LANES`]): the right-hand side (the plant,
 //! the weights, the paper's law, the estimator and the adaptive laws) in
 //! vector form, each stage's derivative put straight into the next stage
 //! point.
@@ -21,8 +22,8 @@ pub(super) const ALL: u32 = (1 << R) - 1;
 /// [`ALL`], or a compact step's (see [`Batch::step`]), which leaves the
 /// others as they are and returns `false`, with `b.y` untouched, as soon
 /// as a stage finds it cannot stand for the full step. A step that
-/// completes sets `b.live` to the rules live in some lane at its last
-/// stage.
+/// completes sets `b.live` of each of its lanes ([`Simd::LANES`]) to the
+/// rules live in some of them at its last stage.
 #[inline(always)]
 pub(super) fn step_body<S: Simd>(b: &mut Batch<'_>, visit: u32) -> bool {
     let h = S::load(&b.p.step);
@@ -490,7 +491,8 @@ fn rhs<S: Simd, O: Put<S>>(
     Some(live)
 }
 
-/// The rules live in some lane, given where each lane's premises are low
+/// The rules live in some lane (of [`Simd::LANES`], as every "lane" in
+/// this file), given where each lane's premises are low
 /// (at or left of the middle peak): each lane's two live sets per premise
 /// make four rules, one of four blocks. With them, the first rule of the
 /// block if every lane has the same.
