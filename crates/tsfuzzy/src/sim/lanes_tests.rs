@@ -84,7 +84,7 @@ fn batched_runs_equal_the_scalar_runs() {
     let setups: Vec<Setup> = scenarios.iter().map(|s| Setup::new(s).unwrap()).collect();
     let refs: Vec<&Setup> = setups.iter().collect();
     let isas = Isa::available();
-    let nan = |c: &std::sync::atomic::AtomicUsize| c.load(std::sync::atomic::Ordering::Relaxed);
+    let nan = |c: &'static std::thread::LocalKey<std::cell::Cell<usize>>| c.with(|c| c.get());
     let before = (nan(&NAN_PREMISE_STAGES), nan(&NAN_NUMERATORS));
     let not_finite = || STOPS_NOT_FINITE.with(|c| c.get());
     let not_finite_before = not_finite();

@@ -6,6 +6,12 @@
 //! [`RowSink`](crate::output::RowSink); nothing is allocated inside the loop.
 
 mod kernel;
+
+/// Adds one to a test counter of this thread (`kernel/`, `lanes/`).
+#[cfg(test)]
+fn bump(c: &'static std::thread::LocalKey<core::cell::Cell<usize>>) {
+    c.with(|c| c.set(c.get() + 1));
+}
 #[cfg(test)]
 mod kernel_tests;
 mod lanes;

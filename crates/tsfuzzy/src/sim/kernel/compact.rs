@@ -161,7 +161,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
         if self.broke {
             #[cfg(test)]
             {
-                BROKEN_STEPS.with(|c| c.set(c.get() + 1));
+                crate::sim::bump(&BROKEN_STEPS);
                 BAND_MOVES.with(|c| c.set(moves));
             }
             return None;
@@ -177,7 +177,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             self.keep_signed_zeros(y);
         }
         #[cfg(test)]
-        COMPACT_STEPS.with(|c| c.set(c.get() + 1));
+        crate::sim::bump(&COMPACT_STEPS);
         Some(clean)
     }
 
@@ -198,7 +198,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
     #[cold]
     fn keep_signed_zeros(&mut self, y: &mut [f64]) {
         #[cfg(test)]
-        SIGNED_ZEROS.with(|c| c.set(c.get() + 1));
+        crate::sim::bump(&SIGNED_ZEROS);
         let (ia, r) = (self.nx + N, self.rules());
         let mut m = self.negz;
         while m != 0 {

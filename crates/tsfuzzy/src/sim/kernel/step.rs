@@ -267,7 +267,7 @@ pub(super) fn band_one(x: &mut f64, start: f64, bm: f64) {
     if *x * side < bm {
         *x = side * bm;
         #[cfg(test)]
-        BAND_MOVES.with(|c| c.set(c.get() + 1));
+        crate::sim::bump(&BAND_MOVES);
     }
 }
 

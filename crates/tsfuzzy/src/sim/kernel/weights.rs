@@ -187,7 +187,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
     #[cold]
     pub(super) fn general(&mut self, z: &[f64; N]) {
         #[cfg(test)]
-        GENERAL_WEIGHTS.with(|c| c.set(c.get() + 1));
+        crate::sim::bump(&GENERAL_WEIGHTS);
         let r = self.rules();
         if let Some(h) = self.w.h.get_mut(..r) {
             self.rule_base.normalized_weights(z, h);

@@ -44,7 +44,7 @@ impl Batch<'_> {
             let compact = visit != ALL && self.step_visiting(part, visit);
             #[cfg(test)]
             if visit != ALL {
-                use super::bump;
+                use crate::sim::bump;
                 bump(if compact {
                     &super::COMPACT_STEPS
                 } else {

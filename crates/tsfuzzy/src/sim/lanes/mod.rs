@@ -75,30 +75,21 @@ use simd::Row;
 use tsfuzzy_core::control::Law;
 use tsfuzzy_core::deadzone::Inverse;
 
-/// How often the batches took their NaN branches (for the tests).
-#[cfg(test)]
-pub(super) static NAN_PREMISE_STAGES: core::sync::atomic::AtomicUsize =
-    core::sync::atomic::AtomicUsize::new(0);
-#[cfg(test)]
-pub(super) static NAN_NUMERATORS: core::sync::atomic::AtomicUsize =
-    core::sync::atomic::AtomicUsize::new(0);
-// On this thread (for the tests): how many compact steps stood for the
-// full one, how many were taken again in full, how many of the first
-// visited a rule for its -0 estimates alone, and how many stages stopped a
-// compact step for a rule left out live and for a number not finite.
+// On this thread (for the tests): how often the batches took their NaN
+// branches (a NaN premise in a stage, a NaN law numerator), how many
+// compact steps stood for the full one, how many were taken again in full,
+// how many of the first visited a rule for its -0 estimates alone, and how
+// many stages stopped a compact step for a rule left out live and for a
+// number not finite.
 #[cfg(test)]
 thread_local! {
+    pub(super) static NAN_PREMISE_STAGES: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
+    pub(super) static NAN_NUMERATORS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static COMPACT_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static BROKEN_STEPS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static NEG_ZERO_VISITS: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static STOPS_LIVE: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
     pub(super) static STOPS_NOT_FINITE: core::cell::Cell<usize> = const { core::cell::Cell::new(0) };
-}
-
-/// Adds one to a test counter of this thread.
-#[cfg(test)]
-fn bump(c: &'static std::thread::LocalKey<core::cell::Cell<usize>>) {
-    c.with(|c| c.set(c.get() + 1));
 }
 
 /// How many runs one batch advances at once.

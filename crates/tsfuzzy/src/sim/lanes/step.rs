@@ -316,7 +316,7 @@ fn law_sums<S: Simd>(p: &Params, z: &[S; N], m: S, rules: &[RuleTerms<S>]) -> (S
         let nan = num.ne(num);
         if S::any(nan) {
             #[cfg(test)]
-            NAN_NUMERATORS.fetch_add(1, core::sync::atomic::Ordering::Relaxed);
+            crate::sim::bump(&NAN_NUMERATORS);
             let mut own = zero;
             for j in 0..N {
                 own = own.add(a[j].sub(S::load(&p.a_d[j])).mul(z[j]));
@@ -383,13 +383,13 @@ fn rhs<S: Simd, O: Put<S>>(
         // every rule's rows, stale in the stage points for those left out)
         #[cfg(test)]
         if !nan_premise {
-            super::bump(&super::STOPS_LIVE);
+            crate::sim::bump(&super::STOPS_LIVE);
         }
         return None;
     }
     if nan_premise {
         #[cfg(test)]
-        NAN_PREMISE_STAGES.fetch_add(1, core::sync::atomic::Ordering::Relaxed);
+        crate::sim::bump(&NAN_PREMISE_STAGES);
         // a NaN premise: every rule's product and quotient
         let mut sum = zero;
         for (i, h) in h.iter_mut().enumerate() {
@@ -452,7 +452,7 @@ fn rhs<S: Simd, O: Put<S>>(
             }
             if S::any(wild) {
                 #[cfg(test)]
-                super::bump(&super::STOPS_NOT_FINITE);
+                crate::sim::bump(&super::STOPS_NOT_FINITE);
                 return None;
             }
         }
