@@ -8,6 +8,7 @@ use super::Kernel;
 #[cfg(test)]
 use super::{BAND_MOVES, BROKEN_STEPS, COMPACT_STEPS, SIGNED_ZEROS};
 use crate::plant::SplitPlant;
+use crate::sim::is_neg_zero;
 
 /// One step of the compact state ([`Kernel::advance_compact`]): its
 /// right-hand side, `b_hat` of its live rules at the start of the step,
@@ -79,7 +80,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
         }
         self.negz = 0;
         for (e, v) in est.iter().enumerate() {
-            if v.to_bits() == NEG_ZERO {
+            if is_neg_zero(*v) {
                 self.negz |= 1 << e;
             }
         }
@@ -215,7 +216,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
             if !self.slots.contains(&rule) && !stays {
                 *v = 0.0;
             }
-            if v.to_bits() != NEG_ZERO {
+            if !is_neg_zero(*v) {
                 self.negz &= !(1 << e);
             }
         }

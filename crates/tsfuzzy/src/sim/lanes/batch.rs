@@ -7,6 +7,7 @@ use crate::error::RunError;
 use crate::output::{NullSink, RowSink};
 use crate::plant::{Builtin, FlexibleJointLanes};
 use crate::setup::Setup;
+use crate::sim::is_neg_zero;
 use crate::sim::run::Recorder;
 use crate::sim::ClosedLoop;
 use crate::summary::Summary;
@@ -318,9 +319,4 @@ impl<'s> Batch<'s> {
             }
         }
     }
-}
-
-/// Whether `v` is -0.
-fn is_neg_zero(v: f64) -> bool {
-    v.to_bits() == (-0.0f64).to_bits()
 }
