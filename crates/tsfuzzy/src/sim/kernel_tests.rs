@@ -3,7 +3,7 @@
 //! kernel specializes, the whole simulated state and the row a recording
 //! would show are equal bit for bit after every step.
 
-use super::ClosedLoop;
+use super::{count, is_neg_zero, ClosedLoop};
 use crate::{Scenario, Setup};
 
 fn scenario_table(file: &str) -> toml::Table {
@@ -244,10 +244,10 @@ fn paper_variants_step_alike_both_ways() {
     ];
     for (name, edits) in cases {
         let sc = with(paper, &edits);
-        let moved = super::kernel::BAND_MOVES.with(|c| c.get());
+        let moved = count(&super::kernel::BAND_MOVES);
         compare(name, &sc, true);
         if name.starts_with("projection") {
-            let now = super::kernel::BAND_MOVES.with(|c| c.get());
+            let now = count(&super::kernel::BAND_MOVES);
             assert!(now > moved, "{name}: the band never moved a b_hat_i");
         }
         // the paper layout's kernel, with the constant state length, for
@@ -356,10 +356,10 @@ fn a_diverging_run_diverges_alike_both_ways() {
         ],
     );
     assert_eq!(kernel_of(&nan_premise), Some((true, 53)));
-    let before = super::kernel::GENERAL_WEIGHTS.with(|c| c.get());
+    let before = count(&super::kernel::GENERAL_WEIGHTS);
     let steps = compare("NaN premise", &nan_premise, true);
     assert!(steps < 3, "the run was meant to blow up at once: {steps}");
-    let after = super::kernel::GENERAL_WEIGHTS.with(|c| c.get());
+    let after = count(&super::kernel::GENERAL_WEIGHTS);
     assert!(after > before, "no NaN premise reached the weights");
 }
 
@@ -421,11 +421,7 @@ fn the_compact_step_stands_for_the_full_one() {
         let setup = Setup::new(&sc).unwrap();
         let cl = ClosedLoop::with_kernel(&setup, true).unwrap();
         let est = &cl.state()[2 * setup.n()..];
-        let zeros = est
-            .iter()
-            .filter(|v| v.to_bits() == (-0.0f64).to_bits())
-            .count();
-        let count = |c: &'static std::thread::LocalKey<std::cell::Cell<usize>>| c.with(|c| c.get());
+        let zeros = est.iter().filter(|&&v| is_neg_zero(v)).count();
         let (c0, b0, z0) = (
             count(&super::kernel::COMPACT_STEPS),
             count(&super::kernel::BROKEN_STEPS),

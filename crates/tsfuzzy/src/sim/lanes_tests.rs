@@ -7,7 +7,7 @@ use super::lanes::{
     run_batch_on, Isa, BROKEN_STEPS, COMPACT_STEPS, NAN_NUMERATORS, NAN_PREMISE_STAGES,
     NEG_ZERO_VISITS, STOPS_LIVE, STOPS_NOT_FINITE,
 };
-use super::{run, runs_in_lockstep};
+use super::{count, run, runs_in_lockstep};
 use crate::output::{MemorySink, RowSink};
 use crate::{Scenario, Setup};
 
@@ -84,9 +84,8 @@ fn batched_runs_equal_the_scalar_runs() {
     let setups: Vec<Setup> = scenarios.iter().map(|s| Setup::new(s).unwrap()).collect();
     let refs: Vec<&Setup> = setups.iter().collect();
     let isas = Isa::available();
-    let nan = |c: &'static std::thread::LocalKey<std::cell::Cell<usize>>| c.with(|c| c.get());
-    let before = (nan(&NAN_PREMISE_STAGES), nan(&NAN_NUMERATORS));
-    let not_finite = || STOPS_NOT_FINITE.with(|c| c.get());
+    let before = (count(&NAN_PREMISE_STAGES), count(&NAN_NUMERATORS));
+    let not_finite = || count(&STOPS_NOT_FINITE);
     let not_finite_before = not_finite();
     for &isa in &isas {
         compare_with_scalar(&setups, isa, true);
@@ -99,11 +98,11 @@ fn batched_runs_equal_the_scalar_runs() {
     );
     // the NaN branches were taken (on every instruction set)
     assert!(
-        nan(&NAN_PREMISE_STAGES) >= before.0 + isas.len(),
+        count(&NAN_PREMISE_STAGES) >= before.0 + isas.len(),
         "no NaN premise"
     );
     assert!(
-        nan(&NAN_NUMERATORS) >= before.1 + isas.len(),
+        count(&NAN_NUMERATORS) >= before.1 + isas.len(),
         "no NaN numerator"
     );
     // and the batch did run them: all but the last two share its structure
@@ -128,7 +127,6 @@ fn batched_runs_equal_the_scalar_runs() {
 /// inside a step), and rules are visited for their -0 estimates alone.
 #[test]
 fn the_compact_steps_stand_for_the_full_ones() {
-    let count = |c: &'static std::thread::LocalKey<std::cell::Cell<usize>>| c.with(|c| c.get());
     let counts = || {
         (
             count(&COMPACT_STEPS),

@@ -12,6 +12,11 @@ mod kernel;
 fn bump(c: &'static std::thread::LocalKey<core::cell::Cell<usize>>) {
     c.with(|c| c.set(c.get() + 1));
 }
+/// A test counter of this thread ([`bump`]).
+#[cfg(test)]
+fn count(c: &'static std::thread::LocalKey<core::cell::Cell<usize>>) -> usize {
+    c.with(|c| c.get())
+}
 /// Whether `v` is -0 (the signed zeros the fast paths keep as the general
 /// path does: `kernel/compact.rs`, `lanes/batch.rs`).
 fn is_neg_zero(v: f64) -> bool {

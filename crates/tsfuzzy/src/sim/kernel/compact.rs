@@ -150,7 +150,7 @@ impl<'s, P: SplitPlant + ?Sized, const N: usize, const R: usize, const EXACT: bo
         (self.idle_neg, self.idle_neg_b) = ([NEG_ZERO; N], NEG_ZERO);
         // (the band moves of a step taken again in full do not count)
         #[cfg(test)]
-        let moves = BAND_MOVES.with(|c| c.get());
+        let moves = crate::sim::count(&BAND_MOVES);
         let wide = self.wide;
         let mut f = Compacted {
             k: self,
