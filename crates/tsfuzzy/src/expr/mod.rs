@@ -273,6 +273,11 @@ mod tests {
             .contains("unknown function"));
         assert_eq!(p("(x", &["x"]).unwrap_err().pos, 2);
         assert!(p("x $ 2", &["x"]).unwrap_err().message.contains("`$`"));
+        // a literal past the largest float is refused, not taken as inf
+        let e = p("x + 1e400", &["x"]).unwrap_err();
+        assert_eq!(e.pos, 4);
+        assert!(e.message.contains("`1e400` is too large"), "{e}");
+        assert_eq!(p("1.7e308", &[]).unwrap().eval(&[]), 1.7e308);
     }
 
     #[test]

@@ -61,6 +61,12 @@ fn lex(src: &str) -> Result<Vec<(usize, Tok)>, ParseError> {
                 pos: start,
                 message: format!("`{text}` is not a number"),
             })?;
+            if !v.is_finite() {
+                return Err(ParseError {
+                    pos: start,
+                    message: format!("`{text}` is too large for a 64-bit float"),
+                });
+            }
             out.push((start, Tok::Num(v)));
         } else if c.is_alphabetic() || c == '_' {
             let start = i;
@@ -91,18 +97,16 @@ fn lex(src: &str) -> Result<Vec<(usize, Tok)>, ParseError> {
 }
 
 /// The names (variables, constants, functions) that `src` mentions, in
-/// order of appearance; empty when it does not lex.
-pub fn identifiers(src: &str) -> Vec<String> {
-    lex(src)
-        .map(|toks| {
-            toks.into_iter()
-                .filter_map(|(_, t)| match t {
-                    Tok::Ident(n) => Some(n),
-                    _ => None,
-                })
-                .collect()
-        })
-        .unwrap_or_default()
+/// order of appearance; `None` when it does not lex.
+pub fn identifiers(src: &str) -> Option<Vec<String>> {
+    lex(src).ok().map(|toks| {
+        toks.into_iter()
+            .filter_map(|(_, t)| match t {
+                Tok::Ident(n) => Some(n),
+                _ => None,
+            })
+            .collect()
+    })
 }
 
 /// Whether `name` is a function of the language (`sin`, `ln`, ...).

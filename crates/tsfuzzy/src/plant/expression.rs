@@ -292,12 +292,17 @@ fn check_params(
     inverse: Option<&[String]>,
 ) -> Result<(), Vec<ExpressionError>> {
     let mut errs = Vec::new();
-    let used: Vec<String> = derivatives
+    // None where an expression does not lex: its parse names the error,
+    // and no parameter is called unused because of it
+    let used: Option<Vec<String>> = derivatives
         .iter()
         .chain(measurement.unwrap_or_default())
         .chain(inverse.unwrap_or_default())
-        .flat_map(|src| crate::expr::identifiers(src))
-        .collect();
+        .map(|src| crate::expr::identifiers(src))
+        .try_fold(Vec::new(), |mut all, ids| {
+            all.extend(ids?);
+            Some(all)
+        });
     for (name, _) in params {
         let key = format!("plant.params.{name}");
         if ["u", "t", "pi"].contains(&name.as_str()) {
@@ -312,7 +317,10 @@ fn check_params(
                 key,
                 message: format!("`{name}` is a function's name; rename the parameter"),
             });
-        } else if !used.iter().any(|u| u == name) {
+        } else if used
+            .as_ref()
+            .is_some_and(|used| !used.iter().any(|u| u == name))
+        {
             errs.push(ExpressionError {
                 key,
                 message: "is not used by any of plant.derivatives, plant.measurement or plant.inverse; remove it (or use it)".into(),
@@ -540,5 +548,21 @@ mod tests {
         assert_eq!(e[0].key, "plant.inverse");
         let e = ExpressionPlant::new(&s(&["x"]), &[], &s(&["sin(x"]), None, None).unwrap_err();
         assert!(e[0].message.contains("expected `)`"), "{:?}", e);
+    }
+
+    #[test]
+    fn a_character_the_language_lacks_is_named_even_with_parameters() {
+        // every parameter is used, but one expression does not lex: its
+        // error is the one reported, not "k is not used"
+        let p = [("k".to_string(), 2.0)];
+        let e = ExpressionPlant::new(&s(&["x"]), &p, &s(&["k*x + u $"]), None, None).unwrap_err();
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].key, "plant.derivatives[0]");
+        assert!(e[0].message.contains("unexpected character `$`"), "{e:?}");
+        // a parameter no expression uses is still refused where all lex
+        let p = [("k".to_string(), 2.0), ("kk".to_string(), 1.0)];
+        let e = ExpressionPlant::new(&s(&["x"]), &p, &s(&["k*x + u"]), None, None).unwrap_err();
+        assert_eq!(e[0].key, "plant.params.kk");
+        assert!(e[0].message.contains("is not used"), "{e:?}");
     }
 }
