@@ -237,7 +237,10 @@ fn invalid_runs_are_counted_not_fatal_and_bad_axes_are_refused() {
     assert_eq!((out.shard_runs, out.invalid), (3, 1));
     let text = csv(&dir.join("out"));
     let bad = text.lines().nth(2).unwrap();
-    assert!(bad.contains("deadzone.br: must be >= 0"), "{bad}");
+    assert!(
+        bad.contains("\"invalid scenario: deadzone.br: must be >= 0"),
+        "{bad}"
+    );
     // a typo in an axis key is refused when the sweep is loaded
     std::fs::write(
         dir.join("typo.toml"),
@@ -254,6 +257,73 @@ fn invalid_runs_are_counted_not_fatal_and_bad_axes_are_refused() {
         .unwrap_err()
         .to_string()
         .contains("exactly one"));
+}
+
+#[test]
+fn distributions_take_exactly_their_numbers_and_axes_only_values_their_key_holds() {
+    let dir = temp("axis-values");
+    let _ = sweep_in(&dir, GRID);
+    for (body, key, words) in [
+        // serde's arrays would take the first two and drop the rest
+        (
+            "[[axis]]\nkey = \"deadzone.br\"\nuniform = [0.1, 0.5, 0.9]\n",
+            "axis[0].uniform",
+            "invalid length 3, expected an array of 2 numbers",
+        ),
+        (
+            "[[axis]]\nkey = \"deadzone.br\"\nlog_uniform = [0.1]\n",
+            "axis[0].log_uniform",
+            "invalid length 1, expected an array of 2 numbers",
+        ),
+        (
+            "[[axis]]\nkey = \"deadzone.br\"\nnormal = [0.5, 0.1, 0.1, 0.9, 7.0]\n",
+            "axis[0].normal",
+            "invalid length 5, expected an array of 4 numbers",
+        ),
+        (
+            "[[axis]]\nkey = \"deadzone.br\"\nuniform = [0.1, \"junk\"]\n",
+            "axis[0].uniform[1]",
+            "invalid type",
+        ),
+        // a normal with hardly any probability in its bounds would clamp
+        // every draw to a bound
+        (
+            "[[axis]]\nkey = \"deadzone.br\"\nnormal = [0.0, 1e-3, 100.0, 101.0]\n",
+            "axis[0].normal",
+            "with probability 0.000e0",
+        ),
+        // a key that cannot hold the value: refused, not an error per row
+        (
+            "[[axis]]\nkey = \"controller.law\"\nuniform = [0.0, 1.0]\n",
+            "axis[0].uniform",
+            "`controller.law` cannot be 0.0",
+        ),
+        (
+            "[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, \"wide\"]\n",
+            "axis[0].values[1]",
+            "`deadzone.br` cannot be \"wide\"",
+        ),
+    ] {
+        std::fs::write(
+            dir.join("bad.toml"),
+            format!("base = \"base.toml\"\n{body}"),
+        )
+        .unwrap();
+        let e = Sweep::load(&dir.join("bad.toml")).unwrap_err();
+        assert!(
+            e.issues()
+                .iter()
+                .any(|i| i.key.ends_with(key) && i.message.contains(words)),
+            "expected {key}: {words} in {e}"
+        );
+    }
+    // values of the right type load, whatever the set-up makes of them
+    std::fs::write(
+        dir.join("good.toml"),
+        "base = \"base.toml\"\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, -0.5]\n",
+    )
+    .unwrap();
+    assert!(Sweep::load(&dir.join("good.toml")).is_ok());
 }
 
 #[test]

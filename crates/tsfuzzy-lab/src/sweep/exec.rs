@@ -242,12 +242,20 @@ fn run_chunk_in_lockstep(sweep: &Sweep, chunk: &[u64]) -> Vec<(u64, Result<Summa
     ran.into_iter().map(|(p, r)| (chunk[p], r)).collect()
 }
 
+/// A multi-line error as one `error` cell: a list's heading, then its
+/// items (without their `- `) separated by `; `.
 fn one_line(s: &str) -> String {
-    s.lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .collect::<Vec<_>>()
-        .join("; ")
+    let mut out = String::new();
+    for l in s.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        let l = l.strip_prefix("- ").unwrap_or(l);
+        if out.ends_with(':') {
+            out.push(' ');
+        } else if !out.is_empty() {
+            out.push_str("; ");
+        }
+        out.push_str(l);
+    }
+    out
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {

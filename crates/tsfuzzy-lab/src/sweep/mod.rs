@@ -70,14 +70,39 @@ pub struct AxisSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub values: Option<Vec<Value>>,
     /// `[lo, hi]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exactly"
+    )]
     pub uniform: Option<[f64; 2]>,
     /// `[mean, sd, lo, hi]`, truncated to `[lo, hi]`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exactly"
+    )]
     pub normal: Option<[f64; 4]>,
     /// `[lo, hi]`, `0 < lo < hi`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "exactly"
+    )]
     pub log_uniform: Option<[f64; 2]>,
+}
+
+/// A distribution's `N` numbers: an array of exactly `N` (serde's own
+/// arrays, as the TOML reader gives them, take the first `N` of a longer
+/// one and ignore the rest).
+fn exactly<'de, D, const N: usize>(d: D) -> Result<Option<[f64; N]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    let v = Vec::<f64>::deserialize(d)?;
+    <[f64; N]>::try_from(v.as_slice()).map(Some).map_err(|_| {
+        serde::de::Error::invalid_length(v.len(), &format!("an array of {N} numbers").as_str())
+    })
 }
 
 /// A sweep file.
@@ -468,6 +493,17 @@ pub fn scenario_from_value(v: Value) -> Result<Scenario, ScenarioError> {
     })
 }
 
+/// The least probability a `normal` axis may give its `[lo, hi]`: its
+/// draws are by rejection ([`SplitMix64::normal`]), which with this mass
+/// runs out of tries (and clamps) once in about 6e8 draws.
+pub const MIN_NORMAL_MASS: f64 = 0.02;
+
+/// `P(lo <= X <= hi)` for `X` normal with `mean` and `sd > 0`.
+fn normal_mass(mean: f64, sd: f64, lo: f64, hi: f64) -> f64 {
+    let cdf = |x: f64| 0.5 * libm::erfc(-(x - mean) / (sd * std::f64::consts::SQRT_2));
+    cdf(hi) - cdf(lo)
+}
+
 /// One `[[axis]]` checked against the base scenario: its key, the path the
 /// key leads to, and its values or distribution; problems go to `issues`.
 fn check_axis(
@@ -526,6 +562,17 @@ fn check_axis(
             ));
             return None;
         }
+        let mass = normal_mass(m, sd, lo, hi);
+        if mass < MIN_NORMAL_MASS {
+            issues.push(Issue::new(
+                &format!("{key}.normal"),
+                &format!(
+                    "a normal with mean {m} and sd {sd} falls in [{lo}, {hi}] with probability {mass:.3e}; \
+                     the draws (by rejection) need at least {MIN_NORMAL_MASS}: widen [lo, hi], or move the mean or widen sd"
+                ),
+            ));
+            return None;
+        }
         Axis::Normal(m, sd, lo, hi)
     } else if let Some([lo, hi]) = a.log_uniform {
         if !(finite(&[lo, hi]) && 0.0 < lo && lo < hi) {
@@ -539,36 +586,58 @@ fn check_axis(
     } else {
         return None;
     };
-    // the key must lead somewhere the scenario knows
-    let probe = match &axis {
-        Axis::Values(v) => v[0].clone(),
-        Axis::Uniform(lo, _) | Axis::LogUniform(lo, _) | Axis::Normal(_, _, lo, _) => {
-            Value::Float(*lo)
-        }
+    // the key must lead somewhere the scenario knows, and take the axis's
+    // values: each grid value, or a distribution's lower bound (every draw
+    // is a number like it); a value the key cannot hold would make every
+    // run of it an error row
+    let probes: Vec<(String, Value)> = match &axis {
+        Axis::Values(v) => v
+            .iter()
+            .enumerate()
+            .map(|(i, x)| (format!("{key}.values[{i}]"), x.clone()))
+            .collect(),
+        Axis::Uniform(lo, _) => vec![(format!("{key}.uniform"), Value::Float(*lo))],
+        Axis::LogUniform(lo, _) => vec![(format!("{key}.log_uniform"), Value::Float(*lo))],
+        Axis::Normal(_, _, lo, _) => vec![(format!("{key}.normal"), Value::Float(*lo))],
     };
-    let mut b = base.clone();
-    match set_path(&mut b, &steps, probe) {
-        Err(e) => issues.push(Issue::new(
-            &format!("{key}.key"),
-            &format!("`{}`: {e}", a.key),
-        )),
-        Ok(()) => match scenario_from_value(b) {
+    for (n, (at, probe)) in probes.into_iter().enumerate() {
+        let mut b = base.clone();
+        if let Err(e) = set_path(&mut b, &steps, probe.clone()) {
+            issues.push(Issue::new(
+                &format!("{key}.key"),
+                &format!("`{}`: {e}", a.key),
+            ));
+            break;
+        }
+        match scenario_from_value(b) {
             Err(e) => {
-                if let Some(i) = e.issues().first() {
-                    if i.message.contains("unknown field") {
-                        issues.push(Issue::new(
-                            &format!("{key}.key"),
-                            &format!(
-                                "`{}` is not a scenario key: {}: {}",
-                                a.key, i.key, i.message
-                            ),
-                        ));
-                    }
+                let Some(i) = e.issues().first() else {
+                    continue;
+                };
+                if i.message.contains("unknown field") {
+                    issues.push(Issue::new(
+                        &format!("{key}.key"),
+                        &format!(
+                            "`{}` is not a scenario key: {}: {}",
+                            a.key, i.key, i.message
+                        ),
+                    ));
+                    break;
                 }
+                let what = if i.key.is_empty() || i.key == a.key {
+                    i.message.clone()
+                } else {
+                    format!("{}: {}", i.key, i.message)
+                };
+                issues.push(Issue::new(
+                    &at,
+                    &format!("`{}` cannot be {probe}: {what}", a.key),
+                ));
+                break;
             }
             // a key the base does not have (a plant parameter by name):
             // the set-up must take it, or the axis would change nothing
-            Ok(sc) if !path_exists(base, &steps) => {
+            Ok(sc) if n == 0 && !path_exists(base, &steps) => {
                 if let Err(e) = tsfuzzy::Setup::new(&sc) {
                     if let Some(i) = e.issues().iter().find(|i| i.key == a.key) {
                         issues.push(Issue::new(
@@ -582,7 +651,7 @@ fn check_axis(
                 }
             }
             Ok(_) => {}
-        },
+        }
     }
     Some((a.key.clone(), steps, axis))
 }
@@ -590,6 +659,22 @@ fn check_axis(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn normal_masses_are_the_tabulated_ones() {
+        // one, two and three sd about the mean: 68.27 %, 95.45 %, 99.73 %
+        for (k, p) in [
+            (1.0, 0.682_689_492),
+            (2.0, 0.954_499_736),
+            (3.0, 0.997_300_204),
+        ] {
+            let m = normal_mass(5.0, 2.0, 5.0 - 2.0 * k, 5.0 + 2.0 * k);
+            assert!((m - p).abs() < 1e-9, "{k}: {m}");
+        }
+        // one tail: P(X <= mean) = 1/2, and far beyond it nothing
+        assert!((normal_mass(0.0, 1.0, -1e3, 0.0) - 0.5).abs() < 1e-15);
+        assert!(normal_mass(0.0, 1e-3, 100.0, 101.0) < 1e-300);
+    }
 
     #[test]
     fn key_paths() {

@@ -41,7 +41,9 @@ impl SplitMix64 {
     }
 
     /// Normal with `mean` and `sd`, truncated to `[lo, hi]` by rejection
-    /// (Box-Muller), falling back to clamping after 1000 rejections.
+    /// (Box-Muller), falling back to clamping after 1000 rejections (a sweep
+    /// refuses a `[lo, hi]` whose probability is under
+    /// [`super::MIN_NORMAL_MASS`], for which this is rare).
     pub fn normal(&mut self, mean: f64, sd: f64, lo: f64, hi: f64) -> f64 {
         let mut x = mean;
         for _ in 0..1000 {
