@@ -587,4 +587,23 @@ fn plot_views_a_window_on_a_log_scale_and_refuses_a_backward_one() {
     let bad = run_in(&dir, &["plot", "r", "--from", "8", "--to", "2"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--from"));
+    // a window past the run's end (10 s) is refused, and the figures drawn
+    // before stay as they were (not replaced by empty ones)
+    let before = std::fs::read(dir.join("v/fig11-z1.svg")).unwrap();
+    for (args, flag) in [
+        (&["--from", "100"][..], "--from:"),
+        (&["--to=-1"][..], "--to:"),
+        (&["--from", "3.0001", "--to", "3.0009"][..], "--from/--to:"),
+    ] {
+        let mut all = vec!["plot", "r", "--out", "v"];
+        all.extend_from_slice(args);
+        let bad = run_in(&dir, &all);
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert_eq!(bad.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(flag) && err.contains("from t = 0 to 10 s"),
+            "{args:?}: {err}"
+        );
+    }
+    assert_eq!(std::fs::read(dir.join("v/fig11-z1.svg")).unwrap(), before);
 }

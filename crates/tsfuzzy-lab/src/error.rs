@@ -54,6 +54,16 @@ pub enum Error {
         /// What is wrong (naming the key or file).
         message: String,
     },
+    /// A flag's value does not fit the data it is applied to (the user's
+    /// input: exit code 2 in the CLI), such as a plot window past a run's
+    /// end.
+    #[error("{flag}: {message}")]
+    Flag {
+        /// The flag, as typed (`--from`).
+        flag: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 impl From<tsfuzzy::ScenarioError> for Error {
@@ -84,9 +94,11 @@ impl Error {
     pub fn is_invalid_input(&self) -> bool {
         match self {
             Error::Run(e) => e.is_invalid_scenario(),
-            Error::Export(_) | Error::Busy { .. } | Error::Exists { .. } | Error::Sweep { .. } => {
-                true
-            }
+            Error::Export(_)
+            | Error::Busy { .. }
+            | Error::Exists { .. }
+            | Error::Sweep { .. }
+            | Error::Flag { .. } => true,
             _ => false,
         }
     }

@@ -46,6 +46,7 @@ pub fn plot_run(run_dir: &Path, out: &Path) -> Result<Vec<PathBuf>, Error> {
 /// file there that an earlier `plot` did not draw is never replaced.
 pub fn plot_run_view(run_dir: &Path, out: &Path, view: plot::View) -> Result<Vec<PathBuf>, Error> {
     let data = rundata::RunData::load(run_dir)?;
+    view.check(data.col("t").unwrap_or_default())?;
     let figs: Vec<plot::Figure> = plot::figures(&data)
         .into_iter()
         .map(|f| view.apply(f))

@@ -91,6 +91,27 @@ impl RunData {
                 });
             }
         }
+        // a run records its first row at least, in time order
+        let format = |message: String| RunDataError::Format {
+            path: tp.display().to_string(),
+            message,
+        };
+        let t = columns
+            .iter()
+            .position(|c| c == "t")
+            .map(|j| &data[j])
+            .ok_or_else(|| format("has no `t` column".into()))?;
+        if t.is_empty() {
+            return Err(format("has a header but no rows".into()));
+        }
+        if let Some(i) = t.windows(2).position(|w| !(w[0] < w[1])) {
+            return Err(format(format!(
+                "line {}: t = {} does not come after the line before's t = {}",
+                i + 3,
+                t[i + 1],
+                t[i]
+            )));
+        }
         let sp = dir.join(SUMMARY);
         let summary: Summary =
             serde_json::from_str(&read(&sp)?).map_err(|e| RunDataError::Format {
@@ -131,5 +152,40 @@ impl RunData {
             .iter()
             .filter(|c| c.starts_with("b_hat_"))
             .count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `RunData::load`'s error for a folder holding only `trajectory.csv`
+    /// with `text` (the trajectory is read and checked first).
+    fn trajectory_error(name: &str, text: &str) -> String {
+        let dir =
+            std::env::temp_dir().join(format!("tsfuzzy-rundata-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(TRAJECTORY), text).unwrap();
+        let e = RunData::load(&dir).unwrap_err().to_string();
+        let _ = std::fs::remove_dir_all(&dir);
+        e
+    }
+
+    #[test]
+    fn a_trajectory_no_run_writes_is_refused_by_what_is_wrong() {
+        let e = trajectory_error("header", "t,z1\n");
+        assert!(e.ends_with("has a header but no rows"), "{e}");
+        let e = trajectory_error("no-t", "time,z1\n0,1\n");
+        assert!(e.ends_with("has no `t` column"), "{e}");
+        let e = trajectory_error("back", "t,z1\n0,1\n0.01,1\n0.005,1\n");
+        assert!(
+            e.ends_with("line 4: t = 0.005 does not come after the line before's t = 0.01"),
+            "{e}"
+        );
+        let e = trajectory_error("same", "t,z1\n0,1\n0,1\n");
+        assert!(e.contains("line 3: t = 0 does not come after"), "{e}");
+        // rows in time order get past the trajectory to the summary
+        let e = trajectory_error("good", "t,z1\n0,1\n0.01,1\n");
+        assert!(e.contains("summary.json"), "{e}");
     }
 }

@@ -18,6 +18,41 @@ pub struct View {
 }
 
 impl View {
+    /// Whether the window holds at least two of the recorded times `t` (a
+    /// line needs two points): else an error naming the flag that puts it
+    /// past the run, so that no empty figure replaces a drawn one.
+    pub fn check(&self, t: &[f64]) -> Result<(), crate::Error> {
+        if self.from.is_none() && self.to.is_none() {
+            return Ok(());
+        }
+        let (lo, hi) = (
+            self.from.unwrap_or(f64::NEG_INFINITY),
+            self.to.unwrap_or(f64::INFINITY),
+        );
+        if t.iter().filter(|x| (lo..=hi).contains(*x)).count() >= 2 {
+            return Ok(());
+        }
+        let (t0, t1) = (
+            t.first().copied().unwrap_or(0.0),
+            t.last().copied().unwrap_or(0.0),
+        );
+        let flag = match (self.from, self.to) {
+            (Some(a), _) if a >= t1 => "--from",
+            (_, Some(b)) if b <= t0 => "--to",
+            (Some(_), Some(_)) => "--from/--to",
+            (Some(_), None) => "--from",
+            (None, _) => "--to",
+        };
+        Err(crate::Error::Flag {
+            flag: flag.into(),
+            message: format!(
+                "the window [{lo}, {hi}] s holds {} of the run's recorded times (it runs from t = {t0} to {t1} s); \
+                 a figure needs two: choose a window inside the run",
+                if t.iter().any(|x| (lo..=hi).contains(x)) { "only one" } else { "none" }
+            ),
+        })
+    }
+
     /// `fig` seen through this view.
     pub fn apply(&self, mut fig: Figure) -> Figure {
         if fig.x_label != "t [s]" || fig.stacked || *self == View::default() {
