@@ -37,6 +37,17 @@ pub enum DesignError {
         /// The eigenvalues of `A_s`.
         eigenvalues: Vec<Complex>,
     },
+    /// `A_s` is Hurwitz (by the Routh-Hurwitz test), yet the Lyapunov
+    /// equation did not give a finite positive definite `P` in floating
+    /// point: `P` for this `Q` is out of range (`q_at_fault`: the equation
+    /// solves with `Q` scaled to `max |Q_ij| = 1`), or the equation is too
+    /// ill-conditioned for these poles.
+    Unsolvable {
+        /// Whether `Q`'s size alone is at fault.
+        q_at_fault: bool,
+        /// `max |Q_ij|`.
+        q_max: f64,
+    },
     /// Anything else (`Q` not symmetric positive definite, sizes).
     Core(CoreError),
 }
@@ -51,13 +62,43 @@ impl std::fmt::Display for DesignError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             DesignError::NotHurwitz { eigenvalues } => {
-                let list: Vec<String> = eigenvalues.iter().map(|e| format!("{e}")).collect();
+                // shortest round-trip digits; scientific for the tiny and
+                // the huge, which `{}` writes out in hundreds of digits
+                let num = |x: f64| {
+                    if x != 0.0 && !(1e-6..1e15).contains(&x.abs()) {
+                        format!("{x:e}")
+                    } else {
+                        format!("{x}")
+                    }
+                };
+                let list: Vec<String> = eigenvalues
+                    .iter()
+                    .map(|e| {
+                        if e.im == 0.0 {
+                            num(e.re)
+                        } else if e.im > 0.0 {
+                            format!("{}+{}j", num(e.re), num(e.im))
+                        } else {
+                            format!("{}-{}j", num(e.re), num(-e.im))
+                        }
+                    })
+                    .collect();
                 write!(
                     f,
                     "A_s is not Hurwitz: its eigenvalues are {} (every real part must be negative)",
                     list.join(", ")
                 )
             }
+            DesignError::Unsolvable {
+                q_at_fault: true,
+                q_max,
+            } => write!(
+                f,
+                "P is out of floating-point range for this Q (max |Q_ij| = {q_max:e}), though A_s^T P + P A_s = -Q solves with Q scaled to max |Q_ij| = 1: scale Q toward 1"
+            ),
+            DesignError::Unsolvable { .. } => f.write_str(
+                "A_s is Hurwitz, but A_s^T P + P A_s = -Q is too ill-conditioned to solve in floating point for these poles: move them away from 0 or closer together",
+            ),
             DesignError::Core(e) => write!(f, "{e}"),
         }
     }
@@ -93,25 +134,30 @@ impl Design {
         if !is_hurwitz(a_d) {
             return Err(not_hurwitz());
         }
-        let mut p = vec![0.0; n * n];
-        let mut work = vec![0.0; workspace_len(n)];
-        match solve_lyapunov(&a_s, q, n, &mut p, &mut work) {
-            Ok(()) => {}
-            Err(CoreError::NotHurwitz) | Err(CoreError::Singular) => return Err(not_hurwitz()),
+        let (p, p_eigenvalues, residual) = match solve_p(&a_s, q, n) {
+            Ok(solved) => solved,
+            Err(CoreError::NotHurwitz | CoreError::Singular | CoreError::Value { .. }) => {
+                // A_s is Hurwitz (tested above), so the solve failed in
+                // floating point; P is linear in Q: try Q scaled to 1
+                let q_max = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                let scaled: Vec<f64> = q.iter().map(|x| x / q_max).collect();
+                let q_at_fault = q_max.is_finite()
+                    && q_max > 0.0
+                    && q_max != 1.0
+                    && solve_p(&a_s, &scaled, n).is_ok();
+                return Err(DesignError::Unsolvable { q_at_fault, q_max });
+            }
             Err(e) => return Err(e.into()),
-        }
-        let mut scratch = p.clone();
-        let mut p_eig = vec![0.0; n];
-        symmetric_eigenvalues(&mut scratch, n, &mut p_eig)?;
+        };
         Ok(Design {
             a_d: a_d.to_vec(),
             p1: p[(n - 1) * n..].to_vec(),
-            residual: residual(&a_s, &p, q, n),
+            residual,
             a_s,
             eigenvalues: eig,
             q: q.to_vec(),
             p,
-            p_eigenvalues: p_eig,
+            p_eigenvalues,
         })
     }
 
@@ -119,6 +165,25 @@ impl Design {
     pub fn p_rows(&self) -> Vec<Vec<f64>> {
         self.p.chunks(self.a_d.len()).map(<[f64]>::to_vec).collect()
     }
+}
+
+/// `P` of `A_s^T P + P A_s = -Q`, its eigenvalues (ascending) and the
+/// residual `max |A_s^T P + P A_s + Q|`, all finite (else
+/// [`CoreError::Value`]).
+fn solve_p(a_s: &[f64], q: &[f64], n: usize) -> Result<(Vec<f64>, Vec<f64>, f64), CoreError> {
+    let mut p = vec![0.0; n * n];
+    let mut work = vec![0.0; workspace_len(n)];
+    solve_lyapunov(a_s, q, n, &mut p, &mut work)?;
+    let mut scratch = p.clone();
+    let mut p_eig = vec![0.0; n];
+    symmetric_eigenvalues(&mut scratch, n, &mut p_eig)?;
+    let r = residual(a_s, &p, q, n);
+    if !r.is_finite() {
+        return Err(CoreError::Value {
+            what: "the Lyapunov residual must be finite",
+        });
+    }
+    Ok((p, p_eig, r))
 }
 
 #[cfg(test)]
@@ -155,5 +220,55 @@ mod tests {
             msg.contains("-14.4996493") && msg.contains("0.0177391"),
             "{msg}"
         );
+        // as Complex writes them, but tiny and huge parts in scientific form
+        let e = |re, im| Complex { re, im };
+        let msg = DesignError::NotHurwitz {
+            eigenvalues: vec![e(-3.684e-201, 0.0), e(0.5, -2e20), e(0.0, 0.25)],
+        }
+        .to_string();
+        assert!(
+            msg.contains("are -3.684e-201, 0.5-2e20j, 0+0.25j (every"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn a_q_whose_p_overflows_is_blamed_not_the_hurwitz_poles() {
+        let a_d = [-625.0, -500.0, -150.0, -20.0];
+        let diag = |x: f64| {
+            (0..16)
+                .map(|k| if k % 5 == 0 { x } else { 0.0 })
+                .collect::<Vec<_>>()
+        };
+        // P = 1e310 P(Q = I) overflows; the same equation solves with Q = I
+        let err = Design::new(&a_d, &diag(1e308)).unwrap_err();
+        assert_eq!(
+            err,
+            DesignError::Unsolvable {
+                q_at_fault: true,
+                q_max: 1e308
+            }
+        );
+        assert!(err.to_string().contains("max |Q_ij| = 1e308"), "{err}");
+        // one whose residual (A_s^T P: 625 x 1e300) would overflow too
+        let err = Design::new(&a_d, &diag(1e300)).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                DesignError::Unsolvable {
+                    q_at_fault: true,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        // P is linear in Q
+        let (d1, d2) = (
+            Design::new(&a_d, &diag(1.0)).unwrap(),
+            Design::new(&a_d, &diag(1e150)).unwrap(),
+        );
+        for (a, b) in d1.p1.iter().zip(&d2.p1) {
+            assert!((b / 1e150 - a).abs() <= 1e-12 * a.abs(), "{a} {b}");
+        }
     }
 }

@@ -241,6 +241,12 @@ fn values_are_checked_against_the_scheme() {
         "controller.Q",
         "must be > 0",
     );
+    // Hurwitz poles, a Q whose P overflows: Q is named, not the poles
+    assert_error(
+        &t.replace("Q = 0.01", "Q = 1e308"),
+        "controller.Q",
+        "out of floating-point range",
+    );
     assert_error(
         &t.replace("gamma_b = [1000.5, 1000.5,", "gamma_b = [1000.5,"),
         "estimator.gamma_b",

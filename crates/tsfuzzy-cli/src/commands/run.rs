@@ -52,9 +52,9 @@ fn print_summary(s: &Summary, dir: &Path) {
         );
     } else {
         crate::outln!(
-            "  final |z| = {:.3e}   max |u| = {:.4}   settling time of z1 (2%) = {}",
+            "  final |z| = {:.3e}   max |u| = {}   settling time of z1 (2%) = {}",
             s.final_z_norm,
-            s.max_abs_u,
+            tsfuzzy::output::readable(s.max_abs_u),
             settle
         );
     }

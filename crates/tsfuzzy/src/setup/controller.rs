@@ -182,6 +182,11 @@ fn design(
             Err(DesignError::Core(CoreError::QNotPositiveDefinite)) => {
                 c.bad("controller.Q", "must be positive definite")
             }
+            Err(
+                e @ DesignError::Unsolvable {
+                    q_at_fault: true, ..
+                },
+            ) => c.bad("controller.Q", e.to_string()),
             Err(e) => c.bad(key, e.to_string()),
         }
     }
