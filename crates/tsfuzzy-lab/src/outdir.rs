@@ -63,6 +63,18 @@ impl OutDir {
     /// of killed writers (`.*.partial`) are removed: holding the lock, no
     /// other writer can be using them.
     pub fn lock(dir: &Path) -> Result<OutDir, Error> {
+        if let Some(file) = dir
+            .ancestors()
+            .find(|a| fs::metadata(a).is_ok_and(|m| !m.is_dir()))
+        {
+            return Err(Error::Exists {
+                path: file.display().to_string(),
+                why: format!(
+                    "is a file, not a folder, so {} cannot be written; it is left as it is: choose another output folder",
+                    dir.display()
+                ),
+            });
+        }
         fs::create_dir_all(dir).map_err(io(dir))?;
         let lock_path = dir.join(LOCK);
         if fs::symlink_metadata(&lock_path).is_ok_and(|m| !m.is_file()) {
@@ -136,6 +148,12 @@ impl OutDir {
         command: &str,
         replace: Replace,
     ) -> Result<(), Error> {
+        // `report` writes into the run folder it reads: it has no --out
+        let elsewhere = if command == "report" {
+            "move it away, or copy the run folder and report on the copy"
+        } else {
+            "use another --out"
+        };
         for name in names {
             let name = name.as_ref();
             let path = self.dir.join(name);
@@ -156,14 +174,17 @@ impl OutDir {
                     return Err(Error::Exists {
                         path: path.display().to_string(),
                         why: format!(
-                            "was written by `tsfuzzy {c}`, not `tsfuzzy {command}`; it is left as it is: use another --out"
+                            "was written by `tsfuzzy {c}`, not `tsfuzzy {command}`; it is left as it is: {elsewhere}"
                         ),
                     })
                 }
                 (None, _) => {
                     return Err(Error::Exists {
                         path: path.display().to_string(),
-                        why: "exists and was not written by tsfuzzy; it is left as it is: move it away or use another --out".into(),
+                        why: format!(
+                            "exists and was not written by tsfuzzy; it is left as it is: {}",
+                            if command == "report" { elsewhere.to_string() } else { format!("move it away or {elsewhere}") }
+                        ),
                     })
                 }
             }
@@ -388,6 +409,37 @@ mod tests {
         assert_eq!(o.written_by("out.csv"), Some("run"));
         assert_eq!(o.written_by("mine.txt"), None);
         assert_eq!(fs::read_to_string(d.join("mine.txt")).unwrap(), "user's");
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn a_file_where_the_folder_goes_is_named_and_left_alone() {
+        let d = tmp("file");
+        fs::create_dir_all(&d).unwrap();
+        let file = d.join("results");
+        fs::write(&file, "a user's").unwrap();
+        for dir in [file.clone(), file.join("run1")] {
+            let e = OutDir::lock(&dir).unwrap_err();
+            let msg = e.to_string();
+            assert!(
+                msg.starts_with(&format!("{} is a file, not a folder", file.display()))
+                    && msg.contains("choose another output folder"),
+                "{msg}"
+            );
+            assert!(e.is_invalid_input());
+        }
+        assert_eq!(fs::read_to_string(&file).unwrap(), "a user's");
+        // `report` has no --out to suggest
+        let o = OutDir::lock(&d.join("run")).unwrap();
+        fs::write(d.join("run/report.html"), "a user's").unwrap();
+        let e = o
+            .claim(&["report.html"], "report", Replace::Own)
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .ends_with("move it away, or copy the run folder and report on the copy"),
+            "{e}"
+        );
         let _ = fs::remove_dir_all(&d);
     }
 
