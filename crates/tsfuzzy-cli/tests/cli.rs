@@ -297,6 +297,36 @@ fn compare_from_the_command_line() {
             .status
             .success()
     );
+    // sampled control: the eight fuzzy variants, and a word on the two
+    // conventional designs (which run with continuous control only)
+    let text = std::fs::read_to_string(dir.join("s.toml"))
+        .unwrap()
+        .replace("duration = 2.0", "duration = 0.5")
+        .replace(
+            "control = \"continuous\"",
+            "control = \"discrete\"\nsample_period = 0.001",
+        );
+    std::fs::write(dir.join("d.toml"), text).unwrap();
+    let out = run_in(&dir, &["compare", "d.toml", "--out", "d"]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| variant"))
+        .collect();
+    assert_eq!(rows.len(), 8, "{stdout}");
+    assert!(
+        !rows.iter().any(|r| r.contains("linear-feedback")),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("linear-feedback and feedback-linearization are left out"),
+        "{stdout}"
+    );
 }
 
 #[test]

@@ -108,16 +108,19 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
         out.push((label.into(), v));
     }
 
-    let mut v = base.clone();
-    v.controller.kind = ControllerKind::LinearFeedback;
-    named("linear-feedback", &mut v);
-    out.push(("linear-feedback".into(), v));
+    // the conventional designs run with continuous control only
+    if !conventional_left_out(base) {
+        let mut v = base.clone();
+        v.controller.kind = ControllerKind::LinearFeedback;
+        named("linear-feedback", &mut v);
+        out.push(("linear-feedback".into(), v));
 
-    let mut v = base.clone();
-    v.controller.kind = ControllerKind::FeedbackLinearization;
-    v.controller.deadzone = Some(base.deadzone.model());
-    named("feedback-linearization", &mut v);
-    out.push(("feedback-linearization".into(), v));
+        let mut v = base.clone();
+        v.controller.kind = ControllerKind::FeedbackLinearization;
+        v.controller.deadzone = Some(base.deadzone.model());
+        named("feedback-linearization", &mut v);
+        out.push(("feedback-linearization".into(), v));
+    }
 
     let mut v = base.clone();
     v.controller.deadzone = Some(model);
@@ -141,6 +144,13 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
     out.push(("dead-zone-mismatch".into(), v));
     out.extend(estimator_variants(base));
     out
+}
+
+/// Whether [`variants`] leaves out the two conventional designs
+/// (`linear-feedback`, `feedback-linearization`): with `control =
+/// "discrete"`, which runs the adaptive-fuzzy controller only.
+pub fn conventional_left_out(base: &Scenario) -> bool {
+    base.simulation.control == tsfuzzy::scenario::ControlMode::Discrete
 }
 
 /// The robust-law and consequent variants (scheme §11, §12): sigma-

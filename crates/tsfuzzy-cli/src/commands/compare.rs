@@ -27,6 +27,11 @@ pub fn run(
         dir: mut folder,
     } = tsfuzzy_lab::compare::run_compare(&sc, &dir, force, scenario)?;
     crate::out!("{}", tsfuzzy_lab::compare::markdown_table(&rows));
+    if tsfuzzy_lab::compare::conventional_left_out(&sc) {
+        crate::outln!(
+            "linear-feedback and feedback-linearization are left out: control = \"discrete\" runs the adaptive-fuzzy controller only"
+        );
+    }
     let overlays = tsfuzzy_lab::compare::overlay_figures(&dir, &rows);
     let fail = |e: &dyn std::fmt::Display| Failure::Other(e.to_string());
     tsfuzzy_lab::save_figures(&mut folder, "compare", &overlays, &[])?;
