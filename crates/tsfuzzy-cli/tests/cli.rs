@@ -191,6 +191,17 @@ fn a_diverged_run_exits_3_and_keeps_its_rows() {
         .parse()
         .unwrap();
     assert_eq!(last_t, at);
+    // quiet prints nothing but errors, and the divergence is one
+    let out = run_in(&dir, &["run", "div.toml", "--out", "q", "--quiet"]);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!(
+            "diverged at t = {at} s ({component} left the allowed range"
+        )),
+        "{err}"
+    );
 }
 
 #[test]

@@ -98,6 +98,18 @@ pub fn run(a: RunArgs<'_>) -> Result<Done, Failure> {
         tsfuzzy_lab::run_to_dir_with(&setup, &dir, &opts, &mut crate::progress::run_bar(a.quiet))?;
     if !a.quiet {
         print_summary(&summary, &dir);
+    } else if summary.diverged {
+        // quiet prints nothing but errors: a divergence is one (exit 3)
+        eprintln!(
+            "diverged at t = {} s ({} {}); the rows up to it are in {}",
+            summary.diverged_at.unwrap_or(f64::NAN),
+            summary.diverged_component.as_deref().unwrap_or("?"),
+            summary
+                .diverged_reason
+                .as_deref()
+                .unwrap_or("left the allowed range"),
+            dir.display()
+        );
     }
     let done = Done::of_run(summary.diverged);
     if a.plot {
