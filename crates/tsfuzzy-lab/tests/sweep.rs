@@ -181,6 +181,44 @@ fn a_killed_sweep_resumed_equals_an_uninterrupted_one() {
     .unwrap();
     assert_eq!(again.ran, 0);
     assert_eq!(csv(&dir.join("cut")), whole);
+    // a sweep that changed since is refused as the user's input, the rows
+    // left as they are
+    let other = sweep_in(&dir, &format!("seed = 12\nsamples = 4\n{GRID}\n[[axis]]\nkey = \"estimator.gamma_b\"\nlog_uniform = [100.0, 5000.0]\n"));
+    let e = run_sweep(
+        &other,
+        &dir.join("cut"),
+        SweepOptions {
+            resume: true,
+            ..small
+        },
+        &|_, _| {},
+    )
+    .unwrap_err();
+    assert!(e.is_invalid_input(), "{e}");
+    assert!(
+        e.to_string().contains("changed since this sweep started"),
+        "{e}"
+    );
+    assert_eq!(csv(&dir.join("cut")), whole);
+    // a row changed in the middle: not a kill's torn last line, so refused
+    // (cutting there would drop the rows after it)
+    let mut lines: Vec<String> = whole.lines().map(str::to_string).collect();
+    lines[5] = lines[5].replacen(',', ";", 1);
+    let edited = lines.join("\n") + "\n";
+    std::fs::write(dir.join("cut/sweep.csv"), &edited).unwrap();
+    let e = run_sweep(
+        &sweep,
+        &dir.join("cut"),
+        SweepOptions {
+            resume: true,
+            ..small
+        },
+        &|_, _| {},
+    )
+    .unwrap_err();
+    assert!(e.is_invalid_input(), "{e}");
+    assert!(e.to_string().contains("line 6 is not the next row"), "{e}");
+    assert_eq!(csv(&dir.join("cut")), edited);
 }
 
 #[test]

@@ -293,12 +293,10 @@ fn scan_existing(path: &Path, head: &[String], first: u64, step: u64) -> Result<
     let header_ok = matches!(rdr.read_record(&mut rec), Ok(true))
         && rec.iter().eq(head.iter().map(String::as_str));
     if !header_ok {
-        return Err(Error::Io {
-            path: path.display().to_string(),
-            source: std::io::Error::other(
-                "its header is not this sweep's; use another --out or --force",
-            ),
-        });
+        return Err(Error::sweep(format!(
+            "{}: its header is not this sweep's; use another --out or --force",
+            path.display()
+        )));
     }
     let mut at = Scanned {
         good: rdr.position().byte(),
@@ -338,7 +336,46 @@ fn scan_existing(path: &Path, head: &[String], first: u64, step: u64) -> Result<
     if at.good == len && at.last.is_some() && !ends_with_newline(path, len)? {
         at = before;
     }
+    // a kill tears the last line only (rows are appended whole, the
+    // newline last): a whole line after the good rows that is not the
+    // next row means the file was changed, and cutting it would drop the
+    // rows after it
+    if let Some(line) = whole_line_after(path, at.good)? {
+        return Err(Error::sweep(format!(
+            "{}: line {line} is not the next row of this sweep, and lines follow it; \
+             a killed sweep tears only its last line, so the file was changed: restore it, or start again with --force",
+            path.display()
+        )));
+    }
     Ok(at)
+}
+
+/// The line number (from 1) of the line that starts at byte `from` of
+/// `path`, if a newline ends it (a whole line, not a torn last one). Reads
+/// from `from` to the first newline, and the part before `from` only to
+/// count its lines when there is one (memory stays flat either way).
+fn whole_line_after(path: &Path, from: u64) -> Result<Option<usize>, Error> {
+    use std::io::{BufRead, Seek, SeekFrom};
+    let mut f = BufReader::new(fs::File::open(path).map_err(io(path))?);
+    f.seek(SeekFrom::Start(from)).map_err(io(path))?;
+    let mut rest = Vec::new();
+    f.read_until(b'\n', &mut rest).map_err(io(path))?;
+    if rest.last() != Some(&b'\n') {
+        return Ok(None);
+    }
+    f.seek(SeekFrom::Start(0)).map_err(io(path))?;
+    let (mut lines, mut left) = (1, from);
+    while left > 0 {
+        let buf = f.fill_buf().map_err(io(path))?;
+        if buf.is_empty() {
+            break;
+        }
+        let n = buf.len().min(usize::try_from(left).unwrap_or(usize::MAX));
+        lines += buf[..n].iter().filter(|b| **b == b'\n').count();
+        f.consume(n);
+        left -= n as u64;
+    }
+    Ok(Some(lines))
 }
 
 fn ends_with_newline(path: &Path, len: u64) -> Result<bool, Error> {
@@ -474,12 +511,12 @@ pub fn run_sweep(
                 source: std::io::Error::other("missing or unreadable: cannot resume"),
             })?;
         if old.fingerprint != manifest.fingerprint || old.shard != manifest.shard {
-            return Err(Error::Io {
-                path: manifest_path.display().to_string(),
-                source: std::io::Error::other(
-                    "the sweep file, its base scenario or the shard changed since this sweep started; use another --out",
-                ),
-            });
+            // the user's input, not a file that failed (exit 2)
+            return Err(Error::sweep(format!(
+                "{}: the sweep file, its base scenario or the shard changed since this sweep started; \
+                 resume with the files it started with, or start again with --force or another --out",
+                manifest_path.display()
+            )));
         }
         let found = scan_existing(&csv, &head_fields, k, n_shards)?;
         // cut what is not a whole row of this shard, then append after it
