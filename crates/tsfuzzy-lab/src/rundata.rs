@@ -3,6 +3,7 @@
 //! drawn from this, so they work for any run folder, old or new.
 
 use crate::rundir::{SCENARIO, SUMMARY, TRAJECTORY};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use tsfuzzy::scenario::Scenario;
 use tsfuzzy::sim::Summary;
@@ -43,6 +44,10 @@ pub struct RunData {
     pub summary: Summary,
     /// `scenario.toml`.
     pub scenario: Scenario,
+    /// Each column's index by name: [`RunData::col`] is asked for every
+    /// rule's columns, thousands with many rules, and a search along the
+    /// header each time made drawing quadratic in the rule count.
+    index: HashMap<String, usize>,
 }
 
 fn read(path: &Path) -> Result<String, RunDataError> {
@@ -123,19 +128,47 @@ impl RunData {
             path: cp.display().to_string(),
             message: e.to_string(),
         })?;
-        Ok(RunData {
-            dir: dir.to_path_buf(),
+        Ok(RunData::new(
+            dir.to_path_buf(),
             columns,
             data,
             summary,
             scenario,
-        })
+        ))
+    }
+
+    /// A run's data from its parts (`data` column-major, one column per
+    /// name of `columns`).
+    pub fn new(
+        dir: PathBuf,
+        columns: Vec<String>,
+        data: Vec<Vec<f64>>,
+        summary: Summary,
+        scenario: Scenario,
+    ) -> RunData {
+        let mut index = HashMap::with_capacity(columns.len());
+        for (j, c) in columns.iter().enumerate() {
+            // the first of a repeated name, as a search would find
+            index.entry(c.clone()).or_insert(j);
+        }
+        RunData {
+            dir,
+            columns,
+            data,
+            summary,
+            scenario,
+            index,
+        }
     }
 
     /// The values of column `name`.
     pub fn col(&self, name: &str) -> Option<&[f64]> {
-        let j = self.columns.iter().position(|c| c == name)?;
-        Some(&self.data[j])
+        let j = match self.index.get(name) {
+            Some(&j) if self.columns.get(j).is_some_and(|c| c == name) => j,
+            // the columns were changed after the index was made
+            _ => self.columns.iter().position(|c| c == name)?,
+        };
+        self.data.get(j).map(Vec::as_slice)
     }
 
     /// The state dimension (number of `z` columns).
@@ -169,6 +202,37 @@ mod tests {
         let e = RunData::load(&dir).unwrap_err().to_string();
         let _ = std::fs::remove_dir_all(&dir);
         e
+    }
+
+    #[test]
+    fn columns_are_found_by_name_as_a_search_finds_them() {
+        let names = ["t", "z1", "h_1", "z1"].map(String::from).to_vec();
+        let data = vec![vec![0.0], vec![1.0], vec![2.0], vec![3.0]];
+        let sc = Scenario::paper();
+        let summary: Summary = serde_json::from_str(
+            &serde_json::to_string(
+                &tsfuzzy::sim::run(
+                    &tsfuzzy::Setup::new(&sc).unwrap(),
+                    &mut tsfuzzy::output::NullSink,
+                )
+                .unwrap(),
+            )
+            .unwrap(),
+        )
+        .unwrap();
+        let mut run = RunData::new(PathBuf::new(), names, data, summary, sc);
+        assert_eq!(run.col("h_1"), Some(&[2.0][..]));
+        assert_eq!(
+            run.col("z1"),
+            Some(&[1.0][..]),
+            "the first of a repeated name"
+        );
+        assert_eq!(run.col("h_2"), None);
+        // columns renamed after the index was made: still found by name
+        run.columns.swap(1, 2);
+        run.data.swap(1, 2);
+        assert_eq!(run.col("z1"), Some(&[1.0][..]));
+        assert_eq!(run.col("h_1"), Some(&[2.0][..]));
     }
 
     #[test]

@@ -159,16 +159,16 @@ impl Run {
     /// The rows as the report and the figures read them.
     fn run_data(&self) -> tsfuzzy_lab::rundata::RunData {
         let w = self.sink.columns.len().max(1);
-        tsfuzzy_lab::rundata::RunData {
-            dir: std::path::PathBuf::new(),
-            columns: self.sink.columns.clone(),
+        tsfuzzy_lab::rundata::RunData::new(
+            std::path::PathBuf::new(),
+            self.sink.columns.clone(),
             // column-major, as RunData keeps them
-            data: (0..w)
+            (0..w)
                 .map(|j| self.sink.data.iter().skip(j).step_by(w).copied().collect())
                 .collect(),
-            summary: self.summary.clone(),
-            scenario: self.scenario.clone(),
-        }
+            self.summary.clone(),
+            self.scenario.clone(),
+        )
     }
 
     /// The HTML report of the run (`tsfuzzy report`'s, in memory).
