@@ -205,6 +205,28 @@ fn a_diverged_run_exits_3_and_keeps_its_rows() {
 }
 
 #[test]
+fn run_says_what_check_warns_of_unless_quiet() {
+    let dir = temp_dir("warnings");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/duffing.toml"
+    ))
+    .unwrap()
+    .replace("- 0.2*v + u", "- 0.2*v + u + 1/(x - x)");
+    std::fs::write(dir.join("inf.toml"), text).unwrap();
+    let out = run_in(&dir, &["run", "inf.toml", "--out", "a"]);
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: plant.derivatives[1]: x2' is inf at the initial state"),
+        "{err}"
+    );
+    let out = run_in(&dir, &["run", "inf.toml", "--out", "b", "--quiet"]);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+}
+
+#[test]
 fn plot_and_report_from_the_command_line() {
     let dir = temp_dir("plot");
     let out = run_in(&dir, &["run", "--out", "r", "--plot", "--quiet"]);

@@ -173,8 +173,9 @@ fn warn(w: &mut Vec<Issue>, key: &str, msg: String) {
     w.push(Issue::new(key, &msg));
 }
 
-/// Warnings for a scenario that validated.
-fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
+/// Warnings for a scenario that validated (the report's, which `run`
+/// prints too): values that are legal but likely not what was meant.
+pub fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
     let mut w = Vec::new();
     let est = &s.estimator;
     if !est.adapt
@@ -275,6 +276,28 @@ fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
             );
         }
         start += k;
+    }
+    // a plant whose x' is not finite where the run starts diverges at its
+    // first step (an expression such as 1/(z1 - z1)); phi = 0, the input
+    // at rest, stands for the first command
+    let x0 = setup.x0();
+    let mut dx = vec![0.0; x0.len()];
+    setup.plant().derivative_at(0.0, x0, 0.0, &mut dx);
+    if let Some(j) = dx.iter().position(|d| !d.is_finite()) {
+        let key = if s.plant.derivatives.is_some() {
+            format!("plant.derivatives[{j}]")
+        } else {
+            "plant".to_string()
+        };
+        warn(
+            &mut w,
+            &key,
+            format!(
+                "x{}' is {} at the initial state (t = 0, input 0): the run diverges at its first step",
+                j + 1,
+                dx[j]
+            ),
+        );
     }
     if sim.control == ControlMode::Continuous && sim.sample_period.is_some() {
         warn(

@@ -1,6 +1,7 @@
 //! Run folders and the check report on scenarios the library tests build:
 //! a run that reaches infinity still leaves a readable summary; `check`
-//! warns where Gaussian weights can all vanish.
+//! warns where Gaussian weights can all vanish, and where the plant's
+//! derivative is not finite at the start.
 
 use std::path::Path;
 use tsfuzzy::scenario::Gains;
@@ -47,4 +48,27 @@ fn check_warns_where_gaussian_weights_can_all_vanish() {
         .warnings
         .iter()
         .any(|w| w.key == "fuzzy.shapes[0]" && w.message.contains("underflow")));
+}
+
+#[test]
+fn check_warns_where_the_plants_derivative_is_not_finite_at_the_start() {
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/duffing.toml"),
+    )
+    .unwrap();
+    let report = tsfuzzy_lab::check::Report::from_toml(&base);
+    assert!(report.valid && report.warnings.iter().all(|w| !w.key.starts_with("plant")));
+    let bad = base.replace("- 0.2*v + u", "- 0.2*v + u + 1/(x - x)");
+    assert_ne!(bad, base);
+    let report = tsfuzzy_lab::check::Report::from_toml(&bad);
+    assert!(report.valid);
+    assert!(
+        report
+            .warnings
+            .iter()
+            .any(|w| w.key == "plant.derivatives[1]"
+                && w.message.starts_with("x2' is inf at the initial state")),
+        "{:?}",
+        report.warnings
+    );
 }

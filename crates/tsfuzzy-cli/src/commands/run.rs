@@ -86,6 +86,12 @@ pub fn run(a: RunArgs<'_>) -> Result<Done, Failure> {
     let sc = load(a.scenario)?;
     let setup = Setup::new(&sc)?;
     let dir = out_dir(a.out, &folder_name(&sc.name));
+    if !a.quiet {
+        // what `check` would warn of, before the run
+        for w in tsfuzzy_lab::check::warnings(&sc, &setup) {
+            eprintln!("warning: {}: {}", w.key, w.message);
+        }
+    }
     warn_if_long(&setup);
     // the folder is locked and checked before the run starts: files that
     // an earlier run did not write are never replaced, and its files only
