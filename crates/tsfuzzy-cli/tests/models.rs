@@ -260,6 +260,46 @@ fn a_bad_model_file_exits_2_naming_the_file_and_line() {
         );
         assert!(!dir.join("x.toml").exists());
     }
+    // a model file that cannot be read is an I/O error (exit 1), as a
+    // scenario's; a [fuzzy] from that names no model file is not read
+    std::fs::create_dir_all(dir.join("folder.fis")).unwrap();
+    for (name, words) in [
+        ("missing.fis", "No such file"),
+        ("folder.fis", "is a folder, not a model file"),
+    ] {
+        let o = run_in(
+            &dir,
+            &[
+                "model",
+                "import",
+                name,
+                "--scenario",
+                paper,
+                "--out",
+                "x.toml",
+            ],
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(err.contains(name) && err.contains(words), "{name}: {err}");
+    }
+    let from: Vec<String> = read(paper_path())
+        .replace(
+            "premises = [1, 2]\npeaks = [[-3.141592653589793, 0.0, 3.141592653589793],\n         [-3.141592653589793, 0.0, 3.141592653589793]]",
+            "from = \"\"",
+        )
+        .lines()
+        .filter(|l| !l.starts_with("a_hat0") && !l.starts_with("b_hat0"))
+        .map(str::to_string)
+        .collect();
+    std::fs::write(dir.join("from.toml"), from.join("\n")).unwrap();
+    let o = run_in(&dir, &["check", "from.toml"]);
+    let out = String::from_utf8_lossy(&o.stdout) + String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{out}");
+    assert!(
+        out.contains("fuzzy.from") && out.contains("extension must be .fis"),
+        "{out}"
+    );
     // an --out that is the user's own file is left alone
     std::fs::write(dir.join("mine.fis"), "[System]\nName='mine'\n").unwrap();
     let o = run_in(

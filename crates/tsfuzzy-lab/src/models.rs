@@ -112,6 +112,16 @@ fn checked(t: toml::Table) -> Result<String, Error> {
 /// `model_file` in place of its own; returns the new scenario's text and
 /// the import's warnings.
 pub fn import(model_file: &Path, scenario: &Path) -> Result<(String, Vec<String>), Error> {
+    // a file that cannot be read is an I/O error (exit 1), as a scenario's
+    if let Err(e) = std::fs::File::open(model_file).and_then(|f| {
+        if f.metadata()?.is_dir() {
+            Err(std::io::Error::other("is a folder, not a model file"))
+        } else {
+            Ok(())
+        }
+    }) {
+        return Err(Error::io(model_file, e));
+    }
     let (model, warnings) = read_model_file(model_file).map_err(|e| invalid("FILE", e))?;
     let mut t = scenario_table(scenario)?;
     // the scenario's premise order numbers its rules (and its per-rule

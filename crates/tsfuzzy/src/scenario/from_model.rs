@@ -20,21 +20,23 @@ fn issue(key: &str, message: impl AsRef<str>) -> ScenarioError {
 /// Reads a model file by its extension (`.fis` or `.fll`), with the
 /// warnings of the import.
 pub fn read_model_file(path: &Path) -> Result<(TsModel, Vec<String>), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut warnings = Vec::new();
+    // the kind first: a name that is no model file (`from = ""`, the
+    // scenario's folder) is not read
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_lowercase())
         .unwrap_or_default();
+    if ext != "fis" && ext != "fll" {
+        return Err(format!(
+            "{}: the file's extension must be .fis (MATLAB) or .fll (fuzzylite)",
+            path.display()
+        ));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut warnings = Vec::new();
     let model = match ext.as_str() {
         "fis" => TsModel::from_fis(&text, &mut warnings),
-        "fll" => TsModel::from_fll(&text, &mut warnings),
-        _ => {
-            return Err(format!(
-                "{}: the file's extension must be .fis (MATLAB) or .fll (fuzzylite)",
-                path.display()
-            ))
-        }
+        _ => TsModel::from_fll(&text, &mut warnings),
     }
     .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok((model, warnings))
