@@ -109,7 +109,8 @@ impl RunData {
         if t.is_empty() {
             return Err(format("has a header but no rows".into()));
         }
-        if let Some(i) = t.windows(2).position(|w| !(w[0] < w[1])) {
+        let in_order = |w: &[f64]| w[0].partial_cmp(&w[1]) == Some(std::cmp::Ordering::Less);
+        if let Some(i) = t.windows(2).position(|w| !in_order(w)) {
             return Err(format(format!(
                 "line {}: t = {} does not come after the line before's t = {}",
                 i + 3,
