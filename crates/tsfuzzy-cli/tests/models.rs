@@ -35,6 +35,22 @@ fn ok(dir: &Path, args: &[&str]) -> Output {
     o
 }
 
+/// `tsfuzzy model import NAME --scenario SCENARIO --out x.toml` in `dir`.
+fn import(dir: &Path, name: &str, scenario: &str) -> Output {
+    run_in(
+        dir,
+        &[
+            "model",
+            "import",
+            name,
+            "--scenario",
+            scenario,
+            "--out",
+            "x.toml",
+        ],
+    )
+}
+
 fn read(p: PathBuf) -> String {
     std::fs::read_to_string(p).unwrap()
 }
@@ -240,18 +256,7 @@ fn a_bad_model_file_exits_2_naming_the_file_and_line() {
     ];
     for (name, text, line, words) in cases {
         std::fs::write(dir.join(name), text).unwrap();
-        let o = run_in(
-            &dir,
-            &[
-                "model",
-                "import",
-                name,
-                "--scenario",
-                paper,
-                "--out",
-                "x.toml",
-            ],
-        );
+        let o = import(&dir, name, paper);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{name}: {err}");
         assert!(
@@ -267,18 +272,7 @@ fn a_bad_model_file_exits_2_naming_the_file_and_line() {
         ("missing.fis", "No such file"),
         ("folder.fis", "is a folder, not a model file"),
     ] {
-        let o = run_in(
-            &dir,
-            &[
-                "model",
-                "import",
-                name,
-                "--scenario",
-                paper,
-                "--out",
-                "x.toml",
-            ],
-        );
+        let o = import(&dir, name, paper);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{name}: {err}");
         assert!(err.contains(name) && err.contains(words), "{name}: {err}");

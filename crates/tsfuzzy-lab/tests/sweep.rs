@@ -40,6 +40,23 @@ fn sweep_in(dir: &Path, body: &str) -> Sweep {
     Sweep::load(&dir.join("sweep.toml")).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Asserts that the sweep file `body` (on `dir`'s base) is refused when
+/// loaded with an issue at `key` whose message holds `words`.
+fn assert_refused(dir: &Path, body: &str, key: &str, words: &str) {
+    std::fs::write(
+        dir.join("bad.toml"),
+        format!("base = \"base.toml\"\n{body}"),
+    )
+    .unwrap();
+    let e = Sweep::load(&dir.join("bad.toml")).unwrap_err();
+    assert!(
+        e.issues()
+            .iter()
+            .any(|i| i.key == key && i.message.contains(words)),
+        "expected {key}: {words} in {e}"
+    );
+}
+
 fn go(sweep: &Sweep, dir: &Path, opts: SweepOptions) {
     run_sweep(sweep, dir, opts, &|_, _| {}).unwrap();
 }
@@ -342,18 +359,7 @@ fn distributions_take_exactly_their_numbers_and_axes_only_values_their_key_holds
             "`deadzone.br` cannot be \"wide\"",
         ),
     ] {
-        std::fs::write(
-            dir.join("bad.toml"),
-            format!("base = \"base.toml\"\n{body}"),
-        )
-        .unwrap();
-        let e = Sweep::load(&dir.join("bad.toml")).unwrap_err();
-        assert!(
-            e.issues()
-                .iter()
-                .any(|i| i.key.ends_with(key) && i.message.contains(words)),
-            "expected {key}: {words} in {e}"
-        );
+        assert_refused(&dir, body, key, words);
     }
     // values of the right type load, whatever the set-up makes of them
     std::fs::write(
@@ -385,18 +391,7 @@ fn huge_sweeps_and_unknown_metrics_are_refused_when_loaded() {
             "identical runs",
         ),
     ] {
-        std::fs::write(
-            dir.join("bad.toml"),
-            format!("base = \"base.toml\"\n{body}"),
-        )
-        .unwrap();
-        let e = Sweep::load(&dir.join("bad.toml")).unwrap_err();
-        assert!(
-            e.issues()
-                .iter()
-                .any(|i| i.key == key && i.message.contains(words)),
-            "expected {key}: {words} in {e}"
-        );
+        assert_refused(&dir, body, key, words);
     }
 }
 
@@ -408,9 +403,7 @@ fn overlapping_axes_are_refused() {
         "[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5]\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [1.0]\n",
         "[[axis]]\nkey = \"plant.z0\"\nvalues = [[0.1, 0.0, 0.0, 0.0]]\n[[axis]]\nkey = \"plant.z0[0]\"\nvalues = [0.2]\n",
     ] {
-        std::fs::write(dir.join("bad.toml"), format!("base = \"base.toml\"\n{body}")).unwrap();
-        let e = Sweep::load(&dir.join("bad.toml")).unwrap_err();
-        assert!(e.issues().iter().any(|i| i.key == "axis[1].key" && i.message.contains("overlaps")), "{e}");
+        assert_refused(&dir, body, "axis[1].key", "overlaps");
     }
 }
 
