@@ -285,7 +285,9 @@ def run(scenario: ScenarioLike, progress: Union[None, bool, Callable[[int, int],
 def compare(scenario: ScenarioLike) -> Table:
     """``tsfuzzy compare`` in memory: the scheme, its ablations and the
     conventional designs on the same world, one row per variant
-    (``variant``, ``laws``, then every summary metric)."""
+    (``variant``, ``laws``, then every summary metric). With
+    ``control = "discrete"`` the two conventional designs, which run with
+    continuous control only, have no row."""
     rows = _tsfuzzy.compare(_scenario(scenario))
     summaries = [json.loads(s) for _, _, s in rows]
     keys = [k for k, v in summaries[0].items() if not isinstance(v, (list, dict)) and k != "name"]

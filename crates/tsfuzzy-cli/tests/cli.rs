@@ -198,7 +198,7 @@ fn a_diverged_run_exits_3_and_keeps_its_rows() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains(&format!(
-            "diverged at t = {at} s ({component} left the allowed range"
+            "diverged at t = {at} s ({component} left the allowed range (|value| <= 5)); the rows up to it are in q"
         )),
         "{err}"
     );

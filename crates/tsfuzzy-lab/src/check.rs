@@ -293,7 +293,7 @@ pub fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
             &mut w,
             &key,
             format!(
-                "x{}' is {} at the initial state (t = 0, input 0): the run diverges at its first step",
+                "x{}' is {} at the initial state (t = 0, input 0): the run likely diverges at its first step",
                 j + 1,
                 dx[j]
             ),

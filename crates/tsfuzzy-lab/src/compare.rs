@@ -53,7 +53,8 @@ pub const DEFAULT_SIGMA: f64 = 0.05;
 /// 6. `linear-feedback`: `controller.kind = "linear-feedback"`;
 /// 7. `feedback-linearization`: `controller.kind = "feedback-linearization"`
 ///    with the controller's dead-zone model set to the actuator's, so that
-///    it knows plant and dead-zone exactly;
+///    it knows plant and dead-zone exactly (6 and 7 are left out with
+///    `control = "discrete"`, [`conventional_left_out`]);
 /// 8. `dead-zone-mismatch`: the actuator's `br` and `-bl` 50% wider than the
 ///    controller's model (the model written out explicitly; known bounds,
 ///    if any, widened alike so that they still hold the truth). When the

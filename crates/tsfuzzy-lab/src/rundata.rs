@@ -209,18 +209,11 @@ mod tests {
     fn columns_are_found_by_name_as_a_search_finds_them() {
         let names = ["t", "z1", "h_1", "z1"].map(String::from).to_vec();
         let data = vec![vec![0.0], vec![1.0], vec![2.0], vec![3.0]];
-        let sc = Scenario::paper();
-        let summary: Summary = serde_json::from_str(
-            &serde_json::to_string(
-                &tsfuzzy::sim::run(
-                    &tsfuzzy::Setup::new(&sc).unwrap(),
-                    &mut tsfuzzy::output::NullSink,
-                )
-                .unwrap(),
-            )
-            .unwrap(),
-        )
-        .unwrap();
+        // a summary of any run will do: two steps of the paper's
+        let mut sc = Scenario::paper();
+        sc.simulation.duration = 2.0 * sc.simulation.step;
+        let setup = tsfuzzy::Setup::new(&sc).unwrap();
+        let summary = tsfuzzy::sim::run(&setup, &mut tsfuzzy::output::NullSink).unwrap();
         let mut run = RunData::new(PathBuf::new(), names, data, summary, sc);
         assert_eq!(run.col("h_1"), Some(&[2.0][..]));
         assert_eq!(

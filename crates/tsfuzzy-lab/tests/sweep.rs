@@ -198,6 +198,20 @@ fn a_killed_sweep_resumed_equals_an_uninterrupted_one() {
     .unwrap();
     assert_eq!(again.ran, 0);
     assert_eq!(csv(&dir.join("cut")), whole);
+    // a blank line after the last row is no row, and is cut
+    std::fs::write(dir.join("cut/sweep.csv"), format!("{whole}\n")).unwrap();
+    let blank = run_sweep(
+        &sweep,
+        &dir.join("cut"),
+        SweepOptions {
+            resume: true,
+            ..small
+        },
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(blank.ran, 0);
+    assert_eq!(csv(&dir.join("cut")), whole);
     // a sweep that changed since is refused as the user's input, the rows
     // left as they are
     let other = sweep_in(&dir, &format!("seed = 12\nsamples = 4\n{GRID}\n[[axis]]\nkey = \"estimator.gamma_b\"\nlog_uniform = [100.0, 5000.0]\n"));
@@ -236,6 +250,23 @@ fn a_killed_sweep_resumed_equals_an_uninterrupted_one() {
     assert!(e.is_invalid_input(), "{e}");
     assert!(e.to_string().contains("line 6 is not the next row"), "{e}");
     assert_eq!(csv(&dir.join("cut")), edited);
+    // and so is a file with another header
+    std::fs::write(dir.join("cut/sweep.csv"), "run,x\n0,1\n").unwrap();
+    let e = run_sweep(
+        &sweep,
+        &dir.join("cut"),
+        SweepOptions {
+            resume: true,
+            ..small
+        },
+        &|_, _| {},
+    )
+    .unwrap_err();
+    assert!(e.is_invalid_input(), "{e}");
+    assert!(
+        e.to_string().contains("its header is not this sweep's"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -361,13 +392,31 @@ fn distributions_take_exactly_their_numbers_and_axes_only_values_their_key_holds
     ] {
         assert_refused(&dir, body, key, words);
     }
-    // values of the right type load, whatever the set-up makes of them
-    std::fs::write(
-        dir.join("good.toml"),
-        "base = \"base.toml\"\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, -0.5]\n",
-    )
-    .unwrap();
-    assert!(Sweep::load(&dir.join("good.toml")).is_ok());
+    // values of the right type load, whatever the set-up makes of them,
+    // and so do axes that build a table the base lacks between them (each
+    // alone leaves the table's other fields missing)
+    for body in [
+        "[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, -0.5]\n",
+        "[[axis]]\nkey = \"reference.kind\"\nvalues = [\"constant\", \"step\"]\n\
+         [[axis]]\nkey = \"reference.value\"\nvalues = [0.1, 0.2]\n",
+    ] {
+        std::fs::write(
+            dir.join("good.toml"),
+            format!("base = \"base.toml\"\n{body}"),
+        )
+        .unwrap();
+        if let Err(e) = Sweep::load(&dir.join("good.toml")) {
+            panic!("{body}: {e}");
+        }
+    }
+    // a word that is no kind is refused, after a good one
+    assert_refused(
+        &dir,
+        "[[axis]]\nkey = \"reference.kind\"\nvalues = [\"constant\", \"stair\"]\n\
+         [[axis]]\nkey = \"reference.value\"\nvalues = [0.1]\n",
+        "axis[0].values[1]",
+        "`reference.kind` cannot be \"stair\": unknown variant",
+    );
 }
 
 #[test]

@@ -40,8 +40,9 @@ pub enum DesignError {
     /// `A_s` is Hurwitz (by the Routh-Hurwitz test), yet the Lyapunov
     /// equation did not give a finite positive definite `P` in floating
     /// point: `P` for this `Q` is out of range (`q_at_fault`: the equation
-    /// solves with `Q` scaled to `max |Q_ij| = 1`), or the equation is too
-    /// ill-conditioned for these poles.
+    /// solves with `Q` scaled by a power of 4 to about `max |Q_ij| = 1`,
+    /// which changes nothing else), or the equation is too ill-conditioned
+    /// for these poles.
     Unsolvable {
         /// Whether `Q`'s size alone is at fault.
         q_at_fault: bool,
@@ -94,7 +95,7 @@ impl std::fmt::Display for DesignError {
                 q_max,
             } => write!(
                 f,
-                "P is out of floating-point range for this Q (max |Q_ij| = {q_max:e}), though A_s^T P + P A_s = -Q solves with Q scaled to max |Q_ij| = 1: scale Q toward 1"
+                "P is out of floating-point range for this Q (max |Q_ij| = {q_max:e}), though A_s^T P + P A_s = -Q solves with Q scaled to about max |Q_ij| = 1: scale Q toward 1"
             ),
             DesignError::Unsolvable { .. } => f.write_str(
                 "A_s is Hurwitz, but A_s^T P + P A_s = -Q is too ill-conditioned to solve in floating point for these poles: move them away from 0 or closer together",
@@ -136,15 +137,21 @@ impl Design {
         }
         let (p, p_eigenvalues, residual) = match solve_p(&a_s, q, n) {
             Ok(solved) => solved,
-            Err(CoreError::NotHurwitz | CoreError::Singular | CoreError::Value { .. }) => {
+            // (a Q that is not finite is the solver's own error)
+            Err(CoreError::NotHurwitz | CoreError::Singular | CoreError::Value { .. })
+                if q.iter().all(|x| x.is_finite()) =>
+            {
                 // A_s is Hurwitz (tested above), so the solve failed in
-                // floating point; P is linear in Q: try Q scaled to 1
+                // floating point. Scaled by a power of 4 (4^-k, about
+                // 1 / q_max), Q gives the same P, eigenvalues and residual
+                // times 4^-k bit for bit (every step is linear, or a square
+                // root of squares) unless a number left the range: so Q's
+                // size is at fault exactly when the scaled equation solves
                 let q_max = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-                let scaled: Vec<f64> = q.iter().map(|x| x / q_max).collect();
-                let q_at_fault = q_max.is_finite()
-                    && q_max > 0.0
-                    && q_max != 1.0
-                    && solve_p(&a_s, &scaled, n).is_ok();
+                let k = (q_max.log2() / 2.0).round() as i32;
+                let half = 2f64.powi(-k); // normal for any finite q_max > 0
+                let scaled: Vec<f64> = q.iter().map(|x| x * half * half).collect();
+                let q_at_fault = q_max > 0.0 && k != 0 && solve_p(&a_s, &scaled, n).is_ok();
                 return Err(DesignError::Unsolvable { q_at_fault, q_max });
             }
             Err(e) => return Err(e.into()),
@@ -262,6 +269,9 @@ mod tests {
             ),
             "{err}"
         );
+        // a Q that is not finite keeps the solver's own error
+        let err = Design::new(&a_d, &diag(f64::NAN)).unwrap_err();
+        assert!(matches!(err, DesignError::Core(_)), "{err}");
         // P is linear in Q
         let (d1, d2) = (
             Design::new(&a_d, &diag(1.0)).unwrap(),

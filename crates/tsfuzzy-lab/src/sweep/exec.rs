@@ -280,8 +280,9 @@ struct Scanned {
 /// commas or newlines included): checks the header, then keeps the rows
 /// that are whole, in the shard's order (`first`, `first + step`, ...),
 /// with the header's number of fields and a consistent `diverged` and
-/// `error`, and ending in a newline. Everything from the first row that is
-/// not is cut off and run again.
+/// `error`, and ending in a newline. The first row that is not is cut off
+/// and run again if it is the last record (a kill tears only the last
+/// line); with records after it the file was edited, and it is refused.
 fn scan_existing(path: &Path, head: &[String], first: u64, step: u64) -> Result<Scanned, Error> {
     let file = fs::File::open(path).map_err(io(path))?;
     let len = file.metadata().map_err(io(path))?.len();
@@ -304,7 +305,11 @@ fn scan_existing(path: &Path, head: &[String], first: u64, step: u64) -> Result<
     };
     let mut before = at;
     let (diverged_col, error_col) = (head.len() - 2, head.len() - 1);
+    // the line of the first record that is not the next row, if one is
+    let mut stopped_at: Option<u64> = None;
     while let Ok(true) = rdr.read_record(&mut rec) {
+        let line = rec.position().map_or(0, |p| p.line());
+        stopped_at = Some(line);
         if rec.len() != head.len() {
             break;
         }
@@ -331,51 +336,26 @@ fn scan_existing(path: &Path, head: &[String], first: u64, step: u64) -> Result<
             good: rdr.position().byte(),
             ..next
         };
+        stopped_at = None;
+    }
+    // a kill tears the last line only (rows are appended whole, the
+    // newline last): a record that is not the next row, with another
+    // record after it, means the file was changed, and cutting there
+    // would drop the rows after it
+    if let Some(line) = stopped_at {
+        if matches!(rdr.read_record(&mut rec), Ok(true)) {
+            return Err(Error::sweep(format!(
+                "{}: line {line} is not the next row of this sweep, and rows follow it; \
+                 a killed sweep tears only its last line, so the file was changed: restore it, or start again with --force",
+                path.display()
+            )));
+        }
     }
     // a last row without its newline may be cut short: run it again
     if at.good == len && at.last.is_some() && !ends_with_newline(path, len)? {
         at = before;
     }
-    // a kill tears the last line only (rows are appended whole, the
-    // newline last): a whole line after the good rows that is not the
-    // next row means the file was changed, and cutting it would drop the
-    // rows after it
-    if let Some(line) = whole_line_after(path, at.good)? {
-        return Err(Error::sweep(format!(
-            "{}: line {line} is not the next row of this sweep, and lines follow it; \
-             a killed sweep tears only its last line, so the file was changed: restore it, or start again with --force",
-            path.display()
-        )));
-    }
     Ok(at)
-}
-
-/// The line number (from 1) of the line that starts at byte `from` of
-/// `path`, if a newline ends it (a whole line, not a torn last one). Reads
-/// from `from` to the first newline, and the part before `from` only to
-/// count its lines when there is one (memory stays flat either way).
-fn whole_line_after(path: &Path, from: u64) -> Result<Option<usize>, Error> {
-    use std::io::{BufRead, Seek, SeekFrom};
-    let mut f = BufReader::new(fs::File::open(path).map_err(io(path))?);
-    f.seek(SeekFrom::Start(from)).map_err(io(path))?;
-    let mut rest = Vec::new();
-    f.read_until(b'\n', &mut rest).map_err(io(path))?;
-    if rest.last() != Some(&b'\n') {
-        return Ok(None);
-    }
-    f.seek(SeekFrom::Start(0)).map_err(io(path))?;
-    let (mut lines, mut left) = (1, from);
-    while left > 0 {
-        let buf = f.fill_buf().map_err(io(path))?;
-        if buf.is_empty() {
-            break;
-        }
-        let n = buf.len().min(usize::try_from(left).unwrap_or(usize::MAX));
-        lines += buf[..n].iter().filter(|b| **b == b'\n').count();
-        f.consume(n);
-        left -= n as u64;
-    }
-    Ok(Some(lines))
 }
 
 fn ends_with_newline(path: &Path, len: u64) -> Result<bool, Error> {

@@ -591,11 +591,27 @@ fn check_axis(
     // is a number like it); a value the key cannot hold would make every
     // run of it an error row
     let probes: Vec<(String, Value)> = match &axis {
-        Axis::Values(v) => v
-            .iter()
-            .enumerate()
-            .map(|(i, x)| (format!("{key}.values[{i}]"), x.clone()))
-            .collect(),
+        // the first integer, float and boolean stand for the others of
+        // their kind (a key takes a kind, whatever the number); every
+        // other value (a word, a list, a table) is tried itself
+        Axis::Values(v) => {
+            let mut kinds = Vec::new();
+            v.iter()
+                .enumerate()
+                .filter(|(_, x)| match x {
+                    Value::Integer(_) | Value::Float(_) | Value::Boolean(_) => {
+                        let kind = x.type_str();
+                        let first = !kinds.contains(&kind);
+                        if first {
+                            kinds.push(kind);
+                        }
+                        first
+                    }
+                    _ => true,
+                })
+                .map(|(i, x)| (format!("{key}.values[{i}]"), x.clone()))
+                .collect()
+        }
         Axis::Uniform(lo, _) => vec![(format!("{key}.uniform"), Value::Float(*lo))],
         Axis::LogUniform(lo, _) => vec![(format!("{key}.log_uniform"), Value::Float(*lo))],
         Axis::Normal(_, _, lo, _) => vec![(format!("{key}.normal"), Value::Float(*lo))],
@@ -624,7 +640,17 @@ fn check_axis(
                     ));
                     break;
                 }
-                let what = if i.key.is_empty() || i.key == a.key {
+                // only what the value itself breaks, at the key or inside
+                // it: a table another axis completes (a `reference` the
+                // base lacks, one field per axis) is missing fields here
+                let inside = i.key == a.key
+                    || i.key
+                        .strip_prefix(a.key.as_str())
+                        .is_some_and(|rest| rest.starts_with(['.', '[']));
+                if !inside || i.message.contains("missing field") {
+                    continue;
+                }
+                let what = if i.key == a.key {
                     i.message.clone()
                 } else {
                     format!("{}: {}", i.key, i.message)
