@@ -57,6 +57,23 @@ fn assert_refused(dir: &Path, body: &str, key: &str, words: &str) {
     );
 }
 
+/// `sweep` resumed into `dir` with `opts`.
+fn resume(
+    sweep: &Sweep,
+    dir: &Path,
+    opts: SweepOptions,
+) -> Result<tsfuzzy_lab::sweep::SweepOutcome, tsfuzzy_lab::Error> {
+    run_sweep(
+        sweep,
+        dir,
+        SweepOptions {
+            resume: true,
+            ..opts
+        },
+        &|_, _| {},
+    )
+}
+
 fn go(sweep: &Sweep, dir: &Path, opts: SweepOptions) {
     run_sweep(sweep, dir, opts, &|_, _| {}).unwrap();
 }
@@ -173,58 +190,22 @@ fn a_killed_sweep_resumed_equals_an_uninterrupted_one() {
     std::fs::write(dir.join("cut/sweep.json"), manifest).unwrap();
     // without --resume the sweep refuses to touch it
     assert!(run_sweep(&sweep, &dir.join("cut"), small, &|_, _| {}).is_err());
-    let out = run_sweep(
-        &sweep,
-        &dir.join("cut"),
-        SweepOptions {
-            resume: true,
-            ..small
-        },
-        &|_, _| {},
-    )
-    .unwrap();
+    let out = resume(&sweep, &dir.join("cut"), small).unwrap();
     assert_eq!(out.ran, 24 - 8);
     assert_eq!(csv(&dir.join("cut")), whole);
     // resuming a finished sweep does nothing and writes no row twice
-    let again = run_sweep(
-        &sweep,
-        &dir.join("cut"),
-        SweepOptions {
-            resume: true,
-            ..small
-        },
-        &|_, _| {},
-    )
-    .unwrap();
+    let again = resume(&sweep, &dir.join("cut"), small).unwrap();
     assert_eq!(again.ran, 0);
     assert_eq!(csv(&dir.join("cut")), whole);
     // a blank line after the last row is no row, and is cut
     std::fs::write(dir.join("cut/sweep.csv"), format!("{whole}\n")).unwrap();
-    let blank = run_sweep(
-        &sweep,
-        &dir.join("cut"),
-        SweepOptions {
-            resume: true,
-            ..small
-        },
-        &|_, _| {},
-    )
-    .unwrap();
+    let blank = resume(&sweep, &dir.join("cut"), small).unwrap();
     assert_eq!(blank.ran, 0);
     assert_eq!(csv(&dir.join("cut")), whole);
     // a sweep that changed since is refused as the user's input, the rows
     // left as they are
     let other = sweep_in(&dir, &format!("seed = 12\nsamples = 4\n{GRID}\n[[axis]]\nkey = \"estimator.gamma_b\"\nlog_uniform = [100.0, 5000.0]\n"));
-    let e = run_sweep(
-        &other,
-        &dir.join("cut"),
-        SweepOptions {
-            resume: true,
-            ..small
-        },
-        &|_, _| {},
-    )
-    .unwrap_err();
+    let e = resume(&other, &dir.join("cut"), small).unwrap_err();
     assert!(e.is_invalid_input(), "{e}");
     assert!(
         e.to_string().contains("changed since this sweep started"),
@@ -237,31 +218,13 @@ fn a_killed_sweep_resumed_equals_an_uninterrupted_one() {
     lines[5] = lines[5].replacen(',', ";", 1);
     let edited = lines.join("\n") + "\n";
     std::fs::write(dir.join("cut/sweep.csv"), &edited).unwrap();
-    let e = run_sweep(
-        &sweep,
-        &dir.join("cut"),
-        SweepOptions {
-            resume: true,
-            ..small
-        },
-        &|_, _| {},
-    )
-    .unwrap_err();
+    let e = resume(&sweep, &dir.join("cut"), small).unwrap_err();
     assert!(e.is_invalid_input(), "{e}");
     assert!(e.to_string().contains("line 6 is not the next row"), "{e}");
     assert_eq!(csv(&dir.join("cut")), edited);
     // and so is a file with another header
     std::fs::write(dir.join("cut/sweep.csv"), "run,x\n0,1\n").unwrap();
-    let e = run_sweep(
-        &sweep,
-        &dir.join("cut"),
-        SweepOptions {
-            resume: true,
-            ..small
-        },
-        &|_, _| {},
-    )
-    .unwrap_err();
+    let e = resume(&sweep, &dir.join("cut"), small).unwrap_err();
     assert!(e.is_invalid_input(), "{e}");
     assert!(
         e.to_string().contains("its header is not this sweep's"),
