@@ -7,6 +7,12 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tsfuzzy"))
 }
 
+/// The text of the shipped scenario `scenarios/NAME.toml`.
+fn shipped(name: &str) -> String {
+    let path = format!("{}/../../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
 /// A fresh, empty folder under the system temp dir.
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("tsfuzzy-cli-{}-{name}", std::process::id()));
@@ -126,12 +132,7 @@ fn run_without_arguments_writes_the_paper_run() {
 #[test]
 fn invalid_scenarios_exit_2_naming_the_key() {
     let dir = temp_dir("invalid");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/chen-yu.toml"
-    ))
-    .unwrap()
-    .replace(
+    let text = shipped("chen-yu").replace(
         "poles = [-5.0, -5.0, -5.0, -5.0]",
         "a_d = [-15.5, -15.5, -15.5, -15.5]",
     );
@@ -158,12 +159,7 @@ fn invalid_scenarios_exit_2_naming_the_key() {
 #[test]
 fn a_diverged_run_exits_3_and_keeps_its_rows() {
     let dir = temp_dir("diverged");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/chen-yu.toml"
-    ))
-    .unwrap()
-    .replace("divergence_limit = 1e6", "divergence_limit = 5.0");
+    let text = shipped("chen-yu").replace("divergence_limit = 1e6", "divergence_limit = 5.0");
     std::fs::write(dir.join("div.toml"), text).unwrap();
     let out = run_in(&dir, &["run", "div.toml", "--out", "d"]);
     assert_eq!(
@@ -207,12 +203,7 @@ fn a_diverged_run_exits_3_and_keeps_its_rows() {
 #[test]
 fn run_says_what_check_warns_of_unless_quiet() {
     let dir = temp_dir("warnings");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/duffing.toml"
-    ))
-    .unwrap()
-    .replace("- 0.2*v + u", "- 0.2*v + u + 1/(x - x)");
+    let text = shipped("duffing").replace("- 0.2*v + u", "- 0.2*v + u + 1/(x - x)");
     std::fs::write(dir.join("inf.toml"), text).unwrap();
     let out = run_in(&dir, &["run", "inf.toml", "--out", "a"]);
     assert_eq!(out.status.code(), Some(3));
@@ -266,13 +257,9 @@ fn plot_and_report_from_the_command_line() {
 #[test]
 fn no_progress_bar_when_stderr_is_not_a_terminal() {
     let dir = temp_dir("progress");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/chen-yu.toml"
-    ))
-    .unwrap()
-    .replace("duration = 10.0", "duration = 3000.0")
-    .replace("record_every = 10", "record_every = 100000");
+    let text = shipped("chen-yu")
+        .replace("duration = 10.0", "duration = 3000.0")
+        .replace("record_every = 10", "record_every = 100000");
     std::fs::write(dir.join("long.toml"), text).unwrap();
     let out = run_in(&dir, &["run", "long.toml", "--out", "l"]);
     assert!(out.status.success());
@@ -286,12 +273,7 @@ fn no_progress_bar_when_stderr_is_not_a_terminal() {
 #[test]
 fn compare_from_the_command_line() {
     let dir = temp_dir("compare");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/chen-yu.toml"
-    ))
-    .unwrap()
-    .replace("duration = 10.0", "duration = 2.0");
+    let text = shipped("chen-yu").replace("duration = 10.0", "duration = 2.0");
     std::fs::write(dir.join("s.toml"), text).unwrap();
     let out = run_in(&dir, &["compare", "s.toml", "--out", "c", "--report"]);
     assert!(
@@ -365,12 +347,7 @@ fn compare_from_the_command_line() {
 #[test]
 fn sweep_shards_merge_and_resume_from_the_command_line() {
     let dir = temp_dir("sweep");
-    let base = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/chen-yu.toml"
-    ))
-    .unwrap()
-    .replace("duration = 10.0", "duration = 0.5");
+    let base = shipped("chen-yu").replace("duration = 10.0", "duration = 0.5");
     std::fs::write(dir.join("base.toml"), base).unwrap();
     std::fs::write(
         dir.join("s.toml"),
@@ -426,11 +403,7 @@ fn sweep_shards_merge_and_resume_from_the_command_line() {
 #[test]
 fn a_killed_sweep_resumes_to_the_same_rows() {
     let dir = temp_dir("sweepkill");
-    let base = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/chen-yu.toml"
-    ))
-    .unwrap();
+    let base = shipped("chen-yu");
     std::fs::write(dir.join("base.toml"), base).unwrap();
     // 600 paper runs: long enough (about a second per chunk) to be killed midway
     std::fs::write(
@@ -508,11 +481,7 @@ fn export_writes_rust_and_c_and_refuses_what_the_target_lacks() {
     );
 
     // Gaussian sets have no C API: exit 2 naming the key
-    let paper = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/chen-yu.toml"
-    ))
-    .unwrap();
+    let paper = shipped("chen-yu");
     let gauss = paper.replace(
         "premises = [1, 2]",
         "premises = [1, 2]\nshapes = [\"gaussian\", \"gaussian\"]\nwidths = [[1.0, 1.0, 1.0], [1.0, 1.0, 1.0]]",
