@@ -355,6 +355,31 @@ fn the_paper_as_printed_is_rejected_with_its_reasons() {
 }
 
 #[test]
+fn check_json_of_an_unreadable_file_is_still_json() {
+    let dir = temp_dir("unreadable");
+    let missing = dir.join("missing.toml");
+    for (format, json) in [("json", true), ("text", false)] {
+        let out = bin()
+            .args(["check", missing.to_str().unwrap(), "--format", format])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1), "{format}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("cannot read scenario"), "{format}: {err}");
+        if json {
+            let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            assert_eq!(r["valid"], false);
+            assert_eq!(r["errors"][0]["key"], "");
+            let m = r["errors"][0]["message"].as_str().unwrap();
+            assert!(m.contains("missing.toml"), "{m}");
+            assert_eq!(r["checks"][0]["passed"], false);
+        } else {
+            assert!(out.stdout.is_empty(), "{format}");
+        }
+    }
+}
+
+#[test]
 fn warnings_for_legal_but_suspicious_values() {
     let dir = temp_dir("warn");
     let text = paper()

@@ -320,15 +320,18 @@ impl Report {
 
     /// The report for a scenario that did not even parse (or read).
     pub fn unparsed(e: ScenarioError) -> Report {
-        let errors = match &e {
-            ScenarioError::Read { .. } => vec![Issue::new("", &e.to_string())],
-            _ => e.issues().to_vec(),
+        let (errors, check) = match &e {
+            ScenarioError::Read { .. } => (
+                vec![Issue::new("", &e.to_string())],
+                "the file can be read",
+            ),
+            _ => (e.issues().to_vec(), "TOML syntax, keys and types"),
         };
         Report {
             name: None,
             valid: false,
             checks: vec![Check {
-                name: "TOML syntax, keys and types".into(),
+                name: check.into(),
                 passed: false,
             }],
             errors,
