@@ -321,10 +321,9 @@ impl Report {
     /// The report for a scenario that did not even parse (or read).
     pub fn unparsed(e: ScenarioError) -> Report {
         let (errors, check) = match &e {
-            ScenarioError::Read { .. } => (
-                vec![Issue::new("", &e.to_string())],
-                "the file can be read",
-            ),
+            ScenarioError::Read { .. } => {
+                (vec![Issue::new("", &e.to_string())], "the file can be read")
+            }
             _ => (e.issues().to_vec(), "TOML syntax, keys and types"),
         };
         Report {

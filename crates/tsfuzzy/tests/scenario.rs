@@ -412,6 +412,49 @@ fn per_rule_lists_may_be_one_number() {
 }
 
 #[test]
+fn per_rule_lists_are_not_blamed_for_a_rule_base_that_has_no_count() {
+    let paper = paper_text();
+    let row = "peaks = [[-3.141592653589793, 0.0, 3.141592653589793],\n         [-3.141592653589793, 0.0, 3.141592653589793]]";
+    assert!(paper.contains(row));
+    let a_rows = "a_hat0 = [[0.0, 0.0, 0.0, 0.0]]";
+    for broken in [
+        // one list of peaks for two premises
+        "peaks = [[-3.141592653589793, 0.0, 3.141592653589793]]",
+        // a premise with a single peak
+        "peaks = [[0.0], [-3.141592653589793, 0.0, 3.141592653589793]]",
+    ] {
+        for text in [
+            paper.replace(row, broken),
+            paper
+                .replace(row, broken)
+                .replace("a_hat0 = \"linearized\"", a_rows),
+        ] {
+            let errs = errors_of(&text);
+            assert!(
+                errs.iter().all(|e| e.starts_with("fuzzy.peaks")),
+                "only the rule base is at fault: {errs:#?}"
+            );
+        }
+    }
+    // with a count, a list of the wrong length is an error, and the message
+    // says where the count comes from
+    let four = paper.replace(
+        row,
+        "peaks = [[-3.0, 0.0, 1.0, 3.0], [-3.141592653589793, 0.0, 3.141592653589793]]",
+    );
+    assert_error(
+        &four,
+        "estimator.gamma_a",
+        "12 numbers (one per rule: fuzzy.peaks has 4 x 3 sets), got 9",
+    );
+    assert_error(
+        &four.replace("a_hat0 = \"linearized\"", a_rows),
+        "estimator.a_hat0",
+        "12 rows (one per rule: fuzzy.peaks has 4 x 3 sets) of 4 numbers, got 1",
+    );
+}
+
+#[test]
 fn q_problems_show_even_when_a_s_fails_too() {
     let t = paper_text()
         .replace(

@@ -8,6 +8,13 @@ use crate::scenario::Gains;
 #[derive(Default)]
 pub(super) struct Checker {
     pub(super) issues: Vec<Issue>,
+    /// Set by the `[fuzzy]` check when the rule count is not known (a
+    /// premise without a valid list of peaks): the per-rule lists are then
+    /// not checked against a count, which would only repeat that error.
+    pub(super) rules_unknown: bool,
+    /// Where the rule count comes from (`fuzzy.peaks has 3 x 3 sets`), for
+    /// the per-rule lists' messages.
+    pub(super) rule_note: Option<String>,
 }
 
 impl Checker {
@@ -46,7 +53,20 @@ impl Checker {
         }
         self.all_finite(key, v)
     }
+    /// The rule count's origin for a message: `one per rule` and, when
+    /// known, where the count comes from.
+    pub(super) fn per_rule(&self) -> String {
+        match &self.rule_note {
+            Some(note) => format!("one per rule: {note}"),
+            None => "one per rule".into(),
+        }
+    }
+    /// A per-rule list: one number for all rules or exactly `r`. `None`
+    /// (with no new issue) when the rule count is not known.
     pub(super) fn gains(&mut self, key: &str, g: &Gains, r: usize) -> Option<Vec<f64>> {
+        if self.rules_unknown {
+            return None;
+        }
         match g.expand(r) {
             Some(v) => {
                 if let Gains::All(x) = g {
@@ -63,9 +83,10 @@ impl Checker {
                     Gains::PerRule(v) => v.len(),
                     Gains::All(_) => 1,
                 };
+                let per_rule = self.per_rule();
                 self.bad(
                     key,
-                    format!("must be one number or a list of {r} numbers (one per rule), got {got} numbers"),
+                    format!("must be one number or a list of {r} numbers ({per_rule}), got {got} numbers"),
                 );
                 None
             }

@@ -169,10 +169,11 @@ fn initial(
     match &est.a_hat0 {
         AHat0::Linearized(_) => a_hat0 = lin_a,
         AHat0::Rows(rows) => {
-            if rows.len() != r {
+            if rows.len() != r && !c.rules_unknown {
+                let per_rule = c.per_rule();
                 c.bad(
                     "estimator.a_hat0",
-                    format!("must be \"linearized\" or {r} rows (one per rule) of {n} numbers, got {} rows", rows.len()),
+                    format!("must be \"linearized\" or {r} rows ({per_rule}) of {n} numbers, got {} rows", rows.len()),
                 );
             }
             for (i, row) in rows.iter().enumerate() {
