@@ -455,6 +455,26 @@ fn per_rule_lists_are_not_blamed_for_a_rule_base_that_has_no_count() {
 }
 
 #[test]
+fn overlapping_trapezoid_tops_are_named_at_their_width() {
+    let t = paper_text().replace(
+        "premises = [1, 2]\n",
+        "premises = [1, 2]\nshapes = [\"trapezoid\", \"triangle\"]\nwidths = [[0.5, 0.5, 3.0], []]\n",
+    );
+    // 0 + 0.5 < pi - 3: no slope between the second and the third set
+    let errs = errors_of(&t);
+    assert_eq!(errs.len(), 1, "{errs:#?}");
+    assert!(
+        errs[0].starts_with("fuzzy.widths[0][1]: the tops of sets 1 and 2 leave no slope"),
+        "{errs:#?}"
+    );
+    // touching tops are refused too, as the core refuses them
+    let touching = t.replace("[0.5, 0.5, 3.0]", "[0.5, 1.0, 2.141592653589793]");
+    assert_error(&touching, "fuzzy.widths[0][1]", "leave no slope");
+    let fine = t.replace("[0.5, 0.5, 3.0]", "[0.5, 0.5, 2.0]");
+    Setup::new(&Scenario::from_toml(&fine).unwrap()).unwrap();
+}
+
+#[test]
 fn q_problems_show_even_when_a_s_fails_too() {
     let t = paper_text()
         .replace(

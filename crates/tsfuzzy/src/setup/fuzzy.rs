@@ -205,6 +205,7 @@ fn widths_and_slopes(
                         );
                         *fuzzy_ok = false;
                     } else if c.all_finite(&k, v) {
+                        let mut signs_ok = true;
                         for (j, x) in v.iter().enumerate() {
                             let bad = if shape == Shape::Trapezoid {
                                 *x < 0.0
@@ -220,7 +221,11 @@ fn widths_and_slopes(
                                     ),
                                 );
                                 *fuzzy_ok = false;
+                                signs_ok = false;
                             }
+                        }
+                        if signs_ok && key == "widths" && shape == Shape::Trapezoid {
+                            trapezoid_tops(&k, part, v, c, fuzzy_ok);
                         }
                     } else {
                         *fuzzy_ok = false;
@@ -249,4 +254,24 @@ fn widths_and_slopes(
         }
     }
     (widths, slopes)
+}
+
+/// A trapezoid partition's tops, `[c_j - w_j, c_j + w_j]`, must leave a
+/// slope between neighbours (the test `RuleBase::with_shapes` makes, with
+/// the same arithmetic), named at the width of the set on the left.
+fn trapezoid_tops(key: &str, peaks: &[f64], widths: &[f64], c: &mut Checker, ok: &mut bool) {
+    for j in 0..peaks.len().saturating_sub(1) {
+        let right_end = peaks[j] + widths[j];
+        let next_start = peaks[j + 1] - widths[j + 1];
+        if !(right_end < next_start) {
+            c.bad(
+                format!("{key}[{j}]"),
+                format!(
+                    "the tops of sets {j} and {} leave no slope between them: peak + width = {right_end} must be < the next peak - its width = {next_start}",
+                    j + 1
+                ),
+            );
+            *ok = false;
+        }
+    }
 }
