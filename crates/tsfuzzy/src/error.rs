@@ -158,9 +158,47 @@ pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
         .map(|(_, c)| c)
 }
 
+/// Serde's words for Rust types (`expected f64`, `expected struct
+/// DeadZoneSpec`, `a sequence`, `map`) in the words of a TOML file.
+fn in_toml_words(message: &str) -> String {
+    if message == "wanted string or table" {
+        return "expected a name in quotes (a string)".into();
+    }
+    let mut out = message.to_string();
+    for (rust, toml) in [
+        ("expected u64", "expected a whole number >= 0"),
+        ("expected u32", "expected a whole number >= 0"),
+        ("expected usize", "expected a whole number >= 0"),
+        ("expected i64", "expected a whole number"),
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+        ("expected a sequence", "expected a list"),
+        ("invalid type: sequence", "invalid type: list"),
+        ("invalid type: map", "invalid type: table"),
+    ] {
+        if let Some(at) = out.find(rust) {
+            let end = at + rust.len();
+            // whole words only: `expected u64` but not `expected u64s`
+            if !out[end..].starts_with(|c: char| c.is_alphanumeric() || c == '_') {
+                out.replace_range(at..end, toml);
+            }
+        }
+    }
+    if let Some(at) = out.find("expected struct ") {
+        let name_start = at + "expected struct ".len();
+        let name_len = out[name_start..]
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(out.len() - name_start);
+        out.replace_range(at..name_start + name_len, "expected a table");
+    }
+    out
+}
+
 /// Adds "did you mean" to serde's "unknown field `x`, expected one of `a`,
-/// `b`" and "unknown variant" messages.
+/// `b`" and "unknown variant" messages, and puts serde's Rust type names in
+/// TOML's words (`expected a number`, not `expected f64`).
 pub fn with_suggestion(message: &str) -> String {
+    let message = &in_toml_words(message);
     let ticked = |s: &str| -> Vec<String> {
         s.split('`')
             .enumerate()
@@ -192,6 +230,31 @@ mod tests {
             "unknown field `recordevery`, expected one of `duration`, `record_every`",
         );
         assert!(m.ends_with("did you mean `record_every`?"), "{m}");
+        for (serde, plain) in [
+            (
+                "invalid type: integer `5`, expected struct DeadZoneSpec",
+                "invalid type: integer `5`, expected a table",
+            ),
+            (
+                "invalid type: string \"a\", expected f64",
+                "invalid type: string \"a\", expected a number",
+            ),
+            (
+                "invalid value: integer `-1`, expected u64",
+                "invalid value: integer `-1`, expected a whole number >= 0",
+            ),
+            (
+                "invalid type: map, expected a sequence",
+                "invalid type: table, expected a list",
+            ),
+            (
+                "wanted string or table",
+                "expected a name in quotes (a string)",
+            ),
+            ("expected u64s", "expected u64s"),
+        ] {
+            assert_eq!(with_suggestion(serde), plain);
+        }
         assert_eq!(line_col("a\nbc\nd", 4), (2, 3));
     }
 }
