@@ -128,17 +128,42 @@ fn the_adapted_model_comes_from_a_run_folder() {
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let last: Vec<&str> = csv.lines().last().unwrap().split(',').collect();
     let col = |n: &str| last[header.iter().position(|h| *h == n).unwrap()];
-    let r1 = fis.lines().find(|l| l.starts_with("MF1='r1'")).unwrap();
-    let nums: Vec<f64> = r1
-        .split('[')
-        .nth(1)
-        .unwrap()
-        .trim_end_matches(']')
-        .split_whitespace()
-        .map(|x| x.parse().unwrap())
-        .collect();
-    assert_eq!(nums[4], col("b_hat_1").parse::<f64>().unwrap());
-    assert_eq!(nums[0], col("a_hat_1_1").parse::<f64>().unwrap());
+    // every rule's numbers are the last row's (rule 5 adapts the most; the
+    // row count, 1001, is not the column count, 70)
+    assert_eq!(csv.lines().count(), 1002);
+    let mut moved = false;
+    for i in 1..=9 {
+        let line = fis
+            .lines()
+            .find(|l| l.starts_with(&format!("MF{i}='r{i}'")))
+            .unwrap();
+        let nums: Vec<f64> = line
+            .split('[')
+            .nth(1)
+            .unwrap()
+            .trim_end_matches(']')
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        for j in 1..=4 {
+            assert_eq!(
+                nums[j - 1],
+                col(&format!("a_hat_{i}_{j}")).parse::<f64>().unwrap()
+            );
+        }
+        assert_eq!(nums[4], col(&format!("b_hat_{i}")).parse::<f64>().unwrap());
+        moved |= nums[4] != [1.9, 1.9, 2.9, 1.9, 1.9, 1.9, 1.9, 1.9, 2.9][i - 1];
+    }
+    assert!(moved, "the estimates adapted during the run");
+    // a run of fewer rows than columns (3 rows here) exports too
+    let short = read(paper.clone()).replace("record_every = 10", "record_every = 5000");
+    std::fs::write(dir.join("short.toml"), short).unwrap();
+    ok(&dir, &["run", "short.toml", "--out", "short", "--quiet"]);
+    assert_eq!(read(dir.join("short/trajectory.csv")).lines().count(), 4);
+    ok(
+        &dir,
+        &["model", "export", "short", "--at", "end", "--format", "fll"],
+    );
     // --at end of a scenario file is refused
     let o = run_in(
         &dir,

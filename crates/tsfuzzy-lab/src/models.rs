@@ -45,7 +45,7 @@ pub fn model_of(source: &Path, at: At) -> Result<TsModel, Error> {
         let theta = match at {
             At::Start => setup.theta0().to_vec(),
             At::End => {
-                let last = run.data.len().checked_sub(1).ok_or_else(|| {
+                let last = run.rows().checked_sub(1).ok_or_else(|| {
                     invalid(
                         "--at",
                         format!("{}: the run recorded no rows", source.display()),

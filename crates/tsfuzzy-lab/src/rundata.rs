@@ -172,6 +172,12 @@ impl RunData {
         self.data.get(j).map(Vec::as_slice)
     }
 
+    /// The number of recorded rows (`data` is column-major: its length is
+    /// the column count).
+    pub fn rows(&self) -> usize {
+        self.data.first().map_or(0, Vec::len)
+    }
+
     /// The state dimension (number of `z` columns).
     pub fn n(&self) -> usize {
         self.columns
