@@ -352,8 +352,34 @@ fn distributions_take_exactly_their_numbers_and_axes_only_values_their_key_holds
             "axis[0].values[1]",
             "`deadzone.br` cannot be \"wide\"",
         ),
+        // an integer key takes whole numbers, written as floats too, but
+        // not a fraction (it was rounded, and sweep.csv recorded 2.5 for a
+        // run of 3) nor a number past i64's range
+        (
+            "[[axis]]\nkey = \"simulation.record_every\"\nvalues = [2.0, 2.5]\n",
+            "axis[0].values[1]",
+            "`simulation.record_every` cannot be 2.5: invalid type: floating point `2.5`, expected a whole number >= 0",
+        ),
+        (
+            "[[axis]]\nkey = \"simulation.record_every\"\nvalues = [2, 1e30]\n",
+            "axis[0].values[1]",
+            "cannot be 1000000000000000000000000000000.0: invalid type: floating point",
+        ),
     ] {
         assert_refused(&dir, body, key, words);
+    }
+    // a drawn number for an integer key is rounded, and the row records
+    // the number the run used
+    let sw = sweep_in(
+        &dir,
+        "seed = 3\nsamples = 4\n[[axis]]\nkey = \"simulation.record_every\"\nuniform = [0.5, 20.5]\n",
+    );
+    for i in 0..4 {
+        let v = &sw.params(i)[0];
+        let toml::Value::Integer(k) = v else {
+            panic!("run {i}: {v:?} is not an integer");
+        };
+        assert_eq!(sw.scenario(i).unwrap().simulation.record_every, *k as u64);
     }
     // values of the right type load, whatever the set-up makes of them,
     // and so do axes that build a table the base lacks between them (each

@@ -2,7 +2,9 @@
 //! the sweep is loaded: its key, its values or distribution, and the
 //! values the key can hold.
 
-use super::{parse_key, path_exists, scenario_from_value, set_path, Axis, AxisSpec, Step};
+use super::{
+    as_integer, drawn, parse_key, path_exists, scenario_from_value, set_path, Axis, AxisSpec, Step,
+};
 use toml::Value;
 use tsfuzzy::error::Issue;
 
@@ -104,16 +106,20 @@ pub(super) fn check_axis(
     // is a number like it); a value the key cannot hold would make every
     // run of it an error row
     let probes: Vec<(String, Value)> = match &axis {
-        // the first integer, float and boolean stand for the others of
-        // their kind (a key takes a kind, whatever the number); every
-        // other value (a word, a list, a table) is tried itself
+        // the first integer, boolean, whole float and other float stand
+        // for the others of their kind (a key takes a kind, whatever the
+        // number: an integer key takes `2.0` but not `2.5`); every other
+        // value (a word, a list, a table) is tried itself
         Axis::Values(v) => {
             let mut kinds = Vec::new();
             v.iter()
                 .enumerate()
                 .filter(|(_, x)| match x {
                     Value::Integer(_) | Value::Float(_) | Value::Boolean(_) => {
-                        let kind = x.type_str();
+                        let kind = match x {
+                            Value::Float(f) if as_integer(*f).is_none() => "fraction",
+                            _ => x.type_str(),
+                        };
                         let first = !kinds.contains(&kind);
                         if first {
                             kinds.push(kind);
@@ -125,9 +131,12 @@ pub(super) fn check_axis(
                 .map(|(i, x)| (format!("{key}.values[{i}]"), x.clone()))
                 .collect()
         }
-        Axis::Uniform(lo, _) => vec![(format!("{key}.uniform"), Value::Float(*lo))],
-        Axis::LogUniform(lo, _) => vec![(format!("{key}.log_uniform"), Value::Float(*lo))],
-        Axis::Normal(_, _, lo, _) => vec![(format!("{key}.normal"), Value::Float(*lo))],
+        // a draw as the run gets it (rounded for an integer key)
+        Axis::Uniform(lo, _) => vec![(format!("{key}.uniform"), drawn(base, &steps, *lo))],
+        Axis::LogUniform(lo, _) => {
+            vec![(format!("{key}.log_uniform"), drawn(base, &steps, *lo))]
+        }
+        Axis::Normal(_, _, lo, _) => vec![(format!("{key}.normal"), drawn(base, &steps, *lo))],
     };
     for (n, (at, probe)) in probes.into_iter().enumerate() {
         let mut b = base.clone();

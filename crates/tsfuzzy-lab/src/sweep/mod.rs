@@ -185,28 +185,50 @@ pub fn parse_key(key: &str) -> Result<Vec<Step>, String> {
     Ok(steps)
 }
 
-/// Sets `path` in `root` to `v`, creating missing tables on the way.
-/// Whether `path` leads to a value of `root`.
-fn path_exists(root: &Value, path: &[Step]) -> bool {
+/// The value at `path` in `root`, if the path leads to one.
+fn get_path<'a>(root: &'a Value, path: &[Step]) -> Option<&'a Value> {
     let mut cur = root;
     for s in path {
         cur = match (s, cur) {
-            (Step::Key(k), Value::Table(t)) => match t.get(k) {
-                Some(v) => v,
-                None => return false,
-            },
-            (Step::Index(i), Value::Array(a)) => match a.get(*i) {
-                Some(v) => v,
-                None => return false,
-            },
-            _ => return false,
+            (Step::Key(k), Value::Table(t)) => t.get(k)?,
+            (Step::Index(i), Value::Array(a)) => a.get(*i)?,
+            _ => return None,
         };
     }
-    true
+    Some(cur)
+}
+
+/// Whether `path` leads to a value of `root`.
+fn path_exists(root: &Value, path: &[Step]) -> bool {
+    get_path(root, path).is_some()
+}
+
+/// A float as a TOML integer, when it is one exactly (a whole number
+/// within `i64`); `None` for a fraction, NaN, an infinity or a number past
+/// `i64`'s range.
+pub(crate) fn as_integer(f: f64) -> Option<i64> {
+    // 2^63 is exact in f64; every whole f64 in [-2^63, 2^63) fits in i64
+    const LIMIT: f64 = 9_223_372_036_854_775_808.0;
+    (f.fract() == 0.0 && (-LIMIT..LIMIT).contains(&f)).then_some(f as i64)
+}
+
+/// A drawn number as the value of the key at `path`: rounded when the key
+/// holds an integer in `base` (a seed), so that `sweep.csv` records the
+/// number the run uses.
+fn drawn(base: &Value, path: &[Step], x: f64) -> Value {
+    match get_path(base, path) {
+        Some(Value::Integer(_)) => as_integer(x.round()).map_or(Value::Float(x), Value::Integer),
+        _ => Value::Float(x),
+    }
 }
 
 /// Sets the value at `path` in `root` (tables on the way are created; an
-/// index must exist). A float given for an integer key is rounded.
+/// index must exist). A float given for an integer key (`2.0` for
+/// `simulation.record_every`) becomes that integer when it is a whole
+/// number; another float (`2.5`, `1e30`) is left a float, for the scenario
+/// to refuse at that key. Drawn values for an integer key are rounded
+/// before they get here ([`Sweep::params`]), so that `sweep.csv` records
+/// the number the run used.
 pub fn set_path(root: &mut Value, path: &[Step], v: Value) -> Result<(), String> {
     let Some((last, init)) = path.split_last() else {
         return Err("empty key".into());
@@ -226,11 +248,11 @@ pub fn set_path(root: &mut Value, path: &[Step], v: Value) -> Result<(), String>
             (Step::Index(i), _) => return Err(format!("[{i}] is not inside an array")),
         };
     }
-    // a drawn number for an integer key (a seed) is rounded to an integer
     let fit = |old: Option<&Value>, v: Value| match (old, v) {
-        (Some(Value::Integer(_)), Value::Float(f)) if f.is_finite() => {
-            Value::Integer(f.round() as i64)
-        }
+        (Some(Value::Integer(_)), Value::Float(f)) => match as_integer(f) {
+            Some(i) => Value::Integer(i),
+            None => Value::Float(f),
+        },
         (_, v) => v,
     };
     match (last, cur) {
@@ -435,14 +457,15 @@ impl Sweep {
         self.axes
             .iter()
             .enumerate()
-            .map(|(k, (_, _, a))| {
+            .map(|(k, (_, steps, a))| {
                 let mut r = SplitMix64::for_draw(self.spec.seed, i, k as u64);
-                match a {
-                    Axis::Values(v) => v[grid_index[k]].clone(),
-                    Axis::Uniform(lo, hi) => Value::Float(r.uniform(*lo, *hi)),
-                    Axis::Normal(m, sd, lo, hi) => Value::Float(r.normal(*m, *sd, *lo, *hi)),
-                    Axis::LogUniform(lo, hi) => Value::Float(r.log_uniform(*lo, *hi)),
-                }
+                let draw = match a {
+                    Axis::Values(v) => return v[grid_index[k]].clone(),
+                    Axis::Uniform(lo, hi) => r.uniform(*lo, *hi),
+                    Axis::Normal(m, sd, lo, hi) => r.normal(*m, *sd, *lo, *hi),
+                    Axis::LogUniform(lo, hi) => r.log_uniform(*lo, *hi),
+                };
+                drawn(&self.base, steps, draw)
             })
             .collect()
     }
@@ -519,9 +542,21 @@ mod tests {
         assert_eq!(v["a"][1].as_integer(), Some(5));
         assert_eq!(v["b"]["c"].as_integer(), Some(6));
         assert!(set_path(&mut v, &parse_key("a[7]").unwrap(), Value::Integer(0)).is_err());
-        // a draw for an integer key (a seed) stays an integer
+        // a whole float for an integer key becomes the integer; a fraction
+        // or a number past i64 stays a float, for the scenario to refuse
         let mut w: Value = toml::from_str("seed = 3").unwrap();
-        set_path(&mut w, &parse_key("seed").unwrap(), Value::Float(41.6)).unwrap();
+        let seed = parse_key("seed").unwrap();
+        set_path(&mut w, &seed, Value::Float(42.0)).unwrap();
         assert_eq!(w.get("seed"), Some(&Value::Integer(42)));
+        for f in [41.6, 1e30, -9.3e18, f64::NAN, f64::INFINITY] {
+            set_path(&mut w, &seed, Value::Float(f)).unwrap();
+            assert!(matches!(w.get("seed"), Some(Value::Float(_))), "{f}");
+            w = toml::from_str("seed = 3").unwrap();
+        }
+        // a draw for it is rounded before (and so recorded as the integer)
+        assert_eq!(drawn(&w, &seed, 41.6), Value::Integer(42));
+        assert_eq!(drawn(&w, &seed, 1e30), Value::Float(1e30));
+        assert_eq!(as_integer(-9_223_372_036_854_775_808.0), Some(i64::MIN));
+        assert_eq!(as_integer(9_223_372_036_854_775_808.0), None);
     }
 }
