@@ -21,7 +21,8 @@ class Scenario:
         """From a TOML file's path, or TOML text."""
     @staticmethod
     def from_dict(d: Mapping[str, Any]) -> "Scenario":
-        """From a dict with the scenario file's keys."""
+        """From a dict with the scenario file's keys (NumPy arrays and numbers
+        are taken as lists and numbers; a NaN is refused by the key's check)."""
     @staticmethod
     def paper() -> "Scenario":
         """The built-in paper scenario (Chen & Yu's flexible joint)."""
@@ -53,7 +54,12 @@ class Controller:
     ``step(z)`` returns ``u`` and advances the estimates over ``dt``."""
 
     def __init__(self, scenario: Scenario, dt: Optional[float] = None) -> None: ...
-    def step(self, z: Sequence[float]) -> float: ...
+    def step(self, z: Sequence[float]) -> float:
+        """``u_k`` from the measured ``z`` (n values), then the estimates
+        advanced over ``dt``. A ``z`` of another length or with a NaN or
+        infinite value raises ``TsfuzzyError``; so does a step that makes
+        ``u`` or an estimate non-finite, with the estimates kept as they
+        were before it (as the C API's ``tsfuzzy_step``)."""
     @property
     def theta(self) -> npt.NDArray[np.float64]:
         """The estimates ``[z_hat | a_hat | b_hat (| c_hat)]``."""
@@ -66,12 +72,14 @@ def run(scenario: Scenario, progress: Optional[Callable[[int, int], None]] = Non
 def check(scenario: Scenario) -> Tuple[str, str, bool]: ...
 def compare(scenario: Scenario) -> List[Tuple[str, str, str]]: ...
 def sweep(
-    sweep: Union[str, "os.PathLike[str]"],
+    sweep: Union[str, "os.PathLike[str]", Mapping[str, Any]],
     out: Union[str, "os.PathLike[str]"],
     base_dir: Union[str, "os.PathLike[str]"],
     json: bool = False,
     shard: Tuple[int, int] = (0, 1),
     threads: Optional[int] = None,
+    resume: bool = False,
+    force: bool = False,
 ) -> Tuple[List[str], List[List[str]]]: ...
 def merge(dirs: Sequence[Union[str, "os.PathLike[str]"]], out: Union[str, "os.PathLike[str]"], force: bool = False) -> int: ...
 def read_table(path: Union[str, "os.PathLike[str]"]) -> Tuple[List[str], List[List[str]]]: ...

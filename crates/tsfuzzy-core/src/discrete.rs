@@ -132,12 +132,22 @@ impl<'a, T: Real> DiscreteController<'a, T> {
         let (n, r) = (self.ctrl.states(), self.ctrl.rules());
         let layout = self.layout();
         let len = layout.len();
-        if state.len() != len || h.len() != r || z.len() != n {
-            return Err(CoreError::Length {
-                what: "discrete controller state, weights or measurement",
-                expected: len,
-                got: state.len(),
-            });
+        for (what, expected, got) in [
+            ("measurement z (n values)", n, z.len()),
+            (
+                "discrete controller state (the estimates)",
+                len,
+                state.len(),
+            ),
+            ("discrete controller weights h (R values)", r, h.len()),
+        ] {
+            if got != expected {
+                return Err(CoreError::Length {
+                    what,
+                    expected,
+                    got,
+                });
+            }
         }
         let need = self.integrator.scratch_len(len, r);
         if scratch.len() < need {

@@ -5,6 +5,7 @@
 //! `TsfuzzyError(ValueError)` with the CLI's message, a file that cannot be
 //! read as `OSError`.
 
+use crate::convert;
 use crate::data::{self, Error};
 use numpy::PyArray1;
 use pyo3::create_exception;
@@ -13,25 +14,39 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 
+// `tsfuzzy.TsfuzzyError`: the class's module is the package, where it is
+// found again, so that the error pickles (multiprocessing, Dask)
 create_exception!(
-    _tsfuzzy,
+    tsfuzzy,
     TsfuzzyError,
     PyValueError,
     "An invalid scenario, sweep or argument; the message names the key, as the CLI's does."
 );
 
-fn py_err(e: Error) -> PyErr {
-    if e.interrupted {
-        PyKeyboardInterrupt::new_err(e.message)
-    } else if e.invalid {
-        TsfuzzyError::new_err(e.message)
-    } else {
-        PyOSError::new_err(e.message)
+/// The CLI's flags in a message as this API's arguments (`pass --resume`
+/// is `resume=True` here).
+fn in_python_words(message: String) -> String {
+    if !message.contains("--") {
+        return message;
     }
+    message
+        .replace("tsfuzzy sweep ... --resume", "sweep(..., resume=True)")
+        .replace("--resume", "resume=True")
+        .replace("--force", "force=True")
+        .replace("or --out to", "or another out to")
+        .replace("another --out", "another out")
+        .replace("--out:", "out:")
 }
 
-fn json_dumps(py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<String> {
-    py.import("json")?.call_method1("dumps", (v,))?.extract()
+fn py_err(e: Error) -> PyErr {
+    let message = in_python_words(e.message);
+    if e.interrupted {
+        PyKeyboardInterrupt::new_err(message)
+    } else if e.invalid {
+        TsfuzzyError::new_err(message)
+    } else {
+        PyOSError::new_err(message)
+    }
 }
 
 fn json_loads<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -65,13 +80,24 @@ impl Scenario {
             .map_err(py_err)
     }
 
-    /// From a dict with the TOML file's keys.
+    /// From a dict with the TOML file's keys (NumPy arrays and numbers
+    /// are taken as lists and numbers).
     #[staticmethod]
-    fn from_dict(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Scenario> {
-        let text = json_dumps(py, d)?;
-        data::scenario_from_json(&text)
+    fn from_dict(d: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+        let v = convert::to_toml(d, "")?;
+        data::scenario_from_value(v)
             .map(|inner| Scenario { inner })
             .map_err(py_err)
+    }
+
+    /// Pickling (multiprocessing, Dask, `copy.deepcopy`): the scenario as
+    /// its TOML text, read back to an equal scenario.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let text = self.inner.to_toml().map_err(|e| py_err(Error::from(e)))?;
+        let f = py
+            .import("tsfuzzy._tsfuzzy")?
+            .getattr("_scenario_from_toml_text")?;
+        Ok((f, (text,)))
     }
 
     /// The built-in paper scenario.
@@ -96,18 +122,16 @@ impl Scenario {
     /// A copy with dotted keys set: `replace(**{"controller.poles": [-4, -4,
     /// -4, -4], "plant.z0[0]": 0.5})`.
     #[pyo3(signature = (**changes))]
-    fn replace(&self, py: Python<'_>, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Scenario> {
+    fn replace(&self, changes: Option<&Bound<'_, PyDict>>) -> PyResult<Scenario> {
         let mut list = Vec::new();
         if let Some(c) = changes {
             for (k, v) in c.iter() {
                 let key: String = k.extract()?;
-                let text = json_dumps(py, &v)?;
-                let value: serde_json::Value = serde_json::from_str(&text)
-                    .map_err(|e| TsfuzzyError::new_err(format!("{key}: {e}")))?;
+                let value = convert::to_toml(&v, &key)?;
                 list.push((key, value));
             }
         }
-        data::replace(&self.inner, &list)
+        data::replace(&self.inner, list)
             .map(|inner| Scenario { inner })
             .map_err(py_err)
     }
@@ -212,7 +236,8 @@ fn compare(py: Python<'_>, scenario: &Scenario) -> PyResult<Vec<(String, String,
 /// of cells)` of its `sweep.csv`. `sweep` is a path, TOML text, or (with
 /// `json = True`) a JSON tree; `base` is relative to `base_dir`.
 #[pyfunction]
-#[pyo3(signature = (sweep, out, base_dir, json=false, shard=(0, 1), threads=None))]
+#[pyo3(signature = (sweep, out, base_dir, json=false, shard=(0, 1), threads=None, resume=false, force=false))]
+#[allow(clippy::too_many_arguments)]
 fn sweep(
     py: Python<'_>,
     sweep: &Bound<'_, PyAny>,
@@ -221,11 +246,33 @@ fn sweep(
     json: bool,
     shard: (u64, u64),
     threads: Option<usize>,
+    resume: bool,
+    force: bool,
 ) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
-    let text = text_of(sweep)?;
-    let sw = data::sweep_of(&text, json, &base_dir).map_err(py_err)?;
-    py.detach(|| data::sweep(&sw, &out, shard, threads))
-        .map_err(py_err)
+    let sw = if sweep.is_instance_of::<PyDict>() {
+        data::sweep_of_value(&convert::to_toml(sweep, "")?, &base_dir)
+    } else if json {
+        let tree = json_loads(py, &text_of(sweep)?)?;
+        data::sweep_of_value(&convert::to_toml(&tree, "")?, &base_dir)
+    } else {
+        data::sweep_of(&text_of(sweep)?, &base_dir)
+    }
+    .map_err(py_err)?;
+    let opts = data::SweepRun {
+        shard,
+        threads,
+        resume,
+        force,
+    };
+    py.detach(|| data::sweep(&sw, &out, opts)).map_err(py_err)
+}
+
+/// `Scenario`'s unpickling: a scenario from its TOML text.
+#[pyfunction]
+fn _scenario_from_toml_text(text: &str) -> PyResult<Scenario> {
+    tsfuzzy::Scenario::from_toml(text)
+        .map(|inner| Scenario { inner })
+        .map_err(|e| py_err(e.into()))
 }
 
 /// Merges sweep shard folders into `out` (`tsfuzzy sweep merge`); returns
@@ -254,6 +301,9 @@ pub struct Controller {
     theta: Vec<f64>,
     h: Vec<f64>,
     scratch: Vec<f64>,
+    /// The estimates and the weights before a step, to put back after a
+    /// step that made them non-finite.
+    backup: Vec<f64>,
 }
 
 #[pymethods]
@@ -282,6 +332,7 @@ impl Controller {
             data,
             integrator,
             dt,
+            backup: vec![0.0; theta.len() + r],
             theta,
             h: vec![0.0; r],
             scratch,
@@ -289,16 +340,43 @@ impl Controller {
     }
 
     /// One sample: `u_k` from the measured `z` (n values), then the
-    /// estimates advanced over `dt`.
+    /// estimates advanced over `dt`. As the C API's `tsfuzzy_step`: a `z`
+    /// of another length or with a NaN or infinite value is refused, and a
+    /// step that makes `u` or an estimate non-finite raises with the
+    /// estimates (and weights) kept as they were before it.
     fn step(&mut self, z: Vec<f64>) -> PyResult<f64> {
+        let n = self.data.n;
+        if z.len() != n {
+            return Err(TsfuzzyError::new_err(format!(
+                "z: expected {n} values (one per state), got {}",
+                z.len()
+            )));
+        }
+        if let Some(i) = z.iter().position(|x| !x.is_finite()) {
+            return Err(TsfuzzyError::new_err(format!(
+                "z[{i}]: must be finite, got {}",
+                z[i]
+            )));
+        }
         let ctrl = self
             .data
             .controller()
             .map_err(|e| TsfuzzyError::new_err(e.to_string()))?;
         let dc = tsfuzzy::core::discrete::DiscreteController::new(ctrl, self.integrator);
+        let (keep_theta, keep_h) = self.backup.split_at_mut(self.theta.len());
+        keep_theta.copy_from_slice(&self.theta);
+        keep_h.copy_from_slice(&self.h);
         let out = dc
             .step(&z, self.dt, &mut self.theta, &mut self.h, &mut self.scratch)
             .map_err(|e| TsfuzzyError::new_err(format!("z: {e}")))?;
+        if !(out.u.is_finite() && self.theta.iter().all(|x| x.is_finite())) {
+            self.theta.copy_from_slice(keep_theta);
+            self.h.copy_from_slice(keep_h);
+            return Err(TsfuzzyError::new_err(format!(
+                "z: the step made u ({}) or an estimate non-finite; the estimates are kept as before it",
+                out.u
+            )));
+        }
         Ok(out.u)
     }
 
@@ -372,6 +450,7 @@ fn _tsfuzzy(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(read_table, m)?)?;
+    m.add_function(wrap_pyfunction!(_scenario_from_toml_text, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -263,7 +263,7 @@ fn trapezoid_tops(key: &str, peaks: &[f64], widths: &[f64], c: &mut Checker, ok:
     for j in 0..peaks.len().saturating_sub(1) {
         let right_end = peaks[j] + widths[j];
         let next_start = peaks[j + 1] - widths[j + 1];
-        if !(right_end < next_start) {
+        if right_end >= next_start {
             c.bad(
                 format!("{key}[{j}]"),
                 format!(
