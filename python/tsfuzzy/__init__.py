@@ -252,6 +252,8 @@ def _progress_callback(progress) -> Optional[Callable[[int, int], None]]:
         return None
     if callable(progress):
         return progress
+    if progress is not True:
+        raise TypeError(f"progress: expected None, True, False or a callable progress(done, total), got {progress!r}")
     try:
         from tqdm.auto import tqdm
     except ImportError:
@@ -312,21 +314,28 @@ def sweep(
     shard: Optional[Tuple[int, int]] = None,
     threads: Optional[int] = None,
     out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    resume: bool = False,
+    force: bool = False,
 ) -> Table:
     """Runs a sweep (a sweep file's path, its TOML text, or a dict) in
     parallel with the GIL released and returns its ``sweep.csv`` as a
     Table. ``shard = (k, n)`` runs every n-th run from k (as ``--shard
-    k/n``); ``out`` keeps the sweep folder (for ``merge`` and
-    ``--resume``), else a temporary one is removed. A dict's ``base`` is
+    k/n``); ``out`` keeps the sweep folder (for ``merge``), else a
+    temporary one is removed. A folder that already holds this sweep is
+    continued with ``resume=True`` (the rows it has are kept, the missing
+    ones run) or replaced with ``force=True``, as ``--resume`` and
+    ``--force`` do; without either it is refused. A dict's ``base`` is
     relative to the current folder, a file's to the file."""
     k, n = shard if shard is not None else (0, 1)
     keep = out is not None
+    if (resume or force) and not keep:
+        raise TsfuzzyError("resume and force need out: the folder of the sweep to continue or replace")
     folder = os.fspath(out) if keep else tempfile.mkdtemp(prefix="tsfuzzy-sweep-")
     try:
         if isinstance(sweep, Mapping):
-            header, rows = _tsfuzzy.sweep(json.dumps(dict(sweep)), folder, os.getcwd(), True, (k, n), threads)
+            header, rows = _tsfuzzy.sweep(dict(sweep), folder, os.getcwd(), False, (k, n), threads, resume, force)
         else:
-            header, rows = _tsfuzzy.sweep(os.fspath(sweep), folder, os.getcwd(), False, (k, n), threads)
+            header, rows = _tsfuzzy.sweep(os.fspath(sweep), folder, os.getcwd(), False, (k, n), threads, resume, force)
     finally:
         if not keep:
             shutil.rmtree(folder, ignore_errors=True)
@@ -337,6 +346,8 @@ def merge(dirs: Iterable[Union[str, "os.PathLike[str]"]], out: Union[str, "os.Pa
     """Merges sweep shard folders into ``out`` exactly as ``tsfuzzy sweep
     merge`` does (failing on a missing, repeated or mismatched shard) and
     returns the merged table."""
+    if isinstance(dirs, (str, bytes, os.PathLike)):
+        raise TypeError(f"dirs: expected a list of shard folders, got one path {os.fspath(dirs)!r}; pass [{os.fspath(dirs)!r}, ...]")
     paths = [os.fspath(d) for d in dirs]
     _tsfuzzy.merge(paths, os.fspath(out), force)
     header, rows = _tsfuzzy.read_table(os.path.join(os.fspath(out), "sweep.csv"))

@@ -61,12 +61,8 @@ impl From<tsfuzzy_lab::Error> for Error {
     }
 }
 
-/// A scenario from a JSON tree (what a Python dict dumps to).
-pub fn scenario_from_json(text: &str) -> Result<Scenario, Error> {
-    let json: serde_json::Value =
-        serde_json::from_str(text).map_err(|e| Error::invalid(format!("not a scenario: {e}")))?;
-    let v =
-        toml::Value::try_from(json).map_err(|e| Error::invalid(format!("not a scenario: {e}")))?;
+/// A scenario from a TOML tree (what a Python dict converts to).
+pub fn scenario_from_value(v: toml::Value) -> Result<Scenario, Error> {
     match v {
         toml::Value::Table(t) => Ok(Scenario::from_table(t)?),
         _ => Err(Error::invalid("a scenario is a table (a dict)")),
@@ -76,7 +72,7 @@ pub fn scenario_from_json(text: &str) -> Result<Scenario, Error> {
 /// Whether a string names a file rather than holding TOML: one line, no
 /// `=` (every scenario has keys).
 fn looks_like_path(s: &str) -> bool {
-    !s.contains('\n') && !s.contains('=')
+    !s.trim().is_empty() && !s.contains('\n') && !s.contains('=')
 }
 
 /// A scenario from a file path, or from TOML text (a path that does not
@@ -94,21 +90,17 @@ pub fn scenario_to_json(s: &Scenario) -> Result<String, Error> {
 }
 
 /// `s` with each dotted key (the keys of sweep axes: `controller.poles`,
-/// `plant.z0[1]`, `plant.params.k`) set to its JSON value.
-pub fn replace(s: &Scenario, changes: &[(String, serde_json::Value)]) -> Result<Scenario, Error> {
+/// `plant.z0[1]`, `plant.params.k`) set to its value, as a sweep axis sets
+/// it (a whole float for an integer key is that integer).
+pub fn replace(s: &Scenario, changes: Vec<(String, toml::Value)>) -> Result<Scenario, Error> {
     let mut root = toml::Value::try_from(s).map_err(|e| Error::invalid(e.to_string()))?;
-    for (key, value) in changes {
-        let steps = tsfuzzy_lab::sweep::parse_key(key)
-            .map_err(|e| Error::invalid(format!("{key}: {e}")))?;
-        let v = toml::Value::try_from(value.clone())
+    for (key, v) in changes {
+        let steps = tsfuzzy_lab::sweep::parse_key(&key)
             .map_err(|e| Error::invalid(format!("{key}: {e}")))?;
         tsfuzzy_lab::sweep::set_path(&mut root, &steps, v)
             .map_err(|e| Error::invalid(format!("{key}: {e}")))?;
     }
-    match root {
-        toml::Value::Table(t) => Ok(Scenario::from_table(t)?),
-        _ => Err(Error::invalid("a scenario is a table")),
-    }
+    scenario_from_value(root)
 }
 
 /// A row sink that keeps every row, row-major.
@@ -215,35 +207,48 @@ pub fn compare(base: &Scenario) -> Result<Vec<(String, String, String)>, Error> 
     Ok(rows)
 }
 
-/// A sweep file's text or a JSON tree, as a sweep (`base` relative to
-/// `dir`).
-pub fn sweep_of(
-    text_or_json: &str,
-    json: bool,
-    dir: &Path,
-) -> Result<tsfuzzy_lab::sweep::Sweep, Error> {
-    let text = if json {
-        let v: serde_json::Value = serde_json::from_str(text_or_json)
-            .map_err(|e| Error::invalid(format!("not a sweep: {e}")))?;
-        let t =
-            toml::Value::try_from(v).map_err(|e| Error::invalid(format!("not a sweep: {e}")))?;
-        toml::to_string(&t).map_err(|e| Error::invalid(format!("not a sweep: {e}")))?
-    } else {
-        if looks_like_path(text_or_json) {
-            return Ok(tsfuzzy_lab::sweep::Sweep::load(Path::new(text_or_json))?);
-        }
-        text_or_json.to_string()
-    };
+/// A sweep file's path or its TOML text; a text's `base` is relative to
+/// `dir`.
+pub fn sweep_of(text: &str, dir: &Path) -> Result<tsfuzzy_lab::sweep::Sweep, Error> {
+    if looks_like_path(text) {
+        return Ok(tsfuzzy_lab::sweep::Sweep::load(Path::new(text))?);
+    }
+    Ok(tsfuzzy_lab::sweep::Sweep::from_toml(text, dir)?)
+}
+
+/// A sweep from a TOML tree (what a Python dict converts to); `base` is
+/// relative to `dir`.
+pub fn sweep_of_value(v: &toml::Value, dir: &Path) -> Result<tsfuzzy_lab::sweep::Sweep, Error> {
+    let text = toml::to_string(v).map_err(|e| Error::invalid(format!("not a sweep: {e}")))?;
     Ok(tsfuzzy_lab::sweep::Sweep::from_toml(&text, dir)?)
 }
 
-/// Runs `sweep` (shard `k/n`) into `dir` and reads its table back.
+/// How the Python `sweep` runs: `tsfuzzy sweep`'s `--shard`, `--threads`,
+/// `--resume` and `--force`.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepRun {
+    /// Shard `k` of `n`.
+    pub shard: (u64, u64),
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+    /// Continue the sweep already in the folder.
+    pub resume: bool,
+    /// Replace the sweep already in the folder.
+    pub force: bool,
+}
+
+/// Runs `sweep` into `dir` and reads its table back.
 pub fn sweep(
     sweep: &tsfuzzy_lab::sweep::Sweep,
     dir: &Path,
-    shard: (u64, u64),
-    threads: Option<usize>,
+    run: SweepRun,
 ) -> Result<(Vec<String>, Vec<Vec<String>>), Error> {
+    let SweepRun {
+        shard,
+        threads,
+        resume,
+        force,
+    } = run;
     if shard.1 == 0 || shard.0 >= shard.1 {
         return Err(Error::invalid(format!(
             "shard: expected (k, n) with 0 <= k < n, got ({}, {})",
@@ -256,6 +261,8 @@ pub fn sweep(
     let opts = tsfuzzy_lab::sweep::SweepOptions {
         shard,
         threads,
+        resume,
+        force,
         ..Default::default()
     };
     tsfuzzy_lab::sweep::run_sweep(sweep, dir, opts, &|_, _| {})?;

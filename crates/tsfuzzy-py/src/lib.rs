@@ -14,3 +14,5 @@ pub mod data;
 
 #[cfg(feature = "python")]
 mod binding;
+#[cfg(feature = "python")]
+mod convert;

@@ -1,0 +1,114 @@
+"""What a notebook hands the package: NumPy values, NaN, None, wrong
+lengths, pickling for multiprocessing, a sweep folder used twice. Each is
+taken as it means or refused naming its key; nothing is silently changed."""
+
+import copy
+import math
+import pickle
+
+import numpy as np
+import pytest
+
+import tsfuzzy
+
+
+def test_controller_refuses_bad_measurements_and_keeps_its_estimates():
+    c = tsfuzzy.Controller(tsfuzzy.Scenario.paper(), dt=0.001)
+    fresh = tsfuzzy.Controller(tsfuzzy.Scenario.paper(), dt=0.001)
+    before = c.theta.copy()
+    for z, words in [
+        ([0.1, 0.1, 0.1], r"z: expected 4 values \(one per state\), got 3"),
+        ([], "got 0"),
+        ([0.1] * 5, "got 5"),
+        ([math.nan, 0.0, 0.0, 0.0], r"z\[0\]: must be finite, got NaN"),
+        ([0.0, 0.0, math.inf, 0.0], r"z\[2\]: must be finite"),
+        # finite, but it makes u and the estimates overflow
+        ([1e300, 0.0, 0.0, 0.0], "non-finite; the estimates are kept as before it"),
+    ]:
+        with pytest.raises(tsfuzzy.TsfuzzyError, match=words):
+            c.step(z)
+        assert np.array_equal(c.theta, before), z
+    # the refused steps left nothing behind: the next step is a fresh one's
+    z = [0.3, -0.1, 0.2, 0.0]
+    assert c.step(z) == fresh.step(z)
+    assert np.array_equal(c.theta, fresh.theta)
+
+
+def test_errors_and_scenarios_pickle():
+    with pytest.raises(tsfuzzy.TsfuzzyError) as info:
+        tsfuzzy.run(tsfuzzy.Scenario.paper().replace(**{"controller.poles": [1.0] * 4}))
+    err = pickle.loads(pickle.dumps(info.value))
+    assert type(err) is tsfuzzy.TsfuzzyError and str(err) == str(info.value)
+    assert "controller.poles" in str(err)
+    s = tsfuzzy.Scenario.paper().replace(**{"plant.params.k": 45.0, "simulation.duration": 0.5})
+    for copied in [pickle.loads(pickle.dumps(s)), copy.deepcopy(s), copy.copy(s)]:
+        assert copied == s and copied.name == s.name
+    assert np.array_equal(tsfuzzy.run(pickle.loads(pickle.dumps(s))).data, tsfuzzy.run(s).data)
+
+
+def test_numpy_values_are_their_numbers_and_lists():
+    paper = tsfuzzy.Scenario.paper()
+    plain = paper.replace(**{"controller.poles": [-4.0] * 4, "plant.params.k": 45.0, "simulation.record_every": 5})
+    from_numpy = paper.replace(
+        **{
+            "controller.poles": np.full(4, -4.0),
+            "plant.params.k": np.float32(45.0),
+            "simulation.record_every": np.int64(5),
+        }
+    )
+    assert from_numpy == plain
+    d = paper.to_dict()
+    d["plant"]["z0"] = np.array(d["plant"]["z0"])
+    d["estimator"]["adapt"] = np.bool_(True)
+    assert tsfuzzy.Scenario.from_dict(d) == paper
+
+
+def test_values_a_key_cannot_hold_are_refused_naming_the_key():
+    paper = tsfuzzy.Scenario.paper()
+    for changes, words in [
+        # NaN reaches the scenario's own check, as from a TOML file
+        ({"plant.params.k": math.nan}, "plant.params.k: must be a finite number, got NaN"),
+        ({"plant.z0[1]": np.float64("nan")}, r"plant.z0\[1\]: must be a finite number"),
+        # an integer key takes whole numbers only (2.5 was rounded to 3)
+        ({"simulation.record_every": 2.5}, "simulation.record_every: invalid type: floating point `2.5`"),
+        ({"simulation.record_every": 2**70}, "simulation.record_every: the integer 1180591620717411303424 is out of range"),
+        ({"plant.params.k": None}, "plant.params.k: None has no TOML value"),
+        ({"plant.params.k": object()}, "plant.params.k: a object cannot be a scenario value"),
+    ]:
+        with pytest.raises(tsfuzzy.TsfuzzyError, match=words):
+            tsfuzzy.run(paper.replace(**changes))
+    assert paper.replace(**{"simulation.record_every": 2.0}).to_dict()["simulation"]["record_every"] == 2
+    d = paper.to_dict()
+    d["plant"]["z0"][2] = math.inf
+    with pytest.raises(tsfuzzy.TsfuzzyError, match=r"plant.z0\[2\]: must be a finite number"):
+        tsfuzzy.run(tsfuzzy.Scenario.from_dict(d))
+    with pytest.raises(tsfuzzy.TsfuzzyError, match="missing field"):
+        tsfuzzy.Scenario.from_toml("")
+
+
+def test_a_sweep_folder_is_resumed_or_replaced_only_when_asked(tmp_path, root):
+    sweep = {
+        "base": str(root / "scenarios" / "chen-yu.toml"),
+        "axis": [{"key": "deadzone.br", "values": [0.5, 1.0]}, {"key": "simulation.duration", "values": [0.2]}],
+    }
+    first = tsfuzzy.sweep(sweep, out=tmp_path / "s")
+    with pytest.raises(tsfuzzy.TsfuzzyError) as info:
+        tsfuzzy.sweep(sweep, out=tmp_path / "s")
+    message = str(info.value)
+    assert "resume=True" in message and "force=True" in message and "--" not in message, message
+    resumed = tsfuzzy.sweep(sweep, out=tmp_path / "s", resume=True)
+    replaced = tsfuzzy.sweep(sweep, out=tmp_path / "s", force=True)
+    for t in [resumed, replaced]:
+        assert t.rows == first.rows and np.array_equal(t["iae_z1"], first["iae_z1"])
+    with pytest.raises(tsfuzzy.TsfuzzyError, match="need out"):
+        tsfuzzy.sweep(sweep, resume=True)
+    # a NumPy grid in a sweep dict is its list
+    sweep["axis"][0]["values"] = np.array([0.5, 1.0])
+    assert np.array_equal(tsfuzzy.sweep(sweep)["iae_z1"], first["iae_z1"])
+
+
+def test_arguments_of_the_wrong_kind_are_refused():
+    with pytest.raises(TypeError, match="progress"):
+        tsfuzzy.run(tsfuzzy.Scenario.paper().replace(**{"simulation.duration": 0.01}), progress=5)
+    with pytest.raises(TypeError, match="a list of shard folders"):
+        tsfuzzy.merge("sw/a", "out")
