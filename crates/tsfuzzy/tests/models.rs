@@ -322,6 +322,149 @@ fn what_the_scheme_cannot_use_is_refused_naming_the_line() {
 }
 
 #[test]
+fn broken_or_repeated_entries_are_refused_and_a_byte_order_mark_is_read() {
+    let good = fixture("partition.fis");
+    let line_of = |needle: &str| good.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
+    let range = line_of("Range=[-2 2]");
+    let defuzz = line_of("DefuzzMethod");
+    let fis_cases: Vec<(String, usize, String)> = vec![
+        (
+            with_line(&good, range, "Range=[a b]"),
+            range,
+            "Range: `a` is not a number".into(),
+        ),
+        (
+            with_line(&good, range, "Range=[1]"),
+            range,
+            "expected two numbers [MIN MAX], got 1".into(),
+        ),
+        (
+            with_line(&good, range, "Range=[3 -3]"),
+            range,
+            "the minimum must be below the maximum".into(),
+        ),
+        (
+            with_line(&good, range, "Range=-2 2"),
+            range,
+            "expected [MIN MAX]".into(),
+        ),
+        // a second key or section was ignored (the first won) or taken
+        (
+            good.replace(
+                "DefuzzMethod='wtaver'",
+                "DefuzzMethod='wtaver'\nDefuzzMethod='wtsum'",
+            ),
+            defuzz + 1,
+            format!("a second DefuzzMethod in [System] (the first is at line {defuzz})"),
+        ),
+        (
+            good.replace("[Input3]", "[Input3]\nName='again'")
+                .replace("Name='force'", "Name='force'"),
+            line_of("[Input3]") + 2,
+            "a second Name in [Input3]".into(),
+        ),
+        (
+            format!("{good}\n[Input3]\nName='u'\nNumMFs=0\n"),
+            good.lines().count() + 2,
+            format!(
+                "a second [Input3] (the first is at line {})",
+                line_of("[Input3]")
+            ),
+        ),
+    ];
+    for (text, line, words) in fis_cases {
+        let e = TsModel::from_fis(&text, &mut Vec::new()).unwrap_err();
+        assert_eq!(e.line, line, "{words}: {e}");
+        assert!(e.to_string().contains(&words), "{words}: {e}");
+    }
+    let plain = TsModel::from_fis(&good, &mut Vec::new()).unwrap();
+    let bom = TsModel::from_fis(&format!("\u{feff}{good}"), &mut Vec::new()).unwrap();
+    assert_eq!(bom, plain);
+
+    let fll = mixed().to_fll();
+    let fll_line =
+        |text: &str, needle: &str| text.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    let first_range = fll
+        .lines()
+        .find(|l| l.trim_start().starts_with("range:"))
+        .unwrap()
+        .to_string();
+    let fll_cases: Vec<(String, &str, &str)> = vec![
+        (
+            fll.replace("activation: General", "activation: First"),
+            "activation: First",
+            "activation: First: the scheme uses every rule",
+        ),
+        (
+            fll.replace("activation: General", "activation: Highest 2"),
+            "activation: Highest",
+            "Highest 2 leaves some out",
+        ),
+        (
+            fll.replacen(
+                "conjunction: AlgebraicProduct",
+                "conjunction: AlgebraicProduct\n  conjunction: Minimum",
+                1,
+            ),
+            "conjunction: Minimum",
+            "a second `conjunction` here",
+        ),
+        (
+            fll.replacen(
+                "lock-range: false",
+                "lock-range: false\n  lock-range: true",
+                1,
+            ),
+            "lock-range: true",
+            "a second `lock-range` here",
+        ),
+        (
+            fll.replacen(&first_range, "  range: a b", 1),
+            "range: a b",
+            "`a` is not a number",
+        ),
+        (
+            fll.replacen(&first_range, "  range: 3 -3", 1),
+            "range: 3 -3",
+            "the minimum is above the maximum",
+        ),
+        (
+            fll.replacen(&first_range, "  range: 1", 1),
+            "range: 1",
+            "expected two numbers",
+        ),
+        (
+            fll.replacen("lock-range: false", "lock-range: maybe", 1),
+            "lock-range: maybe",
+            "expected true or false",
+        ),
+    ];
+    for (text, needle, words) in fll_cases {
+        let e = TsModel::from_fll(&text, &mut Vec::new()).unwrap_err();
+        assert_eq!(e.line, fll_line(&text, needle), "{words}: {e}");
+        assert!(e.to_string().contains(words), "{words}: {e}");
+    }
+    // fuzzylite clips an input with lock-range: true to its range: read,
+    // with a warning that the two agree inside the range only
+    let mut w = Vec::new();
+    let locked = TsModel::from_fll(
+        &fll.replacen("lock-range: false", "lock-range: true", 1),
+        &mut w,
+    )
+    .unwrap();
+    assert_eq!(locked, mixed());
+    assert!(
+        w.len() == 1 && w[0].contains("lock-range: true: fuzzylite clips it"),
+        "{w:?}"
+    );
+    for ok in ["activation: none", "activation: General"] {
+        TsModel::from_fll(&fll.replace("activation: General", ok), &mut Vec::new()).unwrap();
+    }
+    let bom = TsModel::from_fll(&format!("\u{feff}{fll}"), &mut Vec::new()).unwrap();
+    assert_eq!(bom, mixed());
+}
+
+#[test]
 fn identification_recovers_a_known_model() {
     let truth = mixed();
     let mut p = Points(11);

@@ -381,8 +381,13 @@ struct Section {
     lines: Vec<(usize, String)>,
 }
 
+/// The file's sections, each named once, each key once in its section (a
+/// second `[Input1]` or `DefuzzMethod=` would otherwise be ignored or taken
+/// without a word), with every `Range=[lo hi]` checked.
 fn sections(text: &str) -> Result<Vec<Section>, ModelError> {
     let mut out: Vec<Section> = Vec::new();
+    // a byte-order mark (Windows editors) is not part of the text
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
         let l = raw.trim();
@@ -390,8 +395,15 @@ fn sections(text: &str) -> Result<Vec<Section>, ModelError> {
             continue;
         }
         if l.starts_with('[') && l.ends_with(']') && !l.contains('=') {
+            let name = l[1..l.len() - 1].trim().to_string();
+            if let Some(first) = out.iter().find(|s| s.name == name) {
+                return Err(at(
+                    line,
+                    format!("a second [{name}] (the first is at line {})", first.line),
+                ));
+            }
             out.push(Section {
-                name: l[1..l.len() - 1].trim().to_string(),
+                name,
                 line,
                 keys: Vec::new(),
                 lines: Vec::new(),
@@ -404,13 +416,60 @@ fn sections(text: &str) -> Result<Vec<Section>, ModelError> {
         if sec.name == "Rules" {
             sec.lines.push((line, l.to_string()));
         } else if let Some((k, v)) = l.split_once('=') {
-            sec.keys
-                .push((k.trim().to_string(), v.trim().to_string(), line));
+            let (k, v) = (k.trim(), v.trim());
+            if let Some((_, _, first)) = sec.keys.iter().find(|(key, _, _)| key == k) {
+                return Err(at(
+                    line,
+                    format!(
+                        "a second {k} in [{}] (the first is at line {first})",
+                        sec.name
+                    ),
+                ));
+            }
+            if k == "Range" {
+                range(line, v)?;
+            }
+            sec.keys.push((k.to_string(), v.to_string(), line));
         } else {
             return Err(at(line, format!("expected KEY=VALUE, got `{l}`")));
         }
     }
     Ok(out)
+}
+
+/// `Range=[lo hi]`: two numbers, `lo < hi`. tsfuzzy does not clip to it
+/// (neither does MATLAB's `evalfis`, which warns), but a range that is not
+/// one is a broken file.
+fn range(line: usize, v: &str) -> Result<[f64; 2], ModelError> {
+    let inner = v
+        .strip_prefix('[')
+        .and_then(|p| p.strip_suffix(']'))
+        .ok_or_else(|| at(line, format!("Range: expected [MIN MAX], got `{v}`")))?;
+    let nums: Vec<f64> = inner
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|t| !t.is_empty())
+        .map(|t| number(t).ok_or_else(|| at(line, format!("Range: `{t}` is not a number"))))
+        .collect::<Result<_, _>>()?;
+    match nums.as_slice() {
+        [lo, hi] if lo < hi => Ok([*lo, *hi]),
+        [lo, hi] => Err(at(
+            line,
+            format!("Range=[{lo} {hi}]: the minimum must be below the maximum"),
+        )),
+        _ => Err(at(
+            line,
+            format!("Range: expected two numbers [MIN MAX], got {}", nums.len()),
+        )),
+    }
+}
+
+/// A `.fis` number: MATLAB writes `Inf` and `-Inf`.
+fn number(t: &str) -> Option<f64> {
+    match t {
+        "Inf" | "inf" | "+Inf" => Some(f64::INFINITY),
+        "-Inf" | "-inf" => Some(f64::NEG_INFINITY),
+        t => t.parse::<f64>().ok().filter(|x| !x.is_nan()),
+    }
 }
 
 fn mf_index(key: &str) -> Option<usize> {

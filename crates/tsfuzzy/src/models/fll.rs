@@ -128,6 +128,12 @@ impl TsModel {
             Block,
         }
         let mut cur = In::None;
+        // the keys of the current engine, variable or rule block, each once
+        // (`term` and `rule` repeat): a second `conjunction` or
+        // `lock-range` would otherwise be taken or ignored without a word
+        let mut seen: Vec<(String, usize)> = Vec::new();
+        // a byte-order mark (Windows editors) is not part of the text
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         for (i, raw) in text.lines().enumerate() {
             let line = i + 1;
             let l = raw.trim();
@@ -138,6 +144,20 @@ impl TsModel {
                 .split_once(':')
                 .map(|(k, v)| (k.trim(), v.trim()))
                 .ok_or_else(|| at(line, format!("expected `key: value`, got `{l}`")))?;
+            if matches!(
+                key,
+                "Engine" | "InputVariable" | "OutputVariable" | "RuleBlock"
+            ) {
+                seen.clear();
+            } else if !matches!(key, "term" | "rule") {
+                if let Some((_, first)) = seen.iter().find(|(k, _)| k == key) {
+                    return Err(at(
+                        line,
+                        format!("a second `{key}` here (the first is at line {first}): each key is given once"),
+                    ));
+                }
+                seen.push((key.to_string(), line));
+            }
             match key {
                 "Engine" => {
                     engine = value.to_string();
@@ -159,12 +179,67 @@ impl TsModel {
                     });
                     cur = In::Block;
                 }
-                "description" | "enabled" | "range" | "lock-range" | "lock-previous"
-                | "default" | "aggregation" | "disjunction" | "implication" | "activation" => {
-                    if key == "enabled" && value != "true" {
+                "enabled" => {
+                    if value != "true" {
                         return Err(at(line, "a disabled variable or rule block cannot be used"));
                     }
                 }
+                "range" => {
+                    let nums: Vec<f64> = value
+                        .split_whitespace()
+                        .map(|x| parse_num(line, x))
+                        .collect::<Result<_, _>>()?;
+                    match nums.as_slice() {
+                        [lo, hi] if lo <= hi => {}
+                        [lo, hi] => {
+                            return Err(at(
+                                line,
+                                format!("range: {lo} {hi}: the minimum is above the maximum"),
+                            ))
+                        }
+                        _ => {
+                            return Err(at(
+                                line,
+                                format!(
+                                    "range: expected two numbers (minimum maximum), got `{value}`"
+                                ),
+                            ))
+                        }
+                    }
+                }
+                "lock-range" => match (value, &cur) {
+                    ("false", _) => {}
+                    ("true", In::Input | In::Output) => {
+                        let (kind, name) = match cur {
+                            In::Input => ("input", inputs.last().map(|v| v.name.clone())),
+                            _ => ("output", outputs.last().map(|v| v.name.clone())),
+                        };
+                        warnings.push(format!(
+                            "line {line}: {kind} {} has lock-range: true: fuzzylite clips it to its range, tsfuzzy does not, so the two agree only inside the range",
+                            name.unwrap_or_default()
+                        ));
+                    }
+                    ("true", _) => {}
+                    (v, _) => {
+                        return Err(at(
+                            line,
+                            format!("lock-range: expected true or false, got `{v}`"),
+                        ))
+                    }
+                },
+                "activation" => {
+                    // fuzzylite activates every rule with General, and with
+                    // none (it falls back to General); First, Highest N and
+                    // the others drop rules, which the scheme never does
+                    if !matches!(value, "General" | "none" | "") {
+                        return Err(at(
+                            line,
+                            format!("activation: {value}: the scheme uses every rule (General); {value} leaves some out"),
+                        ));
+                    }
+                }
+                "description" | "lock-previous" | "default" | "aggregation" | "disjunction"
+                | "implication" => {}
                 "term" => {
                     let v = match cur {
                         In::Input => inputs.last_mut(),
