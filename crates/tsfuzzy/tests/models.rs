@@ -358,8 +358,7 @@ fn broken_or_repeated_entries_are_refused_and_a_byte_order_mark_is_read() {
             format!("a second DefuzzMethod in [System] (the first is at line {defuzz})"),
         ),
         (
-            good.replace("[Input3]", "[Input3]\nName='again'")
-                .replace("Name='force'", "Name='force'"),
+            good.replace("[Input3]", "[Input3]\nName='again'"),
             line_of("[Input3]") + 2,
             "a second Name in [Input3]".into(),
         ),
