@@ -270,7 +270,7 @@ fn membership_shapes_per_premise() {
         (
             "[\"trapezoid\", \"triangle\"]",
             "widths = [[2.0, 2.0, 2.0], []]",
-            "fuzzy",
+            "fuzzy.widths[0][0]",
         ),
     ] {
         let err = Setup::new(&Scenario::from_toml(&shaped(shapes, extra)).unwrap())
