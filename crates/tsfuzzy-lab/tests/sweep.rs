@@ -381,6 +381,37 @@ fn distributions_take_exactly_their_numbers_and_axes_only_values_their_key_holds
         };
         assert_eq!(sw.scenario(i).unwrap().simulation.record_every, *k as u64);
     }
+    // whether a key is an integer comes from the scenario's types, not from
+    // how the base wrote it: `k = 40` is still a float key (its draws were
+    // rounded to whole numbers), and a seed the base leaves out is an
+    // integer key (its draws were floats, and refused)
+    let base = std::fs::read_to_string(root().join("scenarios/chen-yu.toml"))
+        .unwrap()
+        .replace("duration = 10.0", "duration = 1.0")
+        .replace("k = 40.0", "k = 40")
+        .replace("\n[simulation]", "\n[noise]\nstd = 0.001\n\n[simulation]");
+    std::fs::write(dir.join("int-base.toml"), base).unwrap();
+    std::fs::write(
+        dir.join("int.toml"),
+        "base = \"int-base.toml\"\nseed = 3\nsamples = 4\n\
+         [[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n\
+         [[axis]]\nkey = \"noise.seed\"\nuniform = [0.0, 1000.0]\n\
+         [[axis]]\nkey = \"simulation.record_every\"\nvalues = [5.0]\n",
+    )
+    .unwrap();
+    let sw = Sweep::load(&dir.join("int.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(sw.integer, [false, true, true]);
+    for i in 0..4 {
+        let p = sw.params(i);
+        let (toml::Value::Float(k), toml::Value::Integer(seed)) = (&p[0], &p[1]) else {
+            panic!("run {i}: {p:?}");
+        };
+        assert!(k.fract() != 0.0, "run {i}: k = {k} was rounded");
+        let sc = sw.scenario(i).unwrap();
+        assert_eq!(sc.plant.params["k"], *k);
+        assert_eq!(sc.noise.as_ref().unwrap().seed, *seed as u64);
+        assert_eq!(sc.simulation.record_every, 5);
+    }
     // values of the right type load, whatever the set-up makes of them,
     // and so do axes that build a table the base lacks between them (each
     // alone leaves the table's other fields missing)

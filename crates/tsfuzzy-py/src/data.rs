@@ -97,6 +97,10 @@ pub fn replace(s: &Scenario, changes: Vec<(String, toml::Value)>) -> Result<Scen
     for (key, v) in changes {
         let steps = tsfuzzy_lab::sweep::parse_key(&key)
             .map_err(|e| Error::invalid(format!("{key}: {e}")))?;
+        // the tree is the scenario's own, so its integers are its integer
+        // keys; one it leaves out (a seed) is asked of the scenario
+        let integer = tsfuzzy_lab::sweep::integer_key(&root, &root, &steps, &key);
+        let v = tsfuzzy_lab::sweep::whole(v, integer);
         tsfuzzy_lab::sweep::set_path(&mut root, &steps, v)
             .map_err(|e| Error::invalid(format!("{key}: {e}")))?;
     }

@@ -3,7 +3,8 @@
 //! values the key can hold.
 
 use super::{
-    as_integer, drawn, parse_key, path_exists, scenario_from_value, set_path, Axis, AxisSpec, Step,
+    as_integer, drawn, integer_key, parse_key, path_exists, scenario_from_value, set_path, whole,
+    Axis, AxisSpec, Step,
 };
 use toml::Value;
 use tsfuzzy::error::Issue;
@@ -19,15 +20,22 @@ fn normal_mass(mean: f64, sd: f64, lo: f64, hi: f64) -> f64 {
     cdf(hi) - cdf(lo)
 }
 
-/// One `[[axis]]` checked against the base scenario: its key, the path the
-/// key leads to, and its values or distribution; problems go to `issues`.
+/// An axis as [`super::Sweep::axes`] holds it: its key, the key's path, its
+/// values or distribution.
+pub(super) type Checked = (String, Vec<Step>, Axis);
+
+/// One `[[axis]]` checked against the base scenario (`base` as read,
+/// `typed` as its types write it back, for [`integer_key`]): its key, the
+/// path the key leads to, its values or distribution, and whether the key
+/// takes whole numbers only; problems go to `issues`.
 pub(super) fn check_axis(
     k: usize,
     a: &AxisSpec,
     base: &Value,
+    typed: &Value,
     grid_points: &mut u64,
     issues: &mut Vec<Issue>,
-) -> Option<(String, Vec<Step>, Axis)> {
+) -> Option<(Checked, bool)> {
     let key = format!("axis[{k}]");
     let steps = match parse_key(&a.key) {
         Ok(s) => s,
@@ -105,6 +113,7 @@ pub(super) fn check_axis(
     // values: each grid value, or a distribution's lower bound (every draw
     // is a number like it); a value the key cannot hold would make every
     // run of it an error row
+    let integer = integer_key(typed, base, &steps, &a.key);
     let probes: Vec<(String, Value)> = match &axis {
         // the first integer, boolean, whole float and other float stand
         // for the others of their kind (a key takes a kind, whatever the
@@ -128,15 +137,15 @@ pub(super) fn check_axis(
                     }
                     _ => true,
                 })
-                .map(|(i, x)| (format!("{key}.values[{i}]"), x.clone()))
+                .map(|(i, x)| (format!("{key}.values[{i}]"), whole(x.clone(), integer)))
                 .collect()
         }
         // a draw as the run gets it (rounded for an integer key)
-        Axis::Uniform(lo, _) => vec![(format!("{key}.uniform"), drawn(base, &steps, *lo))],
+        Axis::Uniform(lo, _) => vec![(format!("{key}.uniform"), drawn(integer, *lo))],
         Axis::LogUniform(lo, _) => {
-            vec![(format!("{key}.log_uniform"), drawn(base, &steps, *lo))]
+            vec![(format!("{key}.log_uniform"), drawn(integer, *lo))]
         }
-        Axis::Normal(_, _, lo, _) => vec![(format!("{key}.normal"), drawn(base, &steps, *lo))],
+        Axis::Normal(_, _, lo, _) => vec![(format!("{key}.normal"), drawn(integer, *lo))],
     };
     for (n, (at, probe)) in probes.into_iter().enumerate() {
         let mut b = base.clone();
@@ -201,7 +210,7 @@ pub(super) fn check_axis(
             Ok(_) => {}
         }
     }
-    Some((a.key.clone(), steps, axis))
+    Some(((a.key.clone(), steps, axis), integer))
 }
 
 #[cfg(test)]

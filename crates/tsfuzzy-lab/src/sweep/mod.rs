@@ -212,23 +212,54 @@ pub(crate) fn as_integer(f: f64) -> Option<i64> {
     (f.fract() == 0.0 && (-LIMIT..LIMIT).contains(&f)).then_some(f as i64)
 }
 
-/// A drawn number as the value of the key at `path`: rounded when the key
-/// holds an integer in `base` (a seed), so that `sweep.csv` records the
-/// number the run uses.
-fn drawn(base: &Value, path: &[Step], x: f64) -> Value {
-    match get_path(base, path) {
-        Some(Value::Integer(_)) => as_integer(x.round()).map_or(Value::Float(x), Value::Integer),
-        _ => Value::Float(x),
+/// Whether the key at `path` (written `key`) takes whole numbers only (a
+/// seed, `simulation.record_every`), as the scenario's own types say:
+/// `typed` is the scenario written back as a tree (its integers are
+/// integers and its floats floats, whatever the file wrote: `k = 45` is a
+/// float key); a key `typed` lacks (an optional seed left out) is asked of
+/// `raw` by setting it to 0.5 in a copy, which an integer key refuses at
+/// its own key as not a whole number. `false` when neither can tell.
+pub fn integer_key(typed: &Value, raw: &Value, path: &[Step], key: &str) -> bool {
+    match get_path(typed, path) {
+        Some(Value::Integer(_)) => return true,
+        Some(Value::Float(_)) => return false,
+        _ => {}
+    }
+    let mut probe = raw.clone();
+    if set_path(&mut probe, path, Value::Float(0.5)).is_err() {
+        return false;
+    }
+    scenario_from_value(probe).is_err_and(|e| {
+        e.issues()
+            .first()
+            .is_some_and(|i| i.key == key && i.message.contains("expected a whole number"))
+    })
+}
+
+/// `v` as the value of a key: a float for an integer key becomes that
+/// integer when it is a whole number within `i64` (`2.0` for
+/// `simulation.record_every`); another float (`2.5`, `1e30`) is left a
+/// float, for the scenario to refuse at that key.
+pub fn whole(v: Value, integer: bool) -> Value {
+    match v {
+        Value::Float(f) if integer => as_integer(f).map_or(Value::Float(f), Value::Integer),
+        v => v,
+    }
+}
+
+/// A drawn number as the value of its key: rounded for an integer key (a
+/// seed), so that `sweep.csv` records the number the run uses.
+fn drawn(integer: bool, x: f64) -> Value {
+    if integer {
+        whole(Value::Float(x.round()), true)
+    } else {
+        Value::Float(x)
     }
 }
 
 /// Sets the value at `path` in `root` (tables on the way are created; an
-/// index must exist). A float given for an integer key (`2.0` for
-/// `simulation.record_every`) becomes that integer when it is a whole
-/// number; another float (`2.5`, `1e30`) is left a float, for the scenario
-/// to refuse at that key. Drawn values for an integer key are rounded
-/// before they get here ([`Sweep::params`]), so that `sweep.csv` records
-/// the number the run used.
+/// index must exist). The value is set as it is: [`whole`] makes `2.0` the
+/// integer an integer key needs ([`integer_key`]).
 pub fn set_path(root: &mut Value, path: &[Step], v: Value) -> Result<(), String> {
     let Some((last, init)) = path.split_last() else {
         return Err("empty key".into());
@@ -248,16 +279,8 @@ pub fn set_path(root: &mut Value, path: &[Step], v: Value) -> Result<(), String>
             (Step::Index(i), _) => return Err(format!("[{i}] is not inside an array")),
         };
     }
-    let fit = |old: Option<&Value>, v: Value| match (old, v) {
-        (Some(Value::Integer(_)), Value::Float(f)) => match as_integer(f) {
-            Some(i) => Value::Integer(i),
-            None => Value::Float(f),
-        },
-        (_, v) => v,
-    };
     match (last, cur) {
         (Step::Key(k), Value::Table(t)) => {
-            let v = fit(t.get(k), v);
             t.insert(k.clone(), v);
             Ok(())
         }
@@ -266,7 +289,7 @@ pub fn set_path(root: &mut Value, path: &[Step], v: Value) -> Result<(), String>
             let slot = a
                 .get_mut(*i)
                 .ok_or_else(|| format!("index {i} is out of range (length {len})"))?;
-            *slot = fit(Some(slot), v);
+            *slot = v;
             Ok(())
         }
         _ => Err("the key does not lead into a table or an array".into()),
@@ -282,6 +305,9 @@ pub struct Sweep {
     pub base: Value,
     /// The axes, checked, with their parsed keys.
     pub axes: Vec<(String, Vec<Step>, Axis)>,
+    /// Whether each axis's key takes whole numbers only ([`integer_key`]):
+    /// its draws are rounded and its whole floats set as integers.
+    pub integer: Vec<bool>,
     /// Draws per grid point.
     pub samples: u64,
     /// Grid points (product of the value axes' lengths).
@@ -353,15 +379,21 @@ impl Sweep {
             .map_err(|e: toml::de::Error| parse_err("base", e.to_string()))?;
         tsfuzzy::scenario::from_model::resolve(&mut base_table, &base_dir)?;
         let base = Value::Table(base_table);
+        // the base as its types write it back, for which keys are integers
+        let typed = Value::try_from(&base_scenario).unwrap_or(Value::Table(Default::default()));
         let mut issues = Vec::new();
         let mut axes = Vec::new();
+        let mut integer = Vec::new();
         let mut grid_points: u64 = 1;
         if spec.axes.is_empty() {
             issues.push(Issue::new("axis", "a sweep needs at least one [[axis]]"));
         }
         for (k, a) in spec.axes.iter().enumerate() {
-            if let Some(axis) = check_axis(k, a, &base, &mut grid_points, &mut issues) {
+            if let Some((axis, int)) =
+                check_axis(k, a, &base, &typed, &mut grid_points, &mut issues)
+            {
                 axes.push(axis);
+                integer.push(int);
             }
         }
         // two axes on the same key, or one inside another, would fight
@@ -435,6 +467,7 @@ impl Sweep {
             spec,
             base,
             axes,
+            integer,
             samples,
             grid_points,
             total,
@@ -457,7 +490,7 @@ impl Sweep {
         self.axes
             .iter()
             .enumerate()
-            .map(|(k, (_, steps, a))| {
+            .map(|(k, (_, _, a))| {
                 let mut r = SplitMix64::for_draw(self.spec.seed, i, k as u64);
                 let draw = match a {
                     Axis::Values(v) => return v[grid_index[k]].clone(),
@@ -465,7 +498,7 @@ impl Sweep {
                     Axis::Normal(m, sd, lo, hi) => r.normal(*m, *sd, *lo, *hi),
                     Axis::LogUniform(lo, hi) => r.log_uniform(*lo, *hi),
                 };
-                drawn(&self.base, steps, draw)
+                drawn(self.integer[k], draw)
             })
             .collect()
     }
@@ -474,9 +507,13 @@ impl Sweep {
     /// invalid.
     pub fn scenario(&self, i: u64) -> Result<Scenario, ScenarioError> {
         let mut v = self.base.clone();
-        for ((key, steps, _), value) in self.axes.iter().zip(self.params(i)) {
-            set_path(&mut v, steps, value).map_err(|e| ScenarioError::Invalid {
-                issues: vec![Issue::new(key, &e)],
+        for (((key, steps, _), value), integer) in
+            self.axes.iter().zip(self.params(i)).zip(&self.integer)
+        {
+            set_path(&mut v, steps, whole(value, *integer)).map_err(|e| {
+                ScenarioError::Invalid {
+                    issues: vec![Issue::new(key, &e)],
+                }
             })?;
         }
         let mut s = scenario_from_value(v)?;
@@ -543,20 +580,54 @@ mod tests {
         assert_eq!(v["b"]["c"].as_integer(), Some(6));
         assert!(set_path(&mut v, &parse_key("a[7]").unwrap(), Value::Integer(0)).is_err());
         // a whole float for an integer key becomes the integer; a fraction
-        // or a number past i64 stays a float, for the scenario to refuse
-        let mut w: Value = toml::from_str("seed = 3").unwrap();
-        let seed = parse_key("seed").unwrap();
-        set_path(&mut w, &seed, Value::Float(42.0)).unwrap();
-        assert_eq!(w.get("seed"), Some(&Value::Integer(42)));
+        // or a number past i64 stays a float, for the scenario to refuse;
+        // a float key keeps its float
+        assert_eq!(whole(Value::Float(42.0), true), Value::Integer(42));
+        assert_eq!(whole(Value::Float(42.0), false), Value::Float(42.0));
         for f in [41.6, 1e30, -9.3e18, f64::NAN, f64::INFINITY] {
-            set_path(&mut w, &seed, Value::Float(f)).unwrap();
-            assert!(matches!(w.get("seed"), Some(Value::Float(_))), "{f}");
-            w = toml::from_str("seed = 3").unwrap();
+            assert!(
+                matches!(whole(Value::Float(f), true), Value::Float(_)),
+                "{f}"
+            );
         }
         // a draw for it is rounded before (and so recorded as the integer)
-        assert_eq!(drawn(&w, &seed, 41.6), Value::Integer(42));
-        assert_eq!(drawn(&w, &seed, 1e30), Value::Float(1e30));
+        assert_eq!(drawn(true, 41.6), Value::Integer(42));
+        assert_eq!(drawn(true, 1e30), Value::Float(1e30));
+        assert_eq!(drawn(false, 41.6), Value::Float(41.6));
         assert_eq!(as_integer(-9_223_372_036_854_775_808.0), Some(i64::MIN));
         assert_eq!(as_integer(9_223_372_036_854_775_808.0), None);
+    }
+
+    #[test]
+    fn integer_keys_are_told_by_the_scenario_not_by_the_file() {
+        // the file writes a float key as an integer (`k = 45`, `z0 = [0.5,
+        // 0, 0, 0]`) and leaves an integer key out (the noise seed)
+        let text = tsfuzzy::scenario::PAPER_SCENARIO_TOML
+            .replace("k = 40.0", "k = 40")
+            .replace(", 0.0]", ", 0]")
+            .replace("\n[simulation]", "\n[noise]\nstd = 0.01\n\n[simulation]");
+        let raw = Value::Table(text.parse().unwrap());
+        let sc = scenario_from_value(raw.clone()).unwrap();
+        let typed = Value::try_from(&sc).unwrap();
+        // by the typed tree, and by the probe alone (a key the typed tree
+        // lacks)
+        let blank = Value::Table(Default::default());
+        for types in [&typed, &blank] {
+            let is_int = |key: &str| integer_key(types, &raw, &parse_key(key).unwrap(), key);
+            assert!(is_int("simulation.record_every"));
+            assert!(is_int("noise.seed"), "a seed the base leaves out");
+            for key in [
+                "plant.params.k",
+                "plant.z0[3]",
+                "deadzone.br",
+                "controller.poles",
+            ] {
+                assert!(!is_int(key), "{key}");
+            }
+        }
+        assert_eq!(
+            get_path(&raw, &parse_key("plant.params.k").unwrap()),
+            Some(&Value::Integer(40))
+        );
     }
 }
