@@ -436,6 +436,38 @@ fn per_rule_lists_are_not_blamed_for_a_rule_base_that_has_no_count() {
             );
         }
     }
+    // no premises at all: no count either (it was 1, and the lists were
+    // blamed against "fuzzy.peaks has  sets")
+    let none = paper
+        .replace("premises = [1, 2]", "premises = []")
+        .replace(row, "peaks = []");
+    let errs = errors_of(&none);
+    assert!(
+        !errs.is_empty() && errs.iter().all(|e| e.starts_with("fuzzy.")),
+        "only the rule base is at fault: {errs:#?}"
+    );
+    // a gain's own value is still checked without a count
+    let broken = paper.replace(row, "peaks = [[0.0]]");
+    for (line, key, words) in [
+        (
+            "gamma_a = -1.0",
+            "estimator.gamma_a[0]",
+            "must be >= 0, got -1",
+        ),
+        ("b_min = 0.0", "estimator.b_min[0]", "must be > 0, got 0"),
+        (
+            "gamma_b = [1.0, -2.0]",
+            "estimator.gamma_b[1]",
+            "must be >= 0, got -2",
+        ),
+    ] {
+        let (name, _) = line.split_once(" = ").unwrap();
+        let old_line = paper
+            .lines()
+            .find(|l| l.starts_with(&format!("{name} = ")))
+            .unwrap();
+        assert_error(&broken.replace(old_line, line), key, words);
+    }
     // with a count, a list of the wrong length is an error, and the message
     // says where the count comes from
     let four = paper.replace(

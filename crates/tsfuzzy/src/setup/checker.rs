@@ -61,13 +61,20 @@ impl Checker {
             None => "one per rule".into(),
         }
     }
-    /// A per-rule list: one number for all rules or exactly `r`. `None`
-    /// (with no new issue) when the rule count is not known.
+    /// A per-rule list: one number for all rules or exactly `r`. When the
+    /// rule count is not known, the numbers as given (one, or the list),
+    /// with no length check: their own values (a negative gain) are still
+    /// checked, but not against a count that means nothing.
     pub(super) fn gains(&mut self, key: &str, g: &Gains, r: usize) -> Option<Vec<f64>> {
-        if self.rules_unknown {
-            return None;
-        }
-        match g.expand(r) {
+        let expanded = if self.rules_unknown {
+            Some(match g {
+                Gains::All(x) => vec![*x],
+                Gains::PerRule(v) => v.clone(),
+            })
+        } else {
+            g.expand(r)
+        };
+        match expanded {
             Some(v) => {
                 if let Gains::All(x) = g {
                     if !self.finite(key, *x) {

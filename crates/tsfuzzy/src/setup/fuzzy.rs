@@ -33,10 +33,13 @@ pub(super) fn check(sc: &Scenario, n: usize, c: &mut Checker) -> Fuzzy {
     let mut fuzzy_ok = true;
     let premises = premises(fz, n, c, &mut fuzzy_ok);
     let (peaks, counts, r) = partitions(fz, c, &mut fuzzy_ok);
-    // The rule count is known when every premise has a list of peaks that
-    // was read; otherwise an error above says why, and the per-rule lists
+    // The rule count is known when there are premises and every one has a
+    // list of peaks that was read; otherwise an error above says why, and the per-rule lists
     // are not measured against a count that means nothing.
-    if fz.peaks.len() != fz.premises.len() || counts.len() != fz.peaks.len() {
+    if fz.premises.is_empty()
+        || fz.peaks.len() != fz.premises.len()
+        || counts.len() != fz.peaks.len()
+    {
         c.rules_unknown = true;
     } else {
         let sizes: Vec<String> = counts.iter().map(usize::to_string).collect();
