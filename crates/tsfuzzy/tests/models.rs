@@ -388,7 +388,53 @@ fn broken_or_repeated_entries_are_refused_and_a_byte_order_mark_is_read() {
         .find(|l| l.trim_start().starts_with("range:"))
         .unwrap()
         .to_string();
+    let first_term = fll
+        .lines()
+        .find(|l| l.trim_start().starts_with("term:"))
+        .unwrap()
+        .to_string();
+    let first_linear = fll
+        .lines()
+        .find(|l| l.contains(" Linear "))
+        .unwrap()
+        .to_string();
     let fll_cases: Vec<(String, &str, &str)> = vec![
+        (
+            fll.replacen(&first_range, "  range: NaN 1", 1),
+            "range: NaN 1",
+            "`NaN` is not a number (NaN)",
+        ),
+        (
+            format!("{fll}Engine: another\n"),
+            "Engine: another",
+            "a second `Engine` here (the first is at line 2)",
+        ),
+        (
+            format!("{fll}InputVariable: dzn\n"),
+            "InputVariable: dzn",
+            "a second variable `dzn`",
+        ),
+        (
+            fll.replacen(
+                &first_term,
+                &format!("{first_term}\n{}", first_term.replace("term:", "term: ")),
+                1,
+            ),
+            "term:  ",
+            "has a second term",
+        ),
+        (
+            fll.replacen(
+                &first_linear,
+                &format!(
+                    "{first_linear}\n{}",
+                    first_linear.replace("term:", "term: ")
+                ),
+                1,
+            ),
+            "term:  r1",
+            "dzn has a second term `r1`",
+        ),
         (
             fll.replace("activation: General", "activation: First"),
             "activation: First",

@@ -120,6 +120,7 @@ impl TsModel {
         let mut outputs: Vec<Var> = Vec::new();
         let mut blocks: Vec<Block> = Vec::new();
         let mut engine = String::new();
+        let mut engine_line: Option<usize> = None;
         #[derive(PartialEq)]
         enum In {
             None,
@@ -160,16 +161,32 @@ impl TsModel {
             }
             match key {
                 "Engine" => {
+                    if let Some(first) = engine_line {
+                        return Err(at(
+                            line,
+                            format!("a second `Engine` here (the first is at line {first}): a file holds one engine"),
+                        ));
+                    }
+                    engine_line = Some(line);
                     engine = value.to_string();
                     cur = In::None;
                 }
-                "InputVariable" => {
-                    inputs.push(Var::new(value, line));
-                    cur = In::Input;
-                }
-                "OutputVariable" => {
-                    outputs.push(Var::new(value, line));
-                    cur = In::Output;
+                "InputVariable" | "OutputVariable" => {
+                    // rules name variables: two of one name would leave
+                    // the second's terms unreachable
+                    if let Some(v) = inputs.iter().chain(&outputs).find(|v| v.name == value) {
+                        return Err(at(
+                            line,
+                            format!("a second variable `{value}` (the first is at line {}): each variable has its own name", v.line),
+                        ));
+                    }
+                    if key == "InputVariable" {
+                        inputs.push(Var::new(value, line));
+                        cur = In::Input;
+                    } else {
+                        outputs.push(Var::new(value, line));
+                        cur = In::Output;
+                    }
                 }
                 "RuleBlock" => {
                     blocks.push(Block {
@@ -335,6 +352,12 @@ impl TsModel {
             let mut names = Vec::new();
             for (line, t) in &v.terms {
                 let (name, m) = parse_term(*line, t)?;
+                if names.contains(&name) {
+                    return Err(at(
+                        *line,
+                        format!("{} has a second term `{name}`: rules name terms, so each has its own name", v.name),
+                    ));
+                }
                 names.push(name);
                 mfs.push((*line, m));
             }
@@ -371,6 +394,15 @@ impl TsModel {
             };
             if a.iter().chain([&b, &c]).any(|x| !x.is_finite()) {
                 return Err(at(*line, "a coefficient is not a finite number"));
+            }
+            if consequents.iter().any(|(n, _)| *n == name) {
+                return Err(at(
+                    *line,
+                    format!(
+                        "{} has a second term `{name}`: rules name terms, so each has its own name",
+                        out.name
+                    ),
+                ));
             }
             consequents.push((name, Consequent { a, b, c }));
         }
@@ -468,10 +500,12 @@ fn parse_num(line: usize, t: &str) -> Result<f64, ModelError> {
     match t {
         "inf" | "+inf" => Ok(f64::INFINITY),
         "-inf" => Ok(f64::NEG_INFINITY),
-        "nan" => Err(at(line, "a parameter is nan")),
-        t => t
-            .parse()
-            .map_err(|_| at(line, format!("`{t}` is not a number"))),
+        t => match t.parse::<f64>() {
+            // `nan`, `NaN`, `-nan`: Rust reads them all
+            Ok(x) if x.is_nan() => Err(at(line, format!("`{t}` is not a number (NaN)"))),
+            Ok(x) => Ok(x),
+            Err(_) => Err(at(line, format!("`{t}` is not a number"))),
+        },
     }
 }
 
