@@ -72,12 +72,18 @@ def test_values_a_key_cannot_hold_are_refused_naming_the_key():
         # an integer key takes whole numbers only (2.5 was rounded to 3)
         ({"simulation.record_every": 2.5}, "simulation.record_every: invalid type: floating point `2.5`"),
         ({"simulation.record_every": 2**70}, "simulation.record_every: the integer 1180591620717411303424 is out of range"),
-        ({"plant.params.k": None}, "plant.params.k: None has no TOML value"),
+        ({"plant.params.k": None}, "plant.params.k: None has no TOML value; leave the key out"),
+        ({"plant.z0[1]": None}, r"plant.z0\[1\]: None has no TOML value; a list's items must be values"),
         ({"plant.params.k": object()}, "plant.params.k: a object cannot be a scenario value"),
     ]:
         with pytest.raises(tsfuzzy.TsfuzzyError, match=words):
             tsfuzzy.run(paper.replace(**changes))
     assert paper.replace(**{"simulation.record_every": 2.0}).to_dict()["simulation"]["record_every"] == 2
+    # a seed the scenario leaves out is an integer key too (its 2.0 was
+    # refused), and a float key keeps a whole number's value
+    noisy = paper.replace(**{"noise": {"std": 0.001}})
+    assert noisy.replace(**{"noise.seed": 7.0}).to_dict()["noise"]["seed"] == 7
+    assert paper.replace(**{"plant.params.k": 45}).to_dict()["plant"]["params"]["k"] == 45.0
     d = paper.to_dict()
     d["plant"]["z0"][2] = math.inf
     with pytest.raises(tsfuzzy.TsfuzzyError, match=r"plant.z0\[2\]: must be a finite number"):
@@ -102,13 +108,18 @@ def test_a_sweep_folder_is_resumed_or_replaced_only_when_asked(tmp_path, root):
         assert t.rows == first.rows and np.array_equal(t["iae_z1"], first["iae_z1"])
     with pytest.raises(tsfuzzy.TsfuzzyError, match="need out"):
         tsfuzzy.sweep(sweep, resume=True)
-    # a NumPy grid in a sweep dict is its list
+    # a NumPy grid in a sweep dict is its list, and a path its text
     sweep["axis"][0]["values"] = np.array([0.5, 1.0])
+    sweep["base"] = root / "scenarios" / "chen-yu.toml"
     assert np.array_equal(tsfuzzy.sweep(sweep)["iae_z1"], first["iae_z1"])
 
 
 def test_arguments_of_the_wrong_kind_are_refused():
     with pytest.raises(TypeError, match="progress"):
         tsfuzzy.run(tsfuzzy.Scenario.paper().replace(**{"simulation.duration": 0.01}), progress=5)
+    # truth values of other types are taken as True and False
+    short = tsfuzzy.Scenario.paper().replace(**{"simulation.duration": 0.01})
+    for flag in [np.bool_(False), 0, np.bool_(True), 1]:
+        assert tsfuzzy.run(short, progress=flag).data.shape == tsfuzzy.run(short).data.shape
     with pytest.raises(TypeError, match="a list of shard folders"):
         tsfuzzy.merge("sw/a", "out")

@@ -247,13 +247,29 @@ class Result:
         return fig
 
 
+def _flag(x) -> Optional[bool]:
+    """`x` as True/False when it is a truth value (a bool, a NumPy bool,
+    the integers 0 and 1), else None."""
+    if isinstance(x, bool):
+        return x
+    dtype = getattr(x, "dtype", None)
+    if getattr(dtype, "kind", None) == "b" and getattr(x, "ndim", None) == 0:
+        return bool(x)
+    if isinstance(x, int) and x in (0, 1):
+        return bool(x)
+    return None
+
+
 def _progress_callback(progress) -> Optional[Callable[[int, int], None]]:
-    if progress is None or progress is False:
+    if progress is None:
         return None
     if callable(progress):
         return progress
-    if progress is not True:
+    flag = _flag(progress)
+    if flag is None:
         raise TypeError(f"progress: expected None, True, False or a callable progress(done, total), got {progress!r}")
+    if not flag:
+        return None
     try:
         from tqdm.auto import tqdm
     except ImportError:

@@ -80,20 +80,34 @@ fn walk(v: &Bound<'_, PyAny>, key: &str, depth: usize) -> PyResult<Value> {
         return Ok(Value::Array(out));
     }
     if v.is_none() {
+        let hint = if key.ends_with(']') {
+            "a list's items must be values"
+        } else {
+            "leave the key out for its default"
+        };
         return Err(TsfuzzyError::new_err(format!(
-            "{}: None has no TOML value; leave the key out for its default",
+            "{}: None has no TOML value; {hint}",
             at(key)
         )));
     }
-    // NumPy arrays and scalars (np.float32(45), np.int64(3), np.bool_):
-    // their Python lists and numbers
+    // a path (`root / "base.toml"` for a sweep's base, a model file): its
+    // text
+    if v.hasattr("__fspath__")? {
+        let p = v.call_method0("__fspath__")?;
+        if let Ok(text) = p.extract::<String>() {
+            return Ok(Value::String(text));
+        }
+    }
+    // NumPy arrays and scalars (np.float32(45), np.int64(3), np.bool_)
+    // and pandas Series: their Python lists and numbers (a Series is taken
+    // as a list, as `df["z0"]` is meant; `dict(series)` gives its keys)
     if v.hasattr("tolist")? {
         let plain = v.call_method0("tolist")?;
         if !plain.is(v) {
             return walk(&plain, key, depth + 1);
         }
     }
-    // a mapping that is not a dict (MappingProxy, a pandas Series' dict)
+    // a mapping that is not a dict (MappingProxy, a ChainMap)
     if v.hasattr("items")? {
         let d = PyDict::new(v.py());
         for item in v.call_method0("items")?.try_iter()? {
