@@ -27,7 +27,9 @@ class Scenario:
     def paper() -> "Scenario":
         """The built-in paper scenario (Chen & Yu's flexible joint)."""
     def to_dict(self) -> Dict[str, Any]:
-        """The scenario as a dict, every default filled in."""
+        """The scenario as a dict, its defaults filled in (but the keys whose
+        default means "not used" or "as the set-up derives it", as in a run
+        folder's scenario.toml: docs/format.md)."""
     def to_toml(self) -> str:
         """The scenario as TOML text."""
     def replace(self, **changes: Any) -> "Scenario":

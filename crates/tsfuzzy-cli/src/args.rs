@@ -32,8 +32,9 @@ pub enum Command {
         #[arg(long)]
         plot: bool,
     },
-    /// Draw the paper's figures (Figs. 4-14), the rule activation and the
-    /// dead-zone characteristic of a run folder, as SVG and PNG.
+    /// Draw the paper's figures (Figs. 2-14: the memberships and the time
+    /// plots), the rule activation, the model-error maps and the dead-zone
+    /// characteristic of a run folder, as SVG and PNG.
     Plot {
         /// A run folder written by `tsfuzzy run`.
         run_dir: PathBuf,
@@ -111,7 +112,8 @@ pub enum Command {
     },
     /// Validate a scenario without running it and report the design: each
     /// check, the eigenvalues of A_s, P, p1, the rules and their local
-    /// models, rho, effective gains and warnings. Exit 0 valid, 2 invalid.
+    /// models, rho, effective gains and warnings. Exit 0 valid, 2 invalid,
+    /// 1 the file cannot be read.
     Check {
         /// The scenario TOML file; without it, the built-in paper scenario.
         scenario: Option<PathBuf>,
@@ -121,8 +123,9 @@ pub enum Command {
     },
     /// Write the scenario's controller (design solved here, in f64) as
     /// source for the target: Rust constants for a no_std crate, or a C
-    /// header for the C API. Exit 0 written, 2 invalid scenario or flag or
-    /// a feature the target lacks, 1 the output cannot be written.
+    /// header for the C API. Exit 0 written; 2 invalid scenario or flag, a
+    /// feature the target lacks, or an --out that exists (and no --force);
+    /// 1 the scenario cannot be read or the output cannot be written.
     Export {
         /// The scenario TOML file; without it, the built-in paper scenario.
         scenario: Option<PathBuf>,

@@ -108,7 +108,8 @@ impl Scenario {
         }
     }
 
-    /// The scenario as a dict (every default filled in).
+    /// The scenario as a dict (its defaults filled in, but those a run
+    /// folder's scenario.toml leaves out: docs/format.md).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let text = data::scenario_to_json(&self.inner).map_err(py_err)?;
         json_loads(py, &text)
