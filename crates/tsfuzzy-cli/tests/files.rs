@@ -398,3 +398,49 @@ fn compare_never_writes_over_the_scenario_it_compares() {
     );
     assert_eq!(std::fs::read_to_string(&input).unwrap(), before);
 }
+
+#[test]
+fn compare_force_leaves_a_users_compare_csv_alone() {
+    let dir = temp_dir("compare-user-csv");
+    std::fs::write(
+        dir.join("short.toml"),
+        paper().replace("duration = 10.0", "duration = 0.05"),
+    )
+    .unwrap();
+    // a user's compare.csv in the folder: it was taken for an earlier
+    // comparison's (written before manifests) and replaced under --force
+    std::fs::create_dir_all(dir.join("c")).unwrap();
+    let mine = "my,own,data\n1,2,3\n";
+    std::fs::write(dir.join("c/compare.csv"), mine).unwrap();
+    for force in [false, true] {
+        let mut args = vec!["compare", "short.toml", "--out", "c"];
+        if force {
+            args.push("--force");
+        }
+        let o = run_in(&dir, &args);
+        assert_eq!(code(&o), Some(2), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("was not written by tsfuzzy"),
+            "{}",
+            stderr(&o)
+        );
+        assert_eq!(
+            std::fs::read_to_string(dir.join("c/compare.csv")).unwrap(),
+            mine
+        );
+    }
+    // a comparison written before manifests (compare's header beside its
+    // variants' finished runs) is still tsfuzzy's to replace with --force
+    let o = run_in(&dir, &["compare", "short.toml", "--out", "old"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_file(dir.join("old/.tsfuzzy-manifest.json")).unwrap();
+    let o = run_in(&dir, &["compare", "short.toml", "--out", "old"]);
+    assert_eq!(code(&o), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("earlier `tsfuzzy compare`"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run_in(&dir, &["compare", "short.toml", "--out", "old", "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -428,13 +428,26 @@ pub fn run_compare(
             }
         }
     }
-    // a comparison written before manifests existed
-    if out.written_by("compare.csv").is_none() && dir.join("compare.csv").is_file() {
+    // a comparison written before manifests existed: a compare.csv with
+    // compare's header beside at least one variant's finished run (another
+    // tool's compare.csv, or a user's, is left alone and refused)
+    let finished: Vec<&String> = variants
+        .iter()
+        .map(|(v, _)| v)
+        .filter(|v| crate::holds_finished_run(&dir.join(v)))
+        .collect();
+    if out.written_by("compare.csv").is_none()
+        && !finished.is_empty()
+        && std::fs::read_to_string(dir.join("compare.csv"))
+            .is_ok_and(|t| t.starts_with("variant,diverged,diverged_at,"))
+    {
         out.adopt("compare.csv", "compare");
-        for (v, _) in &variants {
-            if crate::holds_finished_run(&dir.join(v)) {
-                out.adopt(v, "compare");
-            }
+        for v in finished {
+            out.adopt(v, "compare");
+        }
+        // and its overlays (`compare-z1.svg`; a report.html stays unclaimed)
+        for n in names.iter().filter(|n| n.starts_with("compare-")) {
+            out.adopt(n, "compare");
         }
     }
     let replace = if force {
