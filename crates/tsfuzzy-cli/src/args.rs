@@ -132,8 +132,8 @@ pub enum Command {
         /// Target language.
         #[arg(long, value_enum)]
         lang: Lang,
-        /// Output file [default: standard output]; written through a
-        /// temporary name, so a failed export leaves an old file alone.
+        /// Output file [default, or `-`: standard output]; written through
+        /// a temporary name, so a failed export leaves an old file alone.
         #[arg(long, short)]
         out: Option<PathBuf>,
         /// C only: prefix of every name [default: from the scenario name].
@@ -163,7 +163,7 @@ pub enum ModelCommand {
         /// last recorded row.
         #[arg(long, value_enum, default_value_t = ModelAt::Start)]
         at: ModelAt,
-        /// Output file [default: standard output].
+        /// Output file [default, or `-`: standard output].
         #[arg(long, short)]
         out: Option<PathBuf>,
         /// Replace an earlier export at --out.
@@ -222,6 +222,16 @@ pub enum ModelFormat {
     Fis,
     /// fuzzylite FLL.
     Fll,
+}
+
+impl ModelFormat {
+    /// The file extension of the format.
+    pub fn ext(self) -> &'static str {
+        match self {
+            ModelFormat::Fis => "fis",
+            ModelFormat::Fll => "fll",
+        }
+    }
 }
 
 /// Which consequents `model export` writes.

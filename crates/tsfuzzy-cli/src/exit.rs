@@ -60,11 +60,11 @@ pub fn exit_code(result: Result<Done, Failure>) -> ExitCode {
         Ok(Done::Success) => ExitCode::SUCCESS,
         Ok(Done::Diverged) => ExitCode::from(EXIT_DIVERGED),
         Err(Failure::Invalid(m)) => {
-            eprintln!("error: {m}");
+            crate::errln!("error: {m}");
             ExitCode::from(EXIT_INVALID)
         }
         Err(Failure::Lab(e)) => {
-            eprintln!("error: {e}");
+            crate::errln!("error: {e}");
             if e.is_invalid_input() {
                 ExitCode::from(EXIT_INVALID)
             } else {
@@ -72,12 +72,12 @@ pub fn exit_code(result: Result<Done, Failure>) -> ExitCode {
             }
         }
         Err(Failure::Other(m)) => {
-            eprintln!("error: {m}");
+            crate::errln!("error: {m}");
             ExitCode::FAILURE
         }
         Err(Failure::Quiet(code)) => ExitCode::from(code),
         Err(Failure::After(done, m)) => {
-            eprintln!("error: {m}");
+            crate::errln!("error: {m}");
             match done {
                 Done::Diverged => ExitCode::from(EXIT_DIVERGED),
                 Done::Success => ExitCode::FAILURE,

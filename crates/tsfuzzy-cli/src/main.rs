@@ -2,6 +2,9 @@
 //! dispatches to one file per command (`commands/`); `exit` is the one map
 //! from outcomes to exit codes: 0 done, 2 invalid scenario or flag, 3 the
 //! run diverged, 1 anything else (`docs/format.md`).
+// `println!` and `eprintln!` panic when their stream cannot be written:
+// `out!` and `errln!` instead
+#![deny(clippy::print_stdout, clippy::print_stderr)]
 
 /// `print!` to stdout that ends the program quietly when stdout is closed
 /// (`tsfuzzy check | head`), instead of panicking on the broken pipe.
@@ -23,6 +26,17 @@ macro_rules! outln {
     };
 }
 
+/// `eprintln!` that never panics: a standard error that cannot be written
+/// (`2>/dev/full`, a closed pipe) loses the message, not the command (and
+/// not its exit code).
+#[macro_export]
+macro_rules! errln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 /// Writes to stdout; a reader that went away ends the program with exit 0
 /// (it asked for no more), any other write error with exit 1.
 pub fn write_stdout(args: std::fmt::Arguments<'_>) {
@@ -31,7 +45,7 @@ pub fn write_stdout(args: std::fmt::Arguments<'_>) {
         if e.kind() == std::io::ErrorKind::BrokenPipe {
             std::process::exit(0);
         }
-        eprintln!("error: writing to standard output: {e}");
+        crate::errln!("error: writing to standard output: {e}");
         std::process::exit(1);
     }
 }

@@ -519,3 +519,44 @@ fn a_killed_run_leaves_nothing_that_looks_finished() {
         .success());
     assert!(!fresh_partial.exists());
 }
+
+#[test]
+fn a_standard_error_that_cannot_be_written_changes_no_exit_code() {
+    // `eprintln!` panicked (exit 101) when stderr could not be written:
+    // `wrote m.fis`, a warning, an error message
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        return;
+    }
+    let dir = temp_dir("stderr-full");
+    std::fs::write(
+        dir.join("short.toml"),
+        paper().replace("duration = 10.0", "duration = 0.05"),
+    )
+    .unwrap();
+    std::fs::write(dir.join("bad.toml"), "[simulation\n").unwrap();
+    for (args, want) in [
+        (&["model", "export", "short.toml", "--out", "m.fis"][..], 0),
+        (
+            &["export", "short.toml", "--lang", "c", "--out", "c.h"][..],
+            0,
+        ),
+        (&["export", "bad.toml", "--lang", "c"][..], 2),
+        (&["run", "bad.toml", "--out", "r"][..], 2),
+        (&["run", "short.toml", "--out", "r"][..], 0),
+        (
+            &["model", "export", "nowhere.toml", "--format", "fis"][..],
+            1,
+        ),
+    ] {
+        let o = bin()
+            .args(args)
+            .current_dir(&dir)
+            .stdout(Stdio::null())
+            .stderr(std::fs::File::options().write(true).open(full).unwrap())
+            .status()
+            .unwrap();
+        assert_eq!(o.code(), Some(want), "{args:?}");
+    }
+    assert!(dir.join("m.fis").is_file() && dir.join("c.h").is_file());
+}

@@ -177,8 +177,23 @@ pub fn identify_file(
     let setup = Setup::new(&sc)?;
     let n = setup.n();
     let base = TsModel::from_setup(&setup, setup.theta0());
+    // a file that cannot be read is an I/O error (exit 1), as a scenario's
+    if data.is_dir() {
+        return Err(Error::io(
+            data,
+            std::io::Error::other("is a folder, not a CSV file"),
+        ));
+    }
+    std::fs::File::open(data).map_err(|e| Error::io(data, e))?;
+    if let Some(part) = u_column.split('+').find(|c| c.trim().is_empty()) {
+        return Err(invalid(
+            "--u-column",
+            format!("`{u_column}` has an empty column name{}: give a column, or columns joined by + (phi+d)", if part.is_empty() && u_column.is_empty() { "" } else { " between its + signs" }),
+        ));
+    }
     let (header, rows) = crate::sweep::read_table(data).map_err(|e| invalid("DATA", e))?;
-    let col = |name: &str| header.iter().position(|h| h == name);
+    // names as written, spaces around them aside (`t, z1, z2`)
+    let col = |name: &str| header.iter().position(|h| h.trim() == name);
     let mut need = Vec::new();
     let z_cols: Vec<Option<usize>> = (1..=n).map(|j| col(&format!("z{j}"))).collect();
     for (j, c) in z_cols.iter().enumerate() {

@@ -45,11 +45,12 @@ pub fn run(
             tsfuzzy_lab::export::c_header(&setup, &prefix)
         }
     }?;
-    let Some(out) = out else {
+    // `--out -` is standard output, as for most tools (it wrote a file `-`)
+    let Some(out) = out.filter(|o| *o != Path::new("-")) else {
         crate::out!("{text}");
         return Ok(Done::Success);
     };
     super::write_file(out, &text, force, exported, "tsfuzzy export")?;
-    eprintln!("wrote {}", out.display());
+    crate::errln!("wrote {}", out.display());
     Ok(Done::Success)
 }

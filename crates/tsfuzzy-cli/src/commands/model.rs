@@ -16,14 +16,43 @@ fn scenario_ours(text: &str) -> bool {
     text.starts_with(WRITTEN)
 }
 
-/// An earlier export, unchanged: an FLL that begins with the export's
-/// comment, or a `.fis` that reads back and writes out to the very same
-/// text (a file edited elsewhere, say re-saved by MATLAB, is the user's).
+/// What ends the first line of an FLL written to `--out`, before the
+/// checksum of the rest of the file.
+const CHECKSUM: &str = "; checksum ";
+
+/// FNV-1a of `text`, in hex.
+fn checksum(text: &str) -> String {
+    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    });
+    format!("{h:016x}")
+}
+
+/// An FLL export with the checksum of its lines after the first at the
+/// end of its first line (a comment), for [`model_ours`].
+fn with_checksum(text: &str) -> String {
+    let (first, rest) = text.split_once('\n').unwrap_or((text, ""));
+    format!("{first}{CHECKSUM}{}\n{rest}", checksum(rest))
+}
+
+/// An earlier export, unchanged: an FLL whose first line is the export's
+/// comment with the checksum of the rest (one without, written to standard
+/// output, or by an earlier version, must read back and write out to the
+/// very same text), or a `.fis` that reads back and writes out to the
+/// very same text. A file edited elsewhere is the user's: a copy re-saved
+/// by MATLAB, and an FLL with a coefficient tuned by hand (a `.fis` holds
+/// no comment to carry a checksum, so a hand edit in tsfuzzy's own number
+/// form is not told from an export there).
 fn model_ours(text: &str) -> bool {
+    use tsfuzzy::models::TsModel;
     if text.starts_with(tsfuzzy::models::fll::EXPORT_COMMENT) {
-        return true;
+        let (first, rest) = text.split_once('\n').unwrap_or((text, ""));
+        if let Some((_, sum)) = first.rsplit_once(CHECKSUM) {
+            return sum == checksum(rest);
+        }
+        return TsModel::from_fll(text, &mut Vec::new()).is_ok_and(|m| m.to_fll() == text);
     }
-    tsfuzzy::models::TsModel::from_fis(text, &mut Vec::new()).is_ok_and(|m| m.to_fis() == text)
+    TsModel::from_fis(text, &mut Vec::new()).is_ok_and(|m| m.to_fis() == text)
 }
 
 /// Refuses an `--out` that is the input itself.
@@ -47,6 +76,8 @@ pub fn run(cmd: ModelCommand) -> Result<Done, Failure> {
             out,
             force,
         } => {
+            // `--out -` is standard output, as for most tools
+            let out = out.filter(|o| *o != Path::new("-"));
             let by_ext = out.as_deref().and_then(|o| {
                 match o.extension()?.to_str()?.to_lowercase().as_str() {
                     "fis" => Some(ModelFormat::Fis),
@@ -55,6 +86,16 @@ pub fn run(cmd: ModelCommand) -> Result<Done, Failure> {
                 }
             });
             let format = match (format, by_ext) {
+                // a .fis holding FLL text (or the reverse) reads back as
+                // neither: `model import` refused it at line 1
+                (Some(f), Some(e)) if f != e => {
+                    return Err(Failure::Invalid(format!(
+                        "--format {}: --out {} ends in .{}; give the matching extension or leave --format out",
+                        f.ext(),
+                        out.as_deref().unwrap_or(Path::new("")).display(),
+                        e.ext()
+                    )))
+                }
                 (Some(f), _) | (None, Some(f)) => f,
                 (None, None) => {
                     return Err(Failure::Invalid(
@@ -74,8 +115,12 @@ pub fn run(cmd: ModelCommand) -> Result<Done, Failure> {
             match out {
                 None => crate::out!("{text}"),
                 Some(out) => {
+                    let text = match f {
+                        Format::Fll => with_checksum(&text),
+                        Format::Fis => text,
+                    };
                     write_file(&out, &text, force, model_ours, "tsfuzzy model export")?;
-                    eprintln!("wrote {}", out.display());
+                    crate::errln!("wrote {}", out.display());
                 }
             }
             Ok(Done::Success)
@@ -89,7 +134,7 @@ pub fn run(cmd: ModelCommand) -> Result<Done, Failure> {
             not_the_input(&out, &scenario)?;
             let (text, warnings) = tsfuzzy_lab::models::import(&file, &scenario)?;
             for w in &warnings {
-                eprintln!("warning: {}: {w}", file.display());
+                crate::errln!("warning: {}: {w}", file.display());
             }
             let header = format!(
                 "{WRITTEN} import` from {} and {}\n",
@@ -103,7 +148,7 @@ pub fn run(cmd: ModelCommand) -> Result<Done, Failure> {
                 scenario_ours,
                 "tsfuzzy model import or identify",
             )?;
-            eprintln!("wrote {}", out.display());
+            crate::errln!("wrote {}", out.display());
             Ok(Done::Success)
         }
         ModelCommand::Identify {
@@ -125,7 +170,7 @@ pub fn run(cmd: ModelCommand) -> Result<Done, Failure> {
                 tsfuzzy_lab::models::identify_file(&data, &scenario, method, affine, &u_column)?;
             crate::out!("{}", tsfuzzy_lab::models::fit_report(&id, method));
             for w in &id.warnings {
-                eprintln!("warning: {w}");
+                crate::errln!("warning: {w}");
             }
             let header = format!(
                 "{WRITTEN} identify` from {} over the rule base of {}: RMS residual {}\n",
@@ -140,7 +185,7 @@ pub fn run(cmd: ModelCommand) -> Result<Done, Failure> {
                 scenario_ours,
                 "tsfuzzy model import or identify",
             )?;
-            eprintln!("wrote {}", out.display());
+            crate::errln!("wrote {}", out.display());
             Ok(Done::Success)
         }
     }

@@ -75,7 +75,7 @@ fn warn_if_long(setup: &Setup) {
         } else {
             (secs / 60.0, "minutes")
         };
-        eprintln!(
+        crate::errln!(
             "warning: simulation.duration / simulation.step makes {steps:.3e} steps; at about 0.5 us a step this takes roughly {v:.0} {unit} (Ctrl-C stops it, keeping nothing)"
         );
     }
@@ -89,7 +89,7 @@ pub fn run(a: RunArgs<'_>) -> Result<Done, Failure> {
     if !a.quiet {
         // what `check` would warn of, before the run
         for w in tsfuzzy_lab::check::warnings(&sc, &setup) {
-            eprintln!("warning: {}: {}", w.key, w.message);
+            crate::errln!("warning: {}: {}", w.key, w.message);
         }
     }
     warn_if_long(&setup);
@@ -106,7 +106,7 @@ pub fn run(a: RunArgs<'_>) -> Result<Done, Failure> {
         print_summary(&summary, &dir);
     } else if summary.diverged {
         // quiet prints nothing but errors: a divergence is one (exit 3)
-        eprintln!(
+        crate::errln!(
             "diverged at t = {} s ({} {}); the rows up to it are in {}",
             summary.diverged_at.unwrap_or(f64::NAN),
             summary.diverged_component.as_deref().unwrap_or("?"),

@@ -73,7 +73,7 @@ pub fn run(a: SweepArgs<'_>) -> Result<Done, Failure> {
                 drew = files.len() / 2;
                 notes = n;
             }
-            Err(e) => eprintln!("warning: could not draw the sweep's pictures: {e}"),
+            Err(e) => crate::errln!("warning: could not draw the sweep's pictures: {e}"),
         }
     } else {
         notes.push(
@@ -105,7 +105,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<Done, Failure>
             let (files, notes) = match tsfuzzy_lab::sweep::draw_plots_noting(out) {
                 Ok(x) => x,
                 Err(e) => {
-                    eprintln!("warning: could not draw the merged sweep's pictures: {e}");
+                    crate::errln!("warning: could not draw the merged sweep's pictures: {e}");
                     Default::default()
                 }
             };
