@@ -123,3 +123,70 @@ def test_arguments_of_the_wrong_kind_are_refused():
         assert tsfuzzy.run(short, progress=flag).data.shape == tsfuzzy.run(short).data.shape
     with pytest.raises(TypeError, match="a list of shard folders"):
         tsfuzzy.merge("sw/a", "out")
+
+
+def test_a_run_too_big_for_memory_is_refused_before_it_starts():
+    # 5e11 steps, every one recorded: 2e14 bytes, past any address space
+    # (the interpreter aborted halfway through a run of 5e9 bytes)
+    huge = tsfuzzy.Scenario.paper().replace(**{"simulation.duration": 5e8, "simulation.record_every": 1})
+    with pytest.raises(tsfuzzy.TsfuzzyError, match="simulation.record_every: the run records 500000000002 rows"):
+        tsfuzzy.run(huge)
+
+
+def test_the_controller_refuses_what_it_would_step_with_another_law(root):
+    paper = tsfuzzy.Scenario.paper()
+    for scenario, words in [
+        # it stepped regulation for a tracking scenario (u off by up to 35)
+        (tsfuzzy.Scenario.from_toml(root / "scenarios" / "inverted-pendulum.toml"), "reference: the Controller steps regulation"),
+        (paper.replace(**{"controller.kind": "linear-feedback"}), "controller.kind: the Controller is the adaptive-fuzzy controller"),
+        (paper.replace(**{"simulation.control": "discrete", "simulation.sample_period": 0.001, "simulation.controller_precision": "f32"}),
+         "simulation.controller_precision: the Controller computes in f64"),
+    ]:
+        with pytest.raises(tsfuzzy.TsfuzzyError, match=words):
+            tsfuzzy.Controller(scenario)
+
+
+def test_a_path_object_is_a_path_whatever_its_name_holds(tmp_path, root):
+    folder = tmp_path / "dir=1"
+    folder.mkdir()
+    path = folder / "s.toml"
+    path.write_text((root / "scenarios" / "chen-yu.toml").read_text())
+    for given in [path, str(path)]:
+        assert tsfuzzy.Scenario.from_toml(given) == tsfuzzy.Scenario.paper()
+    assert tsfuzzy.run(path.with_name("s.toml")).summary["steps"] == 10000
+
+
+def test_sweep_arguments_are_checked_before_anything_runs(tmp_path, root):
+    sweep = {"base": str(root / "scenarios" / "chen-yu.toml"), "axis": [{"key": "simulation.duration", "values": [0.01]}]}
+    for kwargs, error, words in [
+        ({"threads": 0}, ValueError, "threads: must be at least 1"),
+        ({"threads": -1}, ValueError, "threads: must be at least 1"),
+        ({"threads": True}, TypeError, "threads: expected None"),
+        ({"threads": 2.0}, TypeError, "threads: expected None"),
+        ({"threads": 10**6}, tsfuzzy.TsfuzzyError, "threads: must be between 1 and 1024"),
+        ({"shard": 5}, TypeError, r"shard: expected a tuple \(k, n\)"),
+        ({"shard": {0: 1, 1: 2}}, TypeError, "shard: expected a tuple"),
+        ({"shard": (-1, 2)}, ValueError, "shard:"),
+        ({"shard": (2, 2)}, ValueError, "shard:"),
+        ({"out": tmp_path / "s", "resume": True, "force": True}, tsfuzzy.TsfuzzyError, "resume and force: give one"),
+        ({"out": ""}, tsfuzzy.TsfuzzyError, "out: an empty path"),
+    ]:
+        with pytest.raises(error, match=words):
+            tsfuzzy.sweep(sweep, **kwargs)
+    assert not (tmp_path / "s").exists()
+    # lists and NumPy integers are taken as the numbers they are
+    assert tsfuzzy.sweep(sweep, shard=[0, 1], threads=np.int64(1)).rows == 1
+
+
+def test_the_controllers_config_holds_the_robust_laws_and_affine_consequents():
+    paper = tsfuzzy.Scenario.paper()
+    plain = tsfuzzy.Controller(paper).config()
+    assert (plain["modification"], plain["leakage"], plain["a_hat_max"]) == (0, 0.0, 0.0)
+    assert plain["gamma_c"] is None and plain["c_hat0"] is None and plain["b_hat_max"] is None
+    assert plain["shapes"] == ["triangle", "triangle"]
+    robust = tsfuzzy.Controller(paper.replace(**{
+        "estimator.modification": "sigma", "estimator.sigma": 0.1, "estimator.adapt_deadzone": 0.01,
+        "estimator.consequents": "affine", "estimator.gamma_c": 2.0,
+    })).config()
+    assert (robust["modification"], robust["leakage"], robust["adapt_deadzone"]) == (1, 0.1, 0.01)
+    assert robust["gamma_c"] == [2.0] * 9 and len(robust["c_hat0"]) == 9

@@ -19,6 +19,7 @@ which names the key: ``estimator.gamma_a[2]: must be >= 0, got -1``.
 from __future__ import annotations
 
 import json
+import numbers
 import os
 import shutil
 import tempfile
@@ -53,7 +54,8 @@ def _scenario(s: ScenarioLike) -> Scenario:
         return s
     if isinstance(s, Mapping):
         return Scenario.from_dict(dict(s))
-    return Scenario.from_toml(os.fspath(s))
+    # a path object stays one: its name may hold `=` (`dir=1/s.toml`)
+    return Scenario.from_toml(s if isinstance(s, os.PathLike) else os.fspath(s))
 
 
 # ---------------------------------------------------------------- tables
@@ -342,8 +344,31 @@ def sweep(
     ones run) or replaced with ``force=True``, as ``--resume`` and
     ``--force`` do; without either it is refused. A dict's ``base`` is
     relative to the current folder, a file's to the file."""
-    k, n = shard if shard is not None else (0, 1)
+    def whole(x) -> Optional[int]:
+        return int(x) if isinstance(x, numbers.Integral) and not isinstance(x, (bool, np.bool_)) else None
+
+    if shard is None:
+        k, n = 0, 1
+    elif isinstance(shard, (tuple, list)) and len(shard) == 2 and None not in map(whole, shard):
+        k, n = map(whole, shard)
+        if not (n >= 1 and 0 <= k < n):
+            raise ValueError(f"shard: (k, n) needs n >= 1 and 0 <= k < n, got {tuple(shard)!r}")
+    else:
+        raise TypeError(f"shard: expected a tuple (k, n) of two integers, got {shard!r}")
+    if threads is not None:
+        if whole(threads) is None:
+            raise TypeError(f"threads: expected None (all cores) or an integer >= 1, got {threads!r}")
+        threads = whole(threads)
+        if threads < 1:
+            raise ValueError(f"threads: must be at least 1 (None for all cores), got {threads}")
+    resume, force = _flag(resume), _flag(force)
+    if resume is None or force is None:
+        raise TypeError("resume and force: expected True or False")
+    if resume and force:
+        raise TsfuzzyError("resume and force: give one (resume continues the folder's sweep, force replaces it)")
     keep = out is not None
+    if keep and os.fspath(out) == "":
+        raise TsfuzzyError("out: an empty path; give the folder to keep the sweep in (or None for a temporary one)")
     if (resume or force) and not keep:
         raise TsfuzzyError("resume and force need out: the folder of the sweep to continue or replace")
     folder = os.fspath(out) if keep else tempfile.mkdtemp(prefix="tsfuzzy-sweep-")

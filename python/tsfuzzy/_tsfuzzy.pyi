@@ -53,7 +53,10 @@ class RunOutput:
 
 class Controller:
     """The scenario's discrete controller in f64 (the one the C API steps):
-    ``step(z)`` returns ``u`` and advances the estimates over ``dt``."""
+    ``step(z)`` returns ``u`` and advances the estimates over ``dt``. A
+    scenario with a ``[reference]``, another ``controller.kind`` or
+    ``controller_precision = "f32"`` is refused (``TsfuzzyError`` naming
+    the key): this controller regulates, in f64."""
 
     def __init__(self, scenario: Scenario, dt: Optional[float] = None) -> None: ...
     def step(self, z: Sequence[float]) -> float:

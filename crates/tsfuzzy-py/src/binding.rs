@@ -36,6 +36,7 @@ fn in_python_words(message: String) -> String {
         .replace("or --out to", "or another out to")
         .replace("another --out", "another out")
         .replace("--out:", "out:")
+        .replace("--threads:", "threads:")
 }
 
 fn py_err(e: Error) -> PyErr {
@@ -74,6 +75,15 @@ impl Scenario {
     /// From a TOML file's path or TOML text.
     #[staticmethod]
     fn from_toml(path_or_text: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+        // a path object is a path, whatever its name holds (`dir=1/s.toml`
+        // was read as TOML text)
+        if !path_or_text.is_instance_of::<pyo3::types::PyString>() {
+            if let Ok(p) = path_or_text.extract::<PathBuf>() {
+                return tsfuzzy::Scenario::from_path(&p)
+                    .map(|inner| Scenario { inner })
+                    .map_err(|e| py_err(e.into()));
+            }
+        }
         let s = text_of(path_or_text)?;
         data::scenario_from_toml(&s)
             .map(|inner| Scenario { inner })
@@ -316,6 +326,33 @@ impl Controller {
     fn new(scenario: &Scenario, dt: Option<f64>) -> PyResult<Controller> {
         let setup = tsfuzzy::Setup::new(&scenario.inner).map_err(|e| py_err(e.into()))?;
         let sim = &scenario.inner.simulation;
+        // what this controller does not run is refused, not stepped with
+        // another law: the comparison designs, tracking (it steps
+        // regulation: u of a [reference] run differed by up to 35) and
+        // f32 (it computes in f64)
+        let refuse = |key: &str, what: &str| {
+            Err(TsfuzzyError::new_err(format!(
+                "{key}: the Controller {what}"
+            )))
+        };
+        if setup.kind() != tsfuzzy::scenario::ControllerKind::AdaptiveFuzzy {
+            return refuse(
+                "controller.kind",
+                "is the adaptive-fuzzy controller; the comparison designs run in tsfuzzy.run and compare only",
+            );
+        }
+        if setup.reference().is_some() {
+            return refuse(
+                "reference",
+                "steps regulation (y_d = 0); for tracking, run the scenario with tsfuzzy.run or use the C API's tsfuzzy_step_tracking",
+            );
+        }
+        if sim.controller_precision == Some(tsfuzzy::scenario::Precision::F32) {
+            return refuse(
+                "simulation.controller_precision",
+                "computes in f64; leave controller_precision out (or \"f64\"), or run the f32 controller with tsfuzzy.run",
+            );
+        }
         let dt = dt.or(sim.sample_period).unwrap_or(sim.step);
         if !(dt.is_finite() && dt > 0.0) {
             return Err(TsfuzzyError::new_err(format!(
@@ -434,6 +471,38 @@ impl Controller {
                 _ => 1,
             },
         )?;
+        // the robust laws and affine consequents as the C fields hold them
+        // (0 / None for the paper's scheme: TSFUZZY_MODIFICATION_NONE 0,
+        // _SIGMA 1, _E 2; a_hat_max 0 for none; NULL lists as None)
+        use tsfuzzy::core::robust::Modification;
+        let (modification, leakage) = match d.modification {
+            Modification::None => (0, 0.0),
+            Modification::Sigma(x) => (1, x),
+            Modification::E(x) => (2, x),
+        };
+        c.set_item("modification", modification)?;
+        c.set_item("leakage", leakage)?;
+        c.set_item("adapt_deadzone", d.adapt_deadzone)?;
+        c.set_item("a_hat_max", d.a_hat_max.unwrap_or(0.0))?;
+        let list = |v: &[f64]| (!v.is_empty()).then(|| v.to_vec());
+        c.set_item("b_hat_max", list(&d.b_hat_max))?;
+        c.set_item("gamma_c", list(&d.gamma_c))?;
+        c.set_item("c_hat0", list(&d.theta0[l.c_hat()]))?;
+        // beyond the C configuration (triangles only there): the shapes of
+        // the premises' sets and their widths and slopes
+        let shapes: Vec<&str> = d
+            .shapes
+            .iter()
+            .map(|s| match s {
+                tsfuzzy::core::membership::Shape::Triangle => "triangle",
+                tsfuzzy::core::membership::Shape::Trapezoid => "trapezoid",
+                tsfuzzy::core::membership::Shape::Gaussian => "gaussian",
+                tsfuzzy::core::membership::Shape::Bell => "bell",
+            })
+            .collect();
+        c.set_item("shapes", shapes)?;
+        c.set_item("widths", d.widths.clone())?;
+        c.set_item("slopes", d.slopes.clone())?;
         Ok(c)
     }
 }

@@ -72,7 +72,8 @@ pub fn scenario_from_value(v: toml::Value) -> Result<Scenario, Error> {
 /// Whether a string names a file rather than holding TOML: one line, no
 /// `=` (every scenario has keys).
 fn looks_like_path(s: &str) -> bool {
-    !s.trim().is_empty() && !s.contains('\n') && !s.contains('=')
+    // an existing file is a path whatever its name holds (`dir=1/s.toml`)
+    Path::new(s).is_file() || (!s.trim().is_empty() && !s.contains('\n') && !s.contains('='))
 }
 
 /// A scenario from a file path, or from TOML text (a path that does not
@@ -114,11 +115,35 @@ pub struct MemorySink {
     pub columns: Vec<String>,
     /// The rows back to back.
     pub data: Vec<f64>,
+    /// The rows the run will record, when known: room for them is taken
+    /// in [`RowSink::begin`], which fails (and says why in `too_big`) when
+    /// there is none.
+    pub rows: u64,
+    /// Why room for the rows could not be had.
+    pub too_big: Option<String>,
 }
 
 impl RowSink for MemorySink {
     fn begin(&mut self, columns: &[String]) -> std::io::Result<()> {
         self.columns = columns.to_vec();
+        let numbers = self.rows.saturating_mul(columns.len() as u64);
+        let room = usize::try_from(numbers)
+            .ok()
+            .filter(|k| k.checked_mul(8).is_some())
+            .and_then(|k| self.data.try_reserve_exact(k).ok());
+        if room.is_none() {
+            let message = format!(
+                "simulation.record_every: the run records {} rows of {} columns ({:.3e} bytes), more than this process can hold in memory; raise simulation.record_every or shorten simulation.duration, or run it with the CLI, which writes its rows to a file",
+                self.rows,
+                columns.len(),
+                numbers as f64 * 8.0
+            );
+            self.too_big = Some(message.clone());
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::OutOfMemory,
+                message,
+            ));
+        }
         Ok(())
     }
     fn row(&mut self, values: &[f64]) -> std::io::Result<()> {
@@ -142,8 +167,19 @@ pub struct Run {
 /// stop it by returning `false`.
 pub fn run(scenario: &Scenario, progress: &mut dyn FnMut(u64, u64) -> bool) -> Result<Run, Error> {
     let setup = Setup::new(scenario)?;
-    let mut sink = MemorySink::default();
-    let summary = tsfuzzy::sim::run_cancellable(&setup, &mut sink, progress)?;
+    // the rows are known before the run: room for them is asked for when
+    // the columns are (`begin`), so that a run too big for memory is an
+    // error naming its keys rather than an abort of the interpreter
+    // halfway (a 10^5 s run with every step recorded wanted 56 GB)
+    let mut sink = MemorySink {
+        rows: (setup.steps() / setup.record_every()).saturating_add(2),
+        ..MemorySink::default()
+    };
+    let summary = tsfuzzy::sim::run_cancellable(&setup, &mut sink, progress);
+    if let Some(message) = sink.too_big.take() {
+        return Err(Error::invalid(message));
+    }
+    let summary = summary?;
     Ok(Run {
         scenario: setup.scenario().clone(),
         sink,

@@ -387,6 +387,10 @@ fn remove_runs(runs: &Path) -> Result<bool, Error> {
     Ok(fs::remove_dir(runs).is_ok())
 }
 
+/// The most worker threads a sweep takes (many times the cores of any
+/// machine it runs on; each costs a thread and its stack).
+pub const MAX_THREADS: usize = 1024;
+
 /// The names a sweep writes into its folder.
 pub(crate) const SWEEP_FILES: [&str; 4] = ["sweep.csv", "sweep.json", "sweep.parquet", "runs"];
 
@@ -433,6 +437,14 @@ pub fn run_sweep(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<SweepOutcome, Error> {
     let (k, n_shards) = opts.shard;
+    // a thread is a stack and an OS thread each: 10^6 of them ran for
+    // minutes before the first run, and could not be interrupted
+    if let Some(t) = opts.threads.filter(|t| !(1..=MAX_THREADS).contains(t)) {
+        return Err(Error::Flag {
+            flag: "--threads".into(),
+            message: format!("must be between 1 and {MAX_THREADS}, got {t}"),
+        });
+    }
     // held until the sweep returns: a second sweep (or a resume of this
     // one) into the folder stops at once
     let mut out = lock_sweep_dir(dir)?;
