@@ -209,6 +209,29 @@ fn the_adapted_model_comes_from_a_run_folder() {
         &dir,
         &["model", "export", "short", "--at", "end", "--format", "fll"],
     );
+    // a trajectory cut short after the run is refused (its last row was
+    // exported as the run's end), and so is a folder that is not a run
+    let text = read(dir.join("r/trajectory.csv"));
+    let cut: Vec<&str> = text.lines().take(500).collect();
+    std::fs::write(dir.join("r/trajectory.csv"), cut.join("\n") + "\n").unwrap();
+    std::fs::create_dir_all(dir.join("empty")).unwrap();
+    for (folder, words) in [
+        (
+            "r",
+            "has 499 rows, but summary.json says the run recorded 1001",
+        ),
+        ("empty", "is not a run folder (no trajectory.csv)"),
+    ] {
+        for command in [
+            &["model", "export", folder, "--at", "end", "--format", "fll"][..],
+            &["report", folder][..],
+        ] {
+            let o = run_in(&dir, command);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_ne!(o.status.code(), Some(0), "{command:?}");
+            assert!(err.contains(words), "{command:?}: {err}");
+        }
+    }
     // --at end of a scenario file is refused
     let o = run_in(
         &dir,

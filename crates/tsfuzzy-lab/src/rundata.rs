@@ -50,6 +50,31 @@ pub struct RunData {
     index: HashMap<String, usize>,
 }
 
+/// Why `dir`, which has no `trajectory.csv`, is not a run folder: an
+/// interrupted run, a comparison's or a sweep's folder, or another folder.
+fn not_a_run(dir: &Path) -> String {
+    let d = dir.display();
+    let has = |name: &str| dir.join(name).exists();
+    let partial = std::fs::read_dir(dir).is_ok_and(|it| {
+        it.flatten().any(|e| {
+            let n = e.file_name();
+            let n = n.to_string_lossy();
+            n.starts_with(".trajectory.csv.") && n.ends_with(".partial")
+        })
+    });
+    if partial {
+        format!("{d} holds an interrupted run (only its temporary .trajectory.csv.*.partial): run it again")
+    } else if has("compare.csv") {
+        format!("{d} is a comparison's folder: give one of its variants' folders ({d}/adaptive)")
+    } else if has("sweep.csv") {
+        format!("{d} is a sweep's folder, not a run's")
+    } else {
+        format!(
+            "{d} is not a run folder (no trajectory.csv): give a folder written by `tsfuzzy run`"
+        )
+    }
+}
+
 fn read(path: &Path) -> Result<String, RunDataError> {
     std::fs::read_to_string(path).map_err(|e| RunDataError::Read {
         path: path.display().to_string(),
@@ -61,6 +86,12 @@ impl RunData {
     /// Reads `dir/trajectory.csv`, `dir/summary.json`, `dir/scenario.toml`.
     pub fn load(dir: &Path) -> Result<RunData, RunDataError> {
         let tp = dir.join(TRAJECTORY);
+        if dir.is_dir() && !tp.exists() {
+            return Err(RunDataError::Read {
+                path: tp.display().to_string(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, not_a_run(dir)),
+            });
+        }
         let text = read(&tp)?;
         let mut lines = text.lines();
         let columns: Vec<String> = lines
@@ -124,6 +155,16 @@ impl RunData {
                 path: sp.display().to_string(),
                 message: e.to_string(),
             })?;
+        // the rows the run wrote: a trajectory cut short (or grown) since
+        // was read as the whole run (`model export --at end` took its last
+        // row for the run's end)
+        let rows = t.len() as u64;
+        if rows != summary.rows {
+            return Err(format(format!(
+                "has {rows} rows, but summary.json says the run recorded {}: the file was changed after the run; run it again",
+                summary.rows
+            )));
+        }
         let cp = dir.join(SCENARIO);
         let scenario = Scenario::from_toml(&read(&cp)?).map_err(|e| RunDataError::Format {
             path: cp.display().to_string(),
