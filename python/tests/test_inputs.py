@@ -190,3 +190,24 @@ def test_the_controllers_config_holds_the_robust_laws_and_affine_consequents():
     })).config()
     assert (robust["modification"], robust["leakage"], robust["adapt_deadzone"]) == (1, 0.1, 0.01)
     assert robust["gamma_c"] == [2.0] * 9 and len(robust["c_hat0"]) == 9
+
+
+def test_bad_plot_columns_and_table_keys_are_named_and_leave_no_figure():
+    plt = pytest.importorskip("matplotlib.pyplot")
+    r = tsfuzzy.run(tsfuzzy.Scenario.paper().replace(**{"simulation.duration": 0.05}))
+    before = len(plt.get_fignums())
+    for columns, error, words in [
+        (["nope"], KeyError, "columns: 'nope' is not a column of the run"),
+        (["z1", "x", "y"], KeyError, "columns: 'x', 'y' are not a column"),
+        ([], ValueError, "columns: an empty list"),
+    ]:
+        with pytest.raises(error, match=words):
+            r.plot(columns=columns)
+    assert len(plt.get_fignums()) == before
+    # a single name is one panel (it was split into letters: 'z' is not a column)
+    fig = r.plot(columns="z1")
+    assert len([ax for ax in fig.axes if ax.get_visible()]) == 1
+    plt.close(fig)
+    t = tsfuzzy.sweep({"axis": [{"key": "deadzone.br", "values": [0.5]}, {"key": "simulation.duration", "values": [0.01]}]})
+    with pytest.raises(KeyError, match="'nope' is not a column of the table; its columns: run, deadzone.br"):
+        t["nope"]

@@ -73,9 +73,11 @@ def _column(cells: Sequence[str]) -> np.ndarray:
 
 
 class Table(Mapping[str, np.ndarray]):
-    """A table by column name (``table["iae_z1"]`` is a NumPy array), in
-    the column order of the CSV the CLI writes; ``to_pandas()`` gives a
-    DataFrame."""
+    """A table by column name (``table["iae_z1"]`` is a NumPy array): a
+    sweep's in the column order of the ``sweep.csv`` the CLI writes, a
+    comparison's as ``compare`` says; ``to_pandas()`` gives a DataFrame. A
+    column of numbers with empty cells (an invalid run's row) holds NaN
+    there, and a true/false column with empty cells is text."""
 
     def __init__(self, header: Sequence[str], columns: Sequence[np.ndarray]):
         self.columns: List[str] = list(header)
@@ -87,7 +89,10 @@ class Table(Mapping[str, np.ndarray]):
         return cls(header, cols)
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self._data[name]
+        try:
+            return self._data[name]
+        except KeyError:
+            raise KeyError(f"{name!r} is not a column of the table; its columns: {', '.join(self.columns)}") from None
 
     def __iter__(self):
         return iter(self.columns)
@@ -218,6 +223,17 @@ class Result:
         ``columns``. Returns the figure."""
         import matplotlib.pyplot as plt
 
+        if isinstance(columns, str):
+            columns = [columns]
+        if columns is not None:
+            columns = list(columns)
+            # checked before a figure is made: a failed call leaves none
+            if not columns:
+                raise ValueError("columns: an empty list; give at least one column name (or None for the paper's figures)")
+            unknown = [c for c in columns if c not in self.columns]
+            if unknown:
+                raise KeyError(f"columns: {', '.join(map(repr, unknown))} {'is' if len(unknown) == 1 else 'are'} "
+                               f"not a column of the run (its columns: {', '.join(self.columns)})")
         t = self["t"]
         n = sum(1 for c in self.columns if c.startswith("z") and c[1:].isdigit())
         if columns is not None:

@@ -159,7 +159,7 @@ fn check_shards(dirs: &[PathBuf]) -> Result<Vec<Manifest>, Error> {
         .collect();
     if !missing.is_empty() {
         return Err(invalid(format!(
-            "shard{} {} of the sweep {} missing (each holds every {n}th run, from its number on): give all {n} shard folders",
+            "shard{} {} of the sweep {} missing (shard k of {n} holds runs k, k + {n}, k + 2 x {n}, ...): give all {n} shard folders",
             if missing.len() == 1 { "" } else { "s" },
             missing.join(", "),
             if missing.len() == 1 { "is" } else { "are" },
