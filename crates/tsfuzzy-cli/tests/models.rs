@@ -209,6 +209,27 @@ fn the_adapted_model_comes_from_a_run_folder() {
         &dir,
         &["model", "export", "short", "--at", "end", "--format", "fll"],
     );
+    // the end of a run that diverged exports with a warning that says so
+    let diverging = read(paper.clone())
+        .replace("divergence_limit = 1e6", "divergence_limit = 0.7")
+        .replace("duration = 10.0", "duration = 1.0");
+    std::fs::write(dir.join("diverging.toml"), diverging).unwrap();
+    let o = run_in(&dir, &["run", "diverging.toml", "--out", "div", "--quiet"]);
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = ok(
+        &dir,
+        &["model", "export", "div", "--at", "end", "--format", "fll"],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("warning: div: the run diverged at t = "),
+        "{err}"
+    );
     // a trajectory cut short after the run is refused (its last row was
     // exported as the run's end), and so is a folder that is not a run
     let text = read(dir.join("r/trajectory.csv"));

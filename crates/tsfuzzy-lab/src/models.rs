@@ -28,20 +28,48 @@ pub enum At {
     End,
 }
 
+/// A refused input: a scenario's (`key` empty), or a flag's or a file's
+/// (`--at`, `DATA`, `FILE`: not "invalid scenario").
 fn invalid(key: &str, message: impl AsRef<str>) -> Error {
-    Error::Run(
-        ScenarioError::Invalid {
-            issues: vec![tsfuzzy::Issue::new(key, message.as_ref())],
-        }
-        .into(),
-    )
+    if key.is_empty() {
+        return Error::Run(
+            ScenarioError::Invalid {
+                issues: vec![tsfuzzy::Issue::new(key, message.as_ref())],
+            }
+            .into(),
+        );
+    }
+    Error::Flag {
+        flag: key.to_string(),
+        message: message.as_ref().to_string(),
+    }
 }
 
 /// The model of `source` (a scenario file, or a run folder) at `at`.
 pub fn model_of(source: &Path, at: At) -> Result<TsModel, Error> {
+    model_of_noting(source, at, &mut Vec::new())
+}
+
+/// [`model_of`], with what the user should know of the model in
+/// `warnings` (the estimates at the end of a run that diverged).
+pub fn model_of_noting(
+    source: &Path,
+    at: At,
+    warnings: &mut Vec<String>,
+) -> Result<TsModel, Error> {
     if source.is_dir() {
         let run = RunData::load(source)?;
         let setup = Setup::new(&run.scenario)?;
+        if at == At::End && run.summary.diverged {
+            let when = run
+                .summary
+                .diverged_at
+                .map_or_else(String::new, |t| format!(" at t = {t} s"));
+            warnings.push(format!(
+                "{}: the run diverged{when}: its last row's estimates are those of a run that failed, not an adapted model",
+                source.display()
+            ));
+        }
         let theta = match at {
             At::Start => setup.theta0().to_vec(),
             At::End => {
@@ -81,11 +109,30 @@ pub fn model_of(source: &Path, at: At) -> Result<TsModel, Error> {
 
 /// The model of `source` as text in `format`.
 pub fn export(source: &Path, format: Format, at: At) -> Result<String, Error> {
-    let m = model_of(source, at)?;
+    export_noting(source, format, at, &mut Vec::new())
+}
+
+/// [`export`], with what the user should know of the model in `warnings`
+/// ([`model_of_noting`]).
+pub fn export_noting(
+    source: &Path,
+    format: Format,
+    at: At,
+    warnings: &mut Vec<String>,
+) -> Result<String, Error> {
+    let m = model_of_noting(source, at, warnings)?;
     m.validate().map_err(|e| {
+        let diverged = if warnings.is_empty() {
+            String::new()
+        } else {
+            " (the run diverged: export --at start, or the end of a run that did not)".into()
+        };
         invalid(
             "--at",
-            format!("{}: the model cannot be written: {e}", source.display()),
+            format!(
+                "{}: the model cannot be written: {e}{diverged}",
+                source.display()
+            ),
         )
     })?;
     Ok(match format {

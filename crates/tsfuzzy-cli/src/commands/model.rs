@@ -111,7 +111,11 @@ pub fn run(cmd: ModelCommand) -> Result<Done, Failure> {
                 ModelFormat::Fis => Format::Fis,
                 ModelFormat::Fll => Format::Fll,
             };
-            let text = tsfuzzy_lab::models::export(&source, f, at)?;
+            let mut warnings = Vec::new();
+            let text = tsfuzzy_lab::models::export_noting(&source, f, at, &mut warnings)?;
+            for w in &warnings {
+                crate::errln!("warning: {w}");
+            }
             match out {
                 None => crate::out!("{text}"),
                 Some(out) => {
