@@ -129,6 +129,15 @@ fn export_then_import_runs_bit_for_bit_like_the_original() {
         std::fs::remove_file(dir.join(&model)).unwrap();
         ok(&dir, &["model", "export", paper, "--out", &model]);
     }
+    // an FLL without the checksum (standard output redirected) is not told
+    // from one edited by hand in tsfuzzy's number form: the user's
+    let o = ok(&dir, &["model", "export", paper, "--format", "fll"]);
+    std::fs::write(dir.join("plain.fll"), &o.stdout).unwrap();
+    let o = run_in(
+        &dir,
+        &["model", "export", paper, "--out", "plain.fll", "--force"],
+    );
+    assert_eq!(o.status.code(), Some(2));
     // the export went to stdout without --out, and with `--out -` (which
     // wrote a file named `-`)
     let o = ok(&dir, &["model", "export", paper, "--format", "fll"]);

@@ -36,23 +36,21 @@ fn with_checksum(text: &str) -> String {
 }
 
 /// An earlier export, unchanged: an FLL whose first line is the export's
-/// comment with the checksum of the rest (one without, written to standard
-/// output, or by an earlier version, must read back and write out to the
-/// very same text), or a `.fis` that reads back and writes out to the
-/// very same text. A file edited elsewhere is the user's: a copy re-saved
-/// by MATLAB, and an FLL with a coefficient tuned by hand (a `.fis` holds
-/// no comment to carry a checksum, so a hand edit in tsfuzzy's own number
-/// form is not told from an export there).
+/// comment with the checksum of the rest, or a `.fis` that reads back and
+/// writes out to the very same text. A file edited elsewhere is the
+/// user's: a copy re-saved by MATLAB, an FLL with a coefficient tuned by
+/// hand, and an FLL without a checksum (written to standard output, or by
+/// an earlier version: a hand edit in tsfuzzy's own number form could not
+/// be told from an export). A `.fis` holds no comment to carry a checksum,
+/// so such an edit is not told from an export there.
 fn model_ours(text: &str) -> bool {
-    use tsfuzzy::models::TsModel;
     if text.starts_with(tsfuzzy::models::fll::EXPORT_COMMENT) {
         let (first, rest) = text.split_once('\n').unwrap_or((text, ""));
-        if let Some((_, sum)) = first.rsplit_once(CHECKSUM) {
-            return sum == checksum(rest);
-        }
-        return TsModel::from_fll(text, &mut Vec::new()).is_ok_and(|m| m.to_fll() == text);
+        return first
+            .rsplit_once(CHECKSUM)
+            .is_some_and(|(_, sum)| sum == checksum(rest));
     }
-    TsModel::from_fis(text, &mut Vec::new()).is_ok_and(|m| m.to_fis() == text)
+    tsfuzzy::models::TsModel::from_fis(text, &mut Vec::new()).is_ok_and(|m| m.to_fis() == text)
 }
 
 /// Refuses an `--out` that is the input itself.
