@@ -137,7 +137,7 @@ def test_the_controller_refuses_what_it_would_step_with_another_law(root):
     paper = tsfuzzy.Scenario.paper()
     for scenario, words in [
         # it stepped regulation for a tracking scenario (u off by up to 35)
-        (tsfuzzy.Scenario.from_toml(root / "scenarios" / "inverted-pendulum.toml"), "reference: the Controller steps regulation"),
+        (tsfuzzy.Scenario.from_toml(root / "scenarios" / "inverted-pendulum.toml"), "reference: the Controller steps the regulation law"),
         (paper.replace(**{"controller.kind": "linear-feedback"}), "controller.kind: the Controller is the adaptive-fuzzy controller"),
         (paper.replace(**{"simulation.control": "discrete", "simulation.sample_period": 0.001, "simulation.controller_precision": "f32"}),
          "simulation.controller_precision: the Controller computes in f64"),
@@ -174,8 +174,11 @@ def test_sweep_arguments_are_checked_before_anything_runs(tmp_path, root):
         with pytest.raises(error, match=words):
             tsfuzzy.sweep(sweep, **kwargs)
     assert not (tmp_path / "s").exists()
-    # lists and NumPy integers are taken as the numbers they are
+    # lists, arrays and NumPy integers are taken as the numbers they are
     assert tsfuzzy.sweep(sweep, shard=[0, 1], threads=np.int64(1)).rows == 1
+    assert tsfuzzy.sweep(sweep, shard=np.array([0, 1]), threads=np.array(1)).rows == 1
+    with pytest.raises(tsfuzzy.TsfuzzyError, match="no such file"):
+        tsfuzzy.sweep(tmp_path / "dir=1" / "missing.toml")
 
 
 def test_the_controllers_config_holds_the_robust_laws_and_affine_consequents():

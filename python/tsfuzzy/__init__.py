@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import numbers
+import operator
 import os
 import shutil
 import tempfile
@@ -361,12 +362,24 @@ def sweep(
     ``--force`` do; without either it is refused. A dict's ``base`` is
     relative to the current folder, a file's to the file."""
     def whole(x) -> Optional[int]:
-        return int(x) if isinstance(x, numbers.Integral) and not isinstance(x, (bool, np.bool_)) else None
+        # an integer of any kind (NumPy's, a 0-d integer array), not a bool
+        if isinstance(x, (bool, np.bool_)):
+            return None
+        try:
+            return operator.index(x)
+        except TypeError:
+            return None
 
+    pair = None
+    if shard is not None and not isinstance(shard, (str, bytes, Mapping)):
+        try:
+            pair = [whole(x) for x in shard]
+        except TypeError:
+            pair = None
     if shard is None:
         k, n = 0, 1
-    elif isinstance(shard, (tuple, list)) and len(shard) == 2 and None not in map(whole, shard):
-        k, n = map(whole, shard)
+    elif pair is not None and len(pair) == 2 and None not in pair:
+        k, n = pair
         if not (n >= 1 and 0 <= k < n):
             raise ValueError(f"shard: (k, n) needs n >= 1 and 0 <= k < n, got {tuple(shard)!r}")
     else:
@@ -387,6 +400,9 @@ def sweep(
         raise TsfuzzyError("out: an empty path; give the folder to keep the sweep in (or None for a temporary one)")
     if (resume or force) and not keep:
         raise TsfuzzyError("resume and force need out: the folder of the sweep to continue or replace")
+    if isinstance(sweep, os.PathLike) and not os.path.exists(sweep):
+        # a path object is a path, though its name may look like TOML text
+        raise TsfuzzyError(f"cannot read sweep file {os.fspath(sweep)}: no such file")
     folder = os.fspath(out) if keep else tempfile.mkdtemp(prefix="tsfuzzy-sweep-")
     try:
         if isinstance(sweep, Mapping):

@@ -71,7 +71,10 @@ class Controller:
     @property
     def dt(self) -> float: ...
     def config(self) -> Dict[str, Any]:
-        """The numbers of the C API's ``TsfuzzyConfig`` for this controller."""
+        """The numbers of the C API's ``TsfuzzyConfig`` for this controller
+        (the robust laws and affine consequents included; lists the scheme
+        does not use are None), and the premises' ``shapes``, ``widths`` and
+        ``slopes``, which the C configuration lacks."""
 
 def run(scenario: Scenario, progress: Optional[Callable[[int, int], None]] = None) -> RunOutput: ...
 def check(scenario: Scenario) -> Tuple[str, str, bool]: ...

@@ -91,7 +91,7 @@ pub enum Command {
         /// Replace a sweep already in the output folder.
         #[arg(long)]
         force: bool,
-        /// Worker threads [default: all cores].
+        /// Worker threads, 1 to 1024 [default: all cores].
         #[arg(long)]
         threads: Option<usize>,
         /// No progress bar or summary.

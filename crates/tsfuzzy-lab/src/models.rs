@@ -235,7 +235,7 @@ pub fn identify_file(
     if let Some(part) = u_column.split('+').find(|c| c.trim().is_empty()) {
         return Err(invalid(
             "--u-column",
-            format!("`{u_column}` has an empty column name{}: give a column, or columns joined by + (phi+d)", if part.is_empty() && u_column.is_empty() { "" } else { " between its + signs" }),
+            format!("`{u_column}` has an empty column name{}: give a column, or columns joined by + (phi+d)", if part.is_empty() && u_column.is_empty() { "" } else { " beside a + sign" }),
         ));
     }
     let (header, rows) = crate::sweep::read_table(data).map_err(|e| invalid("DATA", e))?;

@@ -344,7 +344,7 @@ impl Controller {
         if setup.reference().is_some() {
             return refuse(
                 "reference",
-                "steps regulation (y_d = 0); for tracking, run the scenario with tsfuzzy.run or use the C API's tsfuzzy_step_tracking",
+                "steps the regulation law, and a [reference] (even a constant 0) makes the scenario tracking; run it with tsfuzzy.run, or step it with the C API's tsfuzzy_step_tracking",
             );
         }
         if sim.controller_precision == Some(tsfuzzy::scenario::Precision::F32) {

@@ -180,6 +180,10 @@ pub fn run(scenario: &Scenario, progress: &mut dyn FnMut(u64, u64) -> bool) -> R
         return Err(Error::invalid(message));
     }
     let summary = summary?;
+    // a run that stopped early keeps only the room its rows take
+    if sink.data.capacity() > sink.data.len() {
+        sink.data.shrink_to_fit();
+    }
     Ok(Run {
         scenario: setup.scenario().clone(),
         sink,
