@@ -214,3 +214,17 @@ def test_bad_plot_columns_and_table_keys_are_named_and_leave_no_figure():
     t = tsfuzzy.sweep({"axis": [{"key": "deadzone.br", "values": [0.5]}, {"key": "simulation.duration", "values": [0.01]}]})
     with pytest.raises(KeyError, match="'nope' is not a column of the table; its columns: run, deadzone.br"):
         t["nope"]
+
+
+def test_a_diverged_runs_numbers_that_are_not_finite_are_floats_not_none():
+    # they were None (JSON's null), so `final_z_norm < 1e-3` raised
+    blown = tsfuzzy.Scenario.paper().replace(**{
+        "plant.z0[3]": 1e300, "simulation.divergence_limit": 1e308, "simulation.duration": 0.1,
+    })
+    r = tsfuzzy.run(blown)
+    assert r.diverged
+    assert isinstance(r.final_z_norm, float) and not math.isfinite(r.final_z_norm)
+    assert not r.final_z_norm < 1e-3
+    z = np.array(r.final_z)
+    assert z.dtype == np.float64 and not np.isfinite(z).all()
+    assert not math.isfinite(r.summary["final_z_norm"])

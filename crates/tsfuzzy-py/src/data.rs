@@ -215,8 +215,58 @@ impl Run {
 
     /// The summary as JSON.
     pub fn summary_json(&self) -> String {
-        serde_json::to_string(&self.summary).unwrap_or_default()
+        summary_json(&self.summary)
     }
+}
+
+/// A summary as JSON for Python's `json.loads`, which reads `NaN`,
+/// `Infinity` and `-Infinity`: a diverged run's numbers that are not
+/// finite are written so (JSON's `null`, which serde writes for them, made
+/// `result.final_z_norm` None and `final_z` a list with Nones, so that
+/// `result.final_z_norm < 1e-3` raised TypeError).
+pub fn summary_json(s: &Summary) -> String {
+    // a marker no summary string holds, replaced by the token after
+    const MARK: &str = "\u{0}nonfinite:";
+    let token = |x: f64| {
+        serde_json::Value::String(format!(
+            "{MARK}{}",
+            if x.is_nan() {
+                "NaN"
+            } else if x > 0.0 {
+                "Infinity"
+            } else {
+                "-Infinity"
+            }
+        ))
+    };
+    let Ok(mut v) = serde_json::to_value(s) else {
+        return String::new();
+    };
+    if let Some(map) = v.as_object_mut() {
+        for m in tsfuzzy::METRICS {
+            if let Some(x) = m.value(s).filter(|x| !x.is_finite()) {
+                map.insert(m.name.to_string(), token(x));
+            }
+        }
+        for (key, values) in [("final_z", &s.final_z), ("final_e", &s.final_e)] {
+            if values.iter().any(|x| !x.is_finite()) {
+                let list = values
+                    .iter()
+                    .map(|x| match serde_json::Number::from_f64(*x) {
+                        Some(n) => serde_json::Value::Number(n),
+                        None => token(*x),
+                    })
+                    .collect();
+                map.insert(key.to_string(), serde_json::Value::Array(list));
+            }
+        }
+    }
+    let text = v.to_string();
+    ["NaN", "Infinity", "-Infinity"]
+        .iter()
+        .fold(text, |t, word| {
+            t.replace(&format!("\"\\u0000nonfinite:{word}\""), word)
+        })
 }
 
 /// The design check (`tsfuzzy check`): the report as JSON, and as text.
@@ -245,7 +295,7 @@ pub fn compare(base: &Scenario) -> Result<Vec<(String, String, String)>, Error> 
         rows.push((
             variant,
             tsfuzzy_lab::compare::laws(&scenario),
-            serde_json::to_string(&summary).unwrap_or_default(),
+            summary_json(&summary),
         ));
     }
     Ok(rows)
