@@ -38,6 +38,26 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Runs `args` in `dir`, then again with `--force`: both are refused (exit
+/// 2, "was not written by tsfuzzy") and the user's `file` still holds
+/// `text`.
+fn left_alone_with_force_or_not(dir: &Path, args: &[&str], file: &str, text: &str) {
+    for force in [false, true] {
+        let mut args = args.to_vec();
+        if force {
+            args.push("--force");
+        }
+        let o = run_in(dir, &args);
+        assert_eq!(code(&o), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("was not written by tsfuzzy"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+        assert_eq!(std::fs::read_to_string(dir.join(file)).unwrap(), text);
+    }
+}
+
 fn wait_for(path: &Path) {
     let start = Instant::now();
     while !path.exists() {
@@ -161,20 +181,11 @@ fn run_never_replaces_a_users_files_force_or_not() {
     // a trajectory.csv of the user's is not replaced either
     std::fs::create_dir_all(dir.join("data")).unwrap();
     std::fs::write(dir.join("data/trajectory.csv"), "t,z1\n0,1\n").unwrap();
-    for extra in [None, Some("--force")] {
-        let mut args = vec!["run", "--out", "data", "--quiet"];
-        args.extend(extra);
-        let o = run_in(&dir, &args);
-        assert_eq!(code(&o), Some(2), "{}", stderr(&o));
-        assert!(
-            stderr(&o).contains("was not written by tsfuzzy"),
-            "{}",
-            stderr(&o)
-        );
-    }
-    assert_eq!(
-        std::fs::read_to_string(dir.join("data/trajectory.csv")).unwrap(),
-        "t,z1\n0,1\n"
+    left_alone_with_force_or_not(
+        &dir,
+        &["run", "--out", "data", "--quiet"],
+        "data/trajectory.csv",
+        "t,z1\n0,1\n",
     );
     // the scenario run from its own run folder: written over, never
     let ok = run_in(&dir, &["run", "--out", "r", "--quiet"]);
@@ -412,23 +423,12 @@ fn compare_force_leaves_a_users_compare_csv_alone() {
     std::fs::create_dir_all(dir.join("c")).unwrap();
     let mine = "my,own,data\n1,2,3\n";
     std::fs::write(dir.join("c/compare.csv"), mine).unwrap();
-    for force in [false, true] {
-        let mut args = vec!["compare", "short.toml", "--out", "c"];
-        if force {
-            args.push("--force");
-        }
-        let o = run_in(&dir, &args);
-        assert_eq!(code(&o), Some(2), "{}", stderr(&o));
-        assert!(
-            stderr(&o).contains("was not written by tsfuzzy"),
-            "{}",
-            stderr(&o)
-        );
-        assert_eq!(
-            std::fs::read_to_string(dir.join("c/compare.csv")).unwrap(),
-            mine
-        );
-    }
+    left_alone_with_force_or_not(
+        &dir,
+        &["compare", "short.toml", "--out", "c"],
+        "c/compare.csv",
+        mine,
+    );
     // a comparison written before manifests (compare's header beside its
     // variants' finished runs) is still tsfuzzy's to replace with --force
     let o = run_in(&dir, &["compare", "short.toml", "--out", "old"]);
