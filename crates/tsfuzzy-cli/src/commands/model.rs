@@ -20,12 +20,9 @@ fn scenario_ours(text: &str) -> bool {
 /// checksum of the rest of the file.
 const CHECKSUM: &str = "; checksum ";
 
-/// FNV-1a of `text`, in hex.
+/// FNV-1a of `text` ([`tsfuzzy_lab::sweep::fnv1a`]), in hex.
 fn checksum(text: &str) -> String {
-    let h = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
-    });
-    format!("{h:016x}")
+    format!("{:016x}", tsfuzzy_lab::sweep::fnv1a(text))
 }
 
 /// An FLL export with the checksum of its lines after the first at the

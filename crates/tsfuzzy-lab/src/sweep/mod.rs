@@ -318,7 +318,10 @@ pub struct Sweep {
     pub fingerprint: String,
 }
 
-fn fnv1a(text: &str) -> u64 {
+/// FNV-1a (64-bit) of `text`: the sweep's fingerprint, and the checksum
+/// of an FLL that `tsfuzzy model export` writes (not cryptographic: it
+/// tells an edit from an unchanged file).
+pub fn fnv1a(text: &str) -> u64 {
     text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
         (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
     })
