@@ -395,6 +395,36 @@ fn a_recorded_run_identifies_a_model_whose_loop_converges() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // a number that is not finite is named by its own line and column (the
+    // fit's own check counted samples, one off once central differences
+    // drop the first row); a column the fit reads given twice is refused
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut fields: Vec<&str> = lines[3].split(',').collect();
+    fields[2] = "NaN";
+    lines[3] = fields.join(",");
+    std::fs::write(dir.join("nan.csv"), lines.join("\n") + "\n").unwrap();
+    let twice: String = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| format!("{l},{}\n", if k == 0 { "z1" } else { "0" }))
+        .collect();
+    std::fs::write(dir.join("twice.csv"), twice).unwrap();
+    let last = head.split(',').count() + 1;
+    for (data, words) in [
+        (
+            "nan.csv",
+            "nan.csv line 4: column z2 is `NaN`, not a finite number".to_string(),
+        ),
+        (
+            "twice.csv",
+            format!("the header has column z1 2 times (columns 2, {last})"),
+        ),
+    ] {
+        let o = identify(data, "phi");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{data}: {err}");
+        assert!(err.contains(&words), "{data}: {err}");
+    }
 }
 
 #[test]

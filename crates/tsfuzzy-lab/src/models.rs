@@ -272,19 +272,46 @@ pub fn identify_file(
             ),
         ));
     }
+    // a column the fit reads must be the only one of its name: which of
+    // two `z1` columns was meant cannot be guessed
+    let mut used: Vec<String> = (1..=n).map(|j| format!("z{j}")).collect();
+    used.extend(u_column.split('+').map(|c| c.trim().to_string()));
+    used.extend(["dzn".into(), "t".into()]);
+    for name in &used {
+        let at: Vec<usize> = (0..header.len())
+            .filter(|&c| header[c].trim() == name)
+            .collect();
+        if at.len() > 1 {
+            return Err(invalid(
+                "DATA",
+                format!(
+                    "{}: the header has column {name} {} times (columns {}); which one is meant cannot be told: rename the others",
+                    data.display(),
+                    at.len(),
+                    at.iter().map(|c| (c + 1).to_string()).collect::<Vec<_>>().join(", ")
+                ),
+            ));
+        }
+    }
+    // each number with the line it is on (line 1 is the header)
     let value = |k: usize, c: usize| -> Result<f64, Error> {
         let f = rows[k].get(c).map(String::as_str).unwrap_or("");
-        f.trim().parse::<f64>().map_err(|_| {
+        let bad = |what: &str| {
             invalid(
                 "DATA",
                 format!(
-                    "{} line {}: column {} is `{f}`, not a number",
+                    "{} line {}: column {} is `{f}`, {what}",
                     data.display(),
                     k + 2,
-                    header[c]
+                    header[c].trim()
                 ),
             )
-        })
+        };
+        match f.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(_) => Err(bad("not a finite number")),
+            Err(_) => Err(bad("not a number")),
+        }
     };
     let mut z = Vec::with_capacity(rows.len());
     let mut u = Vec::with_capacity(rows.len());
