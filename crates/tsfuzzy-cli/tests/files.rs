@@ -108,6 +108,22 @@ fn a_second_writer_into_a_busy_folder_stops_at_once_naming_the_first() {
     let sweep = run_in(&dir, &["sweep", "s.toml", "--out", "r", "--quiet"]);
     assert_eq!(code(&sweep), Some(2), "{}", stderr(&sweep));
     assert!(stderr(&sweep).contains("in use by process"));
+    // and so are the readers of the run folder: they said "holds an
+    // interrupted run" (exit 1), or drew the run being replaced
+    for args in [
+        &["plot", "r"][..],
+        &["report", "r"],
+        &["model", "export", "r", "--at", "end", "--out", "m.fis"],
+    ] {
+        let o = run_in(&dir, args);
+        assert_eq!(code(&o), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("r is in use by process {}", first.id())),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+    assert!(!dir.join("m.fis").exists());
     first.kill().unwrap();
     let _ = first.wait();
     // once the writer is gone the folder is free, and its leftovers go

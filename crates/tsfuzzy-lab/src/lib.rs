@@ -45,6 +45,7 @@ pub fn plot_run(run_dir: &Path, out: &Path) -> Result<Vec<PathBuf>, Error> {
 /// ([`plot::View`]). `out` is locked while the figures are written, and a
 /// file there that an earlier `plot` did not draw is never replaced.
 pub fn plot_run_view(run_dir: &Path, out: &Path, view: plot::View) -> Result<Vec<PathBuf>, Error> {
+    outdir::not_in_use(run_dir)?;
     let data = rundata::RunData::load(run_dir)?;
     view.check(data.col("t").unwrap_or_default())?;
     let figs: Vec<plot::Figure> = plot::figures(&data)
@@ -111,6 +112,7 @@ pub fn write_through_temporary(path: &Path, contents: &str) -> Result<(), Error>
 /// locked); returns its path. A `report.html` that an earlier `report` did
 /// not write is refused.
 pub fn report_run(run_dir: &Path) -> Result<PathBuf, Error> {
+    outdir::not_in_use(run_dir)?;
     let data = rundata::RunData::load(run_dir)?;
     let html = report::report_html(&data)?;
     let mut dir = OutDir::lock(run_dir)?;

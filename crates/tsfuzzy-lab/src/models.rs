@@ -58,6 +58,7 @@ pub fn model_of_noting(
     warnings: &mut Vec<String>,
 ) -> Result<TsModel, Error> {
     if source.is_dir() {
+        crate::outdir::not_in_use(source)?;
         let run = RunData::load(source)?;
         let setup = Setup::new(&run.scenario)?;
         if at == At::End && run.summary.diverged {

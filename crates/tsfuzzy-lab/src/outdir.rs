@@ -229,6 +229,32 @@ impl OutDir {
     }
 }
 
+/// Refuses to read `dir` while another process writes it (holds its lock):
+/// `plot`, `report` and `model export` of a run folder that a `run --force`
+/// is still writing would read the run it is replacing, or call it
+/// interrupted. A folder never locked, or one this process holds, reads.
+pub fn not_in_use(dir: &Path) -> Result<(), Error> {
+    let Ok(mut file) = File::open(dir.join(LOCK)) else {
+        return Ok(());
+    };
+    match file.try_lock_shared() {
+        Err(fs::TryLockError::WouldBlock) => {
+            let mut text = String::new();
+            let _ = file.read_to_string(&mut text);
+            let pid: Option<u32> = text.trim().parse().ok();
+            if pid == Some(std::process::id()) {
+                return Ok(());
+            }
+            Err(Error::Busy {
+                dir: dir.display().to_string(),
+                pid,
+            })
+        }
+        // unlocked at once (the file closes); an error tells nothing
+        Ok(()) | Err(fs::TryLockError::Error(_)) => Ok(()),
+    }
+}
+
 /// `DIR/.NAME.PID.partial`.
 pub fn temporary(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!(".{name}.{}.partial", std::process::id()))
