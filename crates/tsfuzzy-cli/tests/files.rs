@@ -363,6 +363,55 @@ fn plot_draws_again_over_its_own_figures_but_not_over_a_users_file() {
         std::fs::read_to_string(dir.join("figs/fig10-control-input.svg")).unwrap(),
         "mine"
     );
+    // `run --force --plot` and `compare --force --report` refuse such a
+    // file before they run: they replaced the earlier run, then refused
+    let summary = std::fs::read_to_string(dir.join("r/summary.json")).unwrap();
+    std::fs::write(dir.join("r/figures/mine.png"), "mine").unwrap();
+    let o = run_in(&dir, &["run", "--out", "r", "--quiet", "--force", "--plot"]);
+    assert_eq!(code(&o), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mine.png"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("r/summary.json")).unwrap(),
+        summary
+    );
+    std::fs::remove_file(dir.join("r/figures/mine.png")).unwrap();
+    let o = run_in(&dir, &["run", "--out", "r", "--quiet", "--force", "--plot"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let short = paper().replace("duration = 10.0", "duration = 0.5");
+    std::fs::write(dir.join("short.toml"), short).unwrap();
+    assert!(run_in(&dir, &["compare", "short.toml", "--out", "c"])
+        .status
+        .success());
+    std::fs::write(dir.join("c/adaptive/report.html"), "mine").unwrap();
+    let table = std::fs::read_to_string(dir.join("c/compare.csv")).unwrap();
+    let fixed = std::fs::read_to_string(dir.join("c/fixed-model/summary.json")).unwrap();
+    std::fs::write(
+        dir.join("short.toml"),
+        paper().replace("duration = 10.0", "duration = 0.25"),
+    )
+    .unwrap();
+    let o = run_in(
+        &dir,
+        &["compare", "short.toml", "--out", "c", "--force", "--report"],
+    );
+    assert_eq!(code(&o), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("adaptive/report.html"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("c/compare.csv")).unwrap(),
+        table
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("c/fixed-model/summary.json")).unwrap(),
+        fixed
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("c/adaptive/report.html")).unwrap(),
+        "mine"
+    );
 }
 
 #[test]
@@ -459,4 +508,153 @@ fn compare_force_leaves_a_users_compare_csv_alone() {
     );
     let o = run_in(&dir, &["compare", "short.toml", "--out", "old", "--force"]);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// Removes the manifests under `dir`, as a folder written before
+/// manifests existed has none.
+fn without_manifests(dir: &Path) {
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        if e.path().is_dir() {
+            without_manifests(&e.path());
+        } else if e.file_name() == ".tsfuzzy-manifest.json" {
+            std::fs::remove_file(e.path()).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_folder_from_before_manifests_is_adopted_only_when_it_reads_back_as_tsfuzzys() {
+    let dir = temp_dir("adopt");
+    let short = paper().replace("duration = 10.0", "duration = 0.2");
+    std::fs::write(dir.join("short.toml"), &short).unwrap();
+    assert!(
+        run_in(&dir, &["run", "short.toml", "--out", "old", "--quiet"])
+            .status
+            .success()
+    );
+    without_manifests(&dir.join("old"));
+    // a run folder that reads back as one run is an earlier run's
+    let o = run_in(
+        &dir,
+        &["run", "short.toml", "--out", "old", "--quiet", "--force"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // a summary.json copied beside the user's own data makes nothing ours
+    std::fs::create_dir_all(dir.join("lab")).unwrap();
+    std::fs::copy(dir.join("old/summary.json"), dir.join("lab/summary.json")).unwrap();
+    std::fs::write(dir.join("lab/trajectory.csv"), "t,z1\n0,0.5\n").unwrap();
+    left_alone_with_force_or_not(
+        &dir,
+        &["run", "short.toml", "--out", "lab", "--quiet"],
+        "lab/trajectory.csv",
+        "t,z1\n0,0.5\n",
+    );
+    // the same for a sweep: its sweep.json is adopted, a sweep.csv beside
+    // it only with the sweep's header
+    std::fs::write(
+        dir.join("s.toml"),
+        "base = \"short.toml\"\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, 1.0]\n",
+    )
+    .unwrap();
+    assert!(run_in(&dir, &["sweep", "s.toml", "--out", "sw", "--quiet"])
+        .status
+        .success());
+    without_manifests(&dir.join("sw"));
+    let o = run_in(
+        &dir,
+        &["sweep", "s.toml", "--out", "sw", "--quiet", "--force"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::create_dir_all(dir.join("tab")).unwrap();
+    std::fs::copy(dir.join("sw/sweep.json"), dir.join("tab/sweep.json")).unwrap();
+    std::fs::write(dir.join("tab/sweep.csv"), "trial,score\n1,0.5\n").unwrap();
+    left_alone_with_force_or_not(
+        &dir,
+        &["sweep", "s.toml", "--out", "tab", "--quiet"],
+        "tab/sweep.csv",
+        "trial,score\n1,0.5\n",
+    );
+}
+
+#[test]
+fn a_sweep_whose_base_lies_in_the_runs_it_writes_is_refused() {
+    let dir = temp_dir("base-in-runs");
+    let short = paper().replace("duration = 10.0", "duration = 0.2");
+    std::fs::write(dir.join("short.toml"), &short).unwrap();
+    let sweep = "keep = \"all\"\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, 1.0]\n";
+    std::fs::write(
+        dir.join("s.toml"),
+        format!("base = \"short.toml\"\n{sweep}"),
+    )
+    .unwrap();
+    assert!(run_in(&dir, &["sweep", "s.toml", "--out", "sj", "--quiet"])
+        .status
+        .success());
+    let base = dir.join("sj/runs/000000/scenario.toml");
+    let text = std::fs::read_to_string(&base).unwrap();
+    std::fs::write(
+        dir.join("again.toml"),
+        format!(
+            "base = \"sj/runs/000000/scenario.toml\"\n{}",
+            sweep.replace("all", "none")
+        ),
+    )
+    .unwrap();
+    for extra in [&["--force"][..], &["--resume"], &[]] {
+        let mut args = vec!["sweep", "again.toml", "--out", "sj", "--quiet"];
+        args.extend(extra);
+        let o = run_in(&dir, &args);
+        assert_eq!(code(&o), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("is the sweep's base scenario"),
+            "{}",
+            stderr(&o)
+        );
+        assert_eq!(std::fs::read_to_string(&base).unwrap(), text);
+    }
+}
+
+#[test]
+fn run_force_removes_the_figures_and_report_of_the_run_it_replaces() {
+    let dir = temp_dir("derived");
+    let short = paper().replace("duration = 10.0", "duration = 0.2");
+    std::fs::write(dir.join("short.toml"), &short).unwrap();
+    assert!(run_in(
+        &dir,
+        &["run", "short.toml", "--out", "r", "--quiet", "--plot"]
+    )
+    .status
+    .success());
+    assert!(run_in(&dir, &["report", "r"]).status.success());
+    std::fs::write(dir.join("r/figures/notes.txt"), "mine").unwrap();
+    let figures = || {
+        std::fs::read_dir(dir.join("r/figures"))
+            .unwrap()
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".svg"))
+            .count()
+    };
+    assert!(figures() > 0);
+    let o = run_in(
+        &dir,
+        &["run", "short.toml", "--out", "r", "--quiet", "--force"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!dir.join("r/report.html").exists());
+    assert_eq!(figures(), 0);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("r/figures/notes.txt")).unwrap(),
+        "mine"
+    );
+    // a report.html the user wrote stays
+    std::fs::write(dir.join("r/report.html"), "mine").unwrap();
+    let o = run_in(
+        &dir,
+        &["run", "short.toml", "--out", "r", "--quiet", "--force"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("r/report.html")).unwrap(),
+        "mine"
+    );
 }

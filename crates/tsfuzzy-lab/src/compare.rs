@@ -541,6 +541,16 @@ pub fn run_compare(
     Ok(Compared { rows, dir: out })
 }
 
+/// Asked before `compare --report` runs: each variant's folder must take
+/// a `report.html` (none there, or one an earlier `report` wrote), so that
+/// a refusal never comes after the runs have replaced earlier ones.
+pub fn precheck_reports(base: &Scenario, dir: &Path) -> Result<(), Error> {
+    for (v, _) in variants(base) {
+        crate::outdir::precheck(&dir.join(v), "report", |n| n == "report.html")?;
+    }
+    Ok(())
+}
+
 /// Overlay figures of `z1` and `u` for every variant run in `dir`.
 pub fn overlay_figures(dir: &Path, rows: &[Row]) -> Vec<Figure> {
     let mut z1 = Vec::new();

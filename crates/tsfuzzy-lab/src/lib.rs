@@ -57,6 +57,14 @@ pub fn plot_run_view(run_dir: &Path, out: &Path, view: plot::View) -> Result<Vec
     save_figures(&mut dir, "plot", &figs, &maps)
 }
 
+/// Asked before `run --plot` runs: refuses at once what drawing into
+/// `out` would refuse after the run (a figure there that `plot` did not
+/// draw, a file named like the folder), so that a refusal never comes
+/// after the run has replaced an earlier one.
+pub fn precheck_plot(out: &Path) -> Result<(), Error> {
+    outdir::precheck(out, "plot", |n| n.ends_with(".svg") || n.ends_with(".png"))
+}
+
 /// Saves figures and heat maps (SVG and PNG each) into the locked folder
 /// `dir` for `command`: the names are claimed first (a file `command` did
 /// not write before is refused, one it drew before is drawn again), then

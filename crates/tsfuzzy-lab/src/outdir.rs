@@ -148,45 +148,10 @@ impl OutDir {
         command: &str,
         replace: Replace,
     ) -> Result<(), Error> {
-        // `report` writes into the run folder it reads: it has no --out
-        let elsewhere = if command == "report" {
-            "move it away, or copy the run folder and report on the copy"
-        } else {
-            "use another --out"
-        };
         for name in names {
             let name = name.as_ref();
-            let path = self.dir.join(name);
-            if fs::symlink_metadata(&path).is_err() {
-                continue;
-            }
-            match (self.written_by(name), replace) {
-                (Some(c), Replace::Own) if c == command => {}
-                (Some(c), Replace::Nothing) if c == command => {
-                    return Err(Error::Exists {
-                        path: path.display().to_string(),
-                        why: format!(
-                            "already holds the output of an earlier `tsfuzzy {command}`; pass --force to replace it or --out to write elsewhere"
-                        ),
-                    })
-                }
-                (Some(c), _) => {
-                    return Err(Error::Exists {
-                        path: path.display().to_string(),
-                        why: format!(
-                            "was written by `tsfuzzy {c}`, not `tsfuzzy {command}`; it is left as it is: {elsewhere}"
-                        ),
-                    })
-                }
-                (None, _) => {
-                    return Err(Error::Exists {
-                        path: path.display().to_string(),
-                        why: format!(
-                            "exists and was not written by tsfuzzy; it is left as it is: {}",
-                            if command == "report" { elsewhere.to_string() } else { format!("move it away or {elsewhere}") }
-                        ),
-                    })
-                }
+            if let Some(e) = refusal(&self.dir, name, self.written_by(name), command, replace) {
+                return Err(e);
             }
         }
         Ok(())
@@ -227,6 +192,79 @@ impl OutDir {
     pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), Error> {
         write_replacing(&self.dir, name, bytes).map_err(io(&self.dir.join(name)))
     }
+}
+
+/// Why `command` may not write `name` in `dir` (`writer`: who the manifest
+/// says wrote it), or `None` where it may: the answer of
+/// [`OutDir::claim`] for one name.
+fn refusal(
+    dir: &Path,
+    name: &str,
+    writer: Option<&str>,
+    command: &str,
+    replace: Replace,
+) -> Option<Error> {
+    // `report` writes into the run folder it reads: it has no --out
+    let elsewhere = if command == "report" {
+        "move it away, or copy the run folder and report on the copy"
+    } else {
+        "use another --out"
+    };
+    let path = dir.join(name);
+    fs::symlink_metadata(&path).ok()?;
+    let why = match (writer, replace) {
+        (Some(c), Replace::Own) if c == command => return None,
+        (Some(c), Replace::Nothing) if c == command => format!(
+            "already holds the output of an earlier `tsfuzzy {command}`; pass --force to replace it or --out to write elsewhere"
+        ),
+        (Some(c), _) => format!(
+            "was written by `tsfuzzy {c}`, not `tsfuzzy {command}`; it is left as it is: {elsewhere}"
+        ),
+        (None, _) => format!(
+            "exists and was not written by tsfuzzy; it is left as it is: {}",
+            if command == "report" {
+                elsewhere.to_string()
+            } else {
+                format!("move it away or {elsewhere}")
+            }
+        ),
+    };
+    Some(Error::Exists {
+        path: path.display().to_string(),
+        why,
+    })
+}
+
+/// What `command` will refuse in `dir` once it writes there, asked before
+/// a long job whose last part writes into it (`run --plot` draws into
+/// `figures/` after the run, `compare --report` writes each variant's
+/// `report.html` after the runs): each entry of `dir` whose name `writes`
+/// picks must be one `command` wrote (it is replaced, as it would be
+/// then). Takes no lock and creates nothing; a folder that is not there
+/// yet passes, and a file where the folder should be is refused.
+pub fn precheck(dir: &Path, command: &str, writes: impl Fn(&str) -> bool) -> Result<(), Error> {
+    let Ok(meta) = fs::metadata(dir) else {
+        return Ok(());
+    };
+    if !meta.is_dir() {
+        return Err(Error::Exists {
+            path: dir.display().to_string(),
+            why: format!("is a file, not a folder, so `tsfuzzy {command}` cannot write there; it is left as it is: move it away"),
+        });
+    }
+    not_in_use(dir)?;
+    let manifest = read_manifest(dir)?;
+    let entries = fs::read_dir(dir).map_err(io(dir))?;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if writes(&name) {
+            let writer = manifest.written.get(&name).map(String::as_str);
+            if let Some(e) = refusal(dir, &name, writer, command, Replace::Own) {
+                return Err(e);
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Refuses to read `dir` while another process writes it (holds its lock):

@@ -75,14 +75,11 @@ impl RunDir {
                 });
             }
         }
-        // a folder written before manifests existed: a summary that reads
-        // back as one makes the three files an earlier run's
-        let summary = dir.join(SUMMARY);
-        if out.written_by(SUMMARY).is_none()
-            && fs::read_to_string(&summary)
-                .ok()
-                .is_some_and(|t| serde_json::from_str::<Summary>(&t).is_ok())
-        {
+        // a folder written before manifests existed: the three files are
+        // an earlier run's when they read back as one run (a summary, a
+        // scenario and a trajectory of the summary's rows); a summary
+        // copied beside the user's own data makes nothing tsfuzzy's
+        if out.written_by(SUMMARY).is_none() && crate::rundata::RunData::load(dir).is_ok() {
             for name in [TRAJECTORY, SCENARIO, SUMMARY] {
                 out.adopt(name, COMMAND);
             }
@@ -93,6 +90,7 @@ impl RunDir {
             Replace::Nothing
         };
         out.claim(&[TRAJECTORY, SCENARIO, SUMMARY], COMMAND, replace)?;
+        plain_files(dir)?;
         Ok(RunDir { out, replace })
     }
 
@@ -108,10 +106,13 @@ impl RunDir {
         Ok(CsvSink::new(BufWriter::with_capacity(1 << 16, f)))
     }
 
-    /// Writes the summary and the scenario, then renames all three files
-    /// into place: first the old `summary.json` (if any) goes, so that a
-    /// crash midway never pairs a new trajectory with an old summary; then
-    /// trajectory, scenario, and the new summary last.
+    /// Writes the summary and the scenario, then puts all three files in
+    /// place as one change ([`swap_in`]): the earlier run's files are
+    /// moved aside first and come back if any step fails, so a failure
+    /// leaves the earlier run whole and a crash midway never pairs a new
+    /// trajectory with an old summary (the summary goes aside first and
+    /// comes in last). Once the new run is in, what `plot` and `report`
+    /// drew from the run it replaced goes ([`remove_derived`]).
     pub fn commit(mut self, summary: &Summary, scenario_toml: &str) -> Result<(), Error> {
         let result = self.commit_files(summary, scenario_toml);
         if result.is_err() {
@@ -125,6 +126,7 @@ impl RunDir {
         // again at the end: a file the user put there during the run stays
         self.out
             .claim(&[TRAJECTORY, SCENARIO, SUMMARY], COMMAND, self.replace)?;
+        plain_files(self.out.path())?;
         let sp = self.out.temporary(SUMMARY);
         let json = serde_json::to_string_pretty(summary).map_err(|e| Error::Io {
             path: sp.display().to_string(),
@@ -133,18 +135,13 @@ impl RunDir {
         fs::write(&sp, json + "\n").map_err(io_err(&sp))?;
         let cp = self.out.temporary(SCENARIO);
         fs::write(&cp, scenario_toml).map_err(io_err(&cp))?;
-        let dir = self.out.path().to_path_buf();
-        let old = dir.join(SUMMARY);
-        if old.exists() {
-            fs::remove_file(&old).map_err(io_err(&old))?;
-        }
         // recorded before the renames: a crash between leaves names the
         // manifest already gives to `run`, never a user's file unrecorded
         self.out.record(COMMAND, &[TRAJECTORY, SCENARIO, SUMMARY])?;
-        for name in [TRAJECTORY, SCENARIO, SUMMARY] {
-            let from = self.out.temporary(name);
-            let to = dir.join(name);
-            fs::rename(&from, &to).map_err(io_err(&to))?;
+        let replaced = self.out.path().join(SUMMARY).exists();
+        swap_in(&self.out, &[SUMMARY, TRAJECTORY, SCENARIO])?;
+        if replaced {
+            remove_derived(&mut self.out);
         }
         Ok(())
     }
@@ -154,6 +151,84 @@ impl RunDir {
         for name in [TRAJECTORY, SCENARIO, SUMMARY] {
             let _ = fs::remove_file(self.out.temporary(name));
         }
+    }
+}
+
+/// Refuses a run folder whose `trajectory.csv`, `summary.json` or
+/// `scenario.toml` is not a plain file (a folder or a link the user put in
+/// the place of one): replacing it would move the user's folder or link.
+fn plain_files(dir: &Path) -> Result<(), Error> {
+    for name in [TRAJECTORY, SCENARIO, SUMMARY] {
+        let p = dir.join(name);
+        if fs::symlink_metadata(&p).is_ok_and(|m| !m.is_file()) {
+            return Err(Error::Exists {
+                path: p.display().to_string(),
+                why: "is not a plain file (a folder or a link) where a run writes one; it is left as it is: move it away or use another --out".into(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Renames each of `names` from its temporary name into place as one
+/// change: the files there go aside first (`.NAME.old.PID.partial`), in
+/// the order given, then the new ones come in, in reverse order; if any
+/// rename fails, the new files go back out and the old ones back in, and
+/// the error is returned. Only then are the old files removed.
+fn swap_in(out: &OutDir, names: &[&str]) -> Result<(), Error> {
+    let dir = out.path();
+    let aside = |name: &str| out.temporary(&format!("{name}.old"));
+    let mut moved: Vec<&str> = Vec::new();
+    let mut placed: Vec<&str> = Vec::new();
+    let result = (|| -> Result<(), Error> {
+        for &name in names {
+            let to = dir.join(name);
+            if fs::symlink_metadata(&to).is_ok() {
+                fs::rename(&to, aside(name)).map_err(io_err(&to))?;
+                moved.push(name);
+            }
+        }
+        for &name in names.iter().rev() {
+            let to = dir.join(name);
+            fs::rename(out.temporary(name), &to).map_err(io_err(&to))?;
+            placed.push(name);
+        }
+        Ok(())
+    })();
+    match result {
+        Ok(()) => {
+            for name in moved {
+                let _ = fs::remove_file(aside(name));
+            }
+            Ok(())
+        }
+        Err(e) => {
+            for name in placed {
+                let _ = fs::rename(dir.join(name), out.temporary(name));
+            }
+            for name in moved {
+                let _ = fs::rename(aside(name), dir.join(name));
+            }
+            Err(e)
+        }
+    }
+}
+
+/// After a run replaced an earlier one in its folder: the `report.html`
+/// that `report` wrote there and the figures `plot` drew into its
+/// `figures/` describe a run that is gone, and go too (a file of the
+/// user's in `figures/` stays, and with it the folder). Best effort: the
+/// new run is in place whatever this finds.
+fn remove_derived(out: &mut OutDir) {
+    let dir = out.path().to_path_buf();
+    if out.written_by("report.html") == Some("report")
+        && fs::remove_file(dir.join("report.html")).is_ok()
+    {
+        let _ = out.forget(&["report.html"]);
+    }
+    let figures = dir.join("figures");
+    if figures.is_dir() && !crate::outdir::same_file(&figures, &dir) {
+        let _ = crate::outdir::remove_written(&figures, "plot");
     }
 }
 
@@ -201,4 +276,45 @@ pub fn run_to_dir_with(
         }
     };
     out.commit(&summary, &toml).map(|()| summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_swap_leaves_the_earlier_files_as_they_were() {
+        let d = std::env::temp_dir().join(format!("tsfuzzy-swap-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        let out = OutDir::lock(&d).unwrap();
+        for name in [SUMMARY, TRAJECTORY, SCENARIO] {
+            fs::write(d.join(name), format!("old {name}")).unwrap();
+        }
+        // the new scenario's temporary is missing: its rename fails after
+        // the new trajectory is already in place
+        fs::write(out.temporary(SUMMARY), "new").unwrap();
+        fs::write(out.temporary(TRAJECTORY), "new").unwrap();
+        assert!(swap_in(&out, &[SUMMARY, TRAJECTORY, SCENARIO]).is_err());
+        for name in [SUMMARY, TRAJECTORY, SCENARIO] {
+            assert_eq!(
+                fs::read_to_string(d.join(name)).unwrap(),
+                format!("old {name}")
+            );
+            assert!(!out.temporary(&format!("{name}.old")).exists());
+        }
+        assert_eq!(
+            fs::read_to_string(out.temporary(TRAJECTORY)).unwrap(),
+            "new"
+        );
+        // and a full set goes in, the old files gone
+        fs::write(out.temporary(SCENARIO), "new").unwrap();
+        swap_in(&out, &[SUMMARY, TRAJECTORY, SCENARIO]).unwrap();
+        for name in [SUMMARY, TRAJECTORY, SCENARIO] {
+            assert_eq!(fs::read_to_string(d.join(name)).unwrap(), "new");
+            assert!(!out.temporary(name).exists());
+            assert!(!out.temporary(&format!("{name}.old")).exists());
+        }
+        drop(out);
+        let _ = fs::remove_dir_all(&d);
+    }
 }

@@ -22,6 +22,9 @@ pub fn run(
         ));
     }
     let dir = out_dir(out, &format!("{}-compare", folder_name(&sc.name)));
+    if report {
+        tsfuzzy_lab::compare::precheck_reports(&sc, &dir)?;
+    }
     let tsfuzzy_lab::compare::Compared {
         rows,
         dir: mut folder,

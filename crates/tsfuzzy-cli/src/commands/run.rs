@@ -96,6 +96,11 @@ pub fn run(a: RunArgs<'_>) -> Result<Done, Failure> {
     // the folder is locked and checked before the run starts: files that
     // an earlier run did not write are never replaced, and its files only
     // with --force
+    // and so is the figures folder: a refusal there comes now, not after
+    // the run has replaced an earlier one
+    if a.plot {
+        tsfuzzy_lab::precheck_plot(&dir.join("figures"))?;
+    }
     let opts = tsfuzzy_lab::RunDirOptions {
         force: a.force,
         input: a.scenario.map(Path::to_path_buf),

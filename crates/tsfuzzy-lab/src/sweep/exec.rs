@@ -398,13 +398,29 @@ pub(crate) const SWEEP_FILES: [&str; 4] = ["sweep.csv", "sweep.json", "sweep.par
 /// existed (its `sweep.json` reads back as a sweep's) as the sweep's.
 pub(crate) fn lock_sweep_dir(dir: &Path) -> Result<OutDir, Error> {
     let mut out = OutDir::lock(dir)?;
-    if out.written_by("sweep.json").is_none()
-        && fs::read_to_string(dir.join("sweep.json"))
-            .ok()
-            .is_some_and(|t| serde_json::from_str::<Manifest>(&t).is_ok())
-    {
+    let earlier = fs::read_to_string(dir.join("sweep.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Manifest>(&t).ok());
+    if let Some(m) = earlier.filter(|_| out.written_by("sweep.json").is_none()) {
         out.adopt("sweep.json", "sweep");
-        out.adopt("sweep.csv", "sweep");
+        // only a sweep.csv whose header is that sweep's (`run`, its axes,
+        // ..., `error`): another tool's table beside a copied sweep.json
+        // stays the user's
+        let head = fs::File::open(dir.join("sweep.csv")).ok().and_then(|f| {
+            std::io::BufRead::lines(std::io::BufReader::new(f))
+                .next()?
+                .ok()
+        });
+        let ours = head.is_some_and(|h| {
+            let fields: Vec<&str> = h.split(',').collect();
+            fields.first() == Some(&"run")
+                && fields.last() == Some(&"error")
+                && fields.len() > m.axes.len() + 2
+                && fields[1..=m.axes.len()].iter().eq(m.axes.iter())
+        });
+        if ours {
+            out.adopt("sweep.csv", "sweep");
+        }
         // only a `runs/` of run folders, and a Parquet file
         let runs_ok = fs::read_dir(dir.join("runs")).is_ok_and(|it| {
             it.flatten().all(|e| {
@@ -448,6 +464,19 @@ pub fn run_sweep(
     // held until the sweep returns: a second sweep (or a resume of this
     // one) into the folder stops at once
     let mut out = lock_sweep_dir(dir)?;
+    // a base inside the runs/ this sweep writes would be rewritten (keep
+    // = "all") or deleted with it (--force)
+    if let (Some(base), Ok(runs)) = (&sweep.base_path, fs::canonicalize(dir.join("runs"))) {
+        if fs::canonicalize(base).is_ok_and(|b| b.starts_with(&runs)) {
+            return Err(Error::Exists {
+                path: base.display().to_string(),
+                why: format!(
+                    "is the sweep's base scenario, inside {}, which the sweep writes; it is left as it is: copy it out of that folder and name the copy in base",
+                    dir.join("runs").display()
+                ),
+            });
+        }
+    }
     let n = sweep
         .base
         .get("plant")

@@ -316,6 +316,9 @@ pub struct Sweep {
     pub total: u64,
     /// A fingerprint of the sweep and its base, to match shards and resumes.
     pub fingerprint: String,
+    /// The base scenario's file as the sweep file names it (resolved
+    /// against the sweep file's folder); `None` for the paper scenario.
+    pub base_path: Option<std::path::PathBuf>,
 }
 
 /// FNV-1a (64-bit) of `text`: the sweep's fingerprint, and the checksum
@@ -466,8 +469,10 @@ impl Sweep {
                 base_text
             ))
         );
+        let base_path = spec.base.as_ref().map(|b| dir.join(b));
         Ok(Sweep {
             spec,
+            base_path,
             base,
             axes,
             integer,
