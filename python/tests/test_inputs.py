@@ -22,8 +22,13 @@ def test_controller_refuses_bad_measurements_and_keeps_its_estimates():
         ([0.1] * 5, "got 5"),
         ([math.nan, 0.0, 0.0, 0.0], r"z\[0\]: must be finite, got NaN"),
         ([0.0, 0.0, math.inf, 0.0], r"z\[2\]: must be finite"),
-        # finite, but it makes u and the estimates overflow
-        ([1e300, 0.0, 0.0, 0.0], "non-finite; the estimates are kept as before it"),
+        # finite, but it makes the estimates (or u) overflow; a finite u is
+        # named in the short number form, not in 300 digits
+        (
+            [1e300, 0.0, 0.0, 0.0],
+            r"the step made (an estimate non-finite \(u was -?[0-9.]+e-?[0-9]+\)|u (-?inf|NaN));"
+            r" the estimates are kept as before it",
+        ),
     ]:
         with pytest.raises(tsfuzzy.TsfuzzyError, match=words):
             c.step(z)

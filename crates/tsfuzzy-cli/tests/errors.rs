@@ -560,3 +560,55 @@ fn a_standard_error_that_cannot_be_written_changes_no_exit_code() {
     }
     assert!(dir.join("m.fis").is_file() && dir.join("c.h").is_file());
 }
+
+#[test]
+fn a_sweep_files_errors_are_the_sweep_files_in_toml_words() {
+    let dir = temp_dir("sweep-words");
+    let run = |body: &str| {
+        std::fs::write(dir.join("s.toml"), body).unwrap();
+        let o = bin()
+            .args(["sweep", "s.toml", "--out", "o", "--quiet"])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{body}");
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    // an axis key that is no scenario key: the suggestion, without the
+    // parser's "in `deadzone`" lines, under the sweep file's name
+    let e = run("[[axis]]\nkey = \"deadzone.bb\"\nvalues = [0.5]\n");
+    assert!(e.contains("invalid sweep file s.toml:"), "{e}");
+    assert!(e.contains("did you mean `br`?"), "{e}");
+    assert!(
+        !e.contains("in `deadzone`") && !e.contains("invalid scenario"),
+        "{e}"
+    );
+    // a scenario given to sweep says so
+    let e = run(&paper());
+    assert!(
+        e.contains("this looks like a scenario, not a sweep file"),
+        "{e}"
+    );
+    // a name cut short gets its suggestion
+    let text = paper().replacen(
+        "[fuzzy]\n",
+        "[fuzzy]\nshapes = [\"gauss\", \"triangle\"]\n",
+        1,
+    );
+    std::fs::write(dir.join("g.toml"), text).unwrap();
+    let o = bin()
+        .args(["check", "g.toml"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let e = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("fuzzy.shapes") && e.contains("did you mean `gaussian`?"),
+        "{e}"
+    );
+}

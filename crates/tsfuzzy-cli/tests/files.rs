@@ -316,6 +316,28 @@ fn merge_never_replaces_a_sweep_or_writes_into_a_shard() {
         std::fs::read_to_string(dir.join("mine/sweep.csv")).unwrap(),
         "x\n1\n"
     );
+    // a folder that is not a shard's is named, exit 2 (it was exit 1, "I/O
+    // error on mine/sweep.json")
+    std::fs::create_dir_all(dir.join("notes")).unwrap();
+    let o = run_in(&dir, &["sweep", "merge", "a", "notes", "--out", "m2"]);
+    assert_eq!(code(&o), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("notes: not a sweep shard's folder (it has no sweep.json)"),
+        "{}",
+        stderr(&o)
+    );
+    // a picture of the user's with a sweep picture's name is refused before
+    // the sweep runs (it was a warning after it, and no pictures)
+    std::fs::create_dir_all(dir.join("pics")).unwrap();
+    std::fs::write(dir.join("pics/sweep-iae_z1.svg"), "mine").unwrap();
+    let o = run_in(&dir, &["sweep", "s.toml", "--out", "pics", "--quiet"]);
+    assert_eq!(code(&o), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("sweep-iae_z1.svg"), "{}", stderr(&o));
+    assert!(!dir.join("pics/sweep.csv").exists());
+    assert_eq!(
+        std::fs::read_to_string(dir.join("pics/sweep-iae_z1.svg")).unwrap(),
+        "mine"
+    );
 }
 
 #[test]

@@ -410,9 +410,18 @@ impl Controller {
         if !(out.u.is_finite() && self.theta.iter().all(|x| x.is_finite())) {
             self.theta.copy_from_slice(keep_theta);
             self.h.copy_from_slice(keep_h);
+            // which one, in the short number form (a finite u of 1e306
+            // printed as 307 digits, under "non-finite")
+            let what = if out.u.is_finite() {
+                format!(
+                    "an estimate non-finite (u was {})",
+                    tsfuzzy::output::readable(out.u)
+                )
+            } else {
+                format!("u {}", out.u)
+            };
             return Err(TsfuzzyError::new_err(format!(
-                "z: the step made u ({}) or an estimate non-finite; the estimates are kept as before it",
-                out.u
+                "z: the step made {what}; the estimates are kept as before it"
             )));
         }
         Ok(out.u)

@@ -305,16 +305,18 @@ pub fn compare(base: &Scenario) -> Result<Vec<(String, String, String)>, Error> 
 /// `dir`.
 pub fn sweep_of(text: &str, dir: &Path) -> Result<tsfuzzy_lab::sweep::Sweep, Error> {
     if looks_like_path(text) {
-        return Ok(tsfuzzy_lab::sweep::Sweep::load(Path::new(text))?);
+        return Ok(tsfuzzy_lab::sweep::Sweep::open(Path::new(text))?);
     }
-    Ok(tsfuzzy_lab::sweep::Sweep::from_toml(text, dir)?)
+    tsfuzzy_lab::sweep::Sweep::from_toml(text, dir)
+        .map_err(|e| tsfuzzy_lab::sweep::sweep_error(None, e).into())
 }
 
 /// A sweep from a TOML tree (what a Python dict converts to); `base` is
 /// relative to `dir`.
 pub fn sweep_of_value(v: &toml::Value, dir: &Path) -> Result<tsfuzzy_lab::sweep::Sweep, Error> {
     let text = toml::to_string(v).map_err(|e| Error::invalid(format!("not a sweep: {e}")))?;
-    Ok(tsfuzzy_lab::sweep::Sweep::from_toml(&text, dir)?)
+    tsfuzzy_lab::sweep::Sweep::from_toml(&text, dir)
+        .map_err(|e| tsfuzzy_lab::sweep::sweep_error(None, e).into())
 }
 
 /// How the Python `sweep` runs: `tsfuzzy sweep`'s `--shard`, `--threads`,

@@ -150,10 +150,13 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 /// The candidate nearest to `word`, if it is near enough to be a typo.
 pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let lw = word.to_lowercase();
+    // a word cut short (`gauss` for `gaussian`) is as near as its edit
+    // distance says, however many letters are missing
+    let cut_short = |c: &str| lw.chars().count() >= 3 && c.to_lowercase().starts_with(&lw);
     candidates
         .into_iter()
         .map(|c| (edit_distance(&lw, &c.to_lowercase()), c))
-        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
+        .filter(|(d, c)| *d <= 2.max(c.len() / 3) || cut_short(c))
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)
 }
@@ -226,6 +229,11 @@ mod tests {
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         assert_eq!(nearest("duraton", ["duration", "step"]), Some("duration"));
         assert_eq!(nearest("zzzzzz", ["duration", "step"]), None);
+        // a name cut short, from three letters on
+        let shapes = ["triangle", "trapezoid", "gaussian", "bell"];
+        assert_eq!(nearest("gauss", shapes), Some("gaussian"));
+        assert_eq!(nearest("Trap", shapes), Some("trapezoid"));
+        assert_eq!(nearest("ga", shapes), None);
         let m = with_suggestion(
             "unknown field `recordevery`, expected one of `duration`, `record_every`",
         );

@@ -37,7 +37,7 @@ pub fn run(a: SweepArgs<'_>) -> Result<Done, Failure> {
     if a.threads == Some(0) {
         return Err(Failure::Invalid("--threads: must be at least 1".into()));
     }
-    let sweep = tsfuzzy_lab::sweep::Sweep::load(file)?;
+    let sweep = tsfuzzy_lab::sweep::Sweep::open(file)?;
     let stem = file
         .file_stem()
         .map_or("sweep".into(), |s| s.to_string_lossy().to_string());
@@ -54,6 +54,9 @@ pub fn run(a: SweepArgs<'_>) -> Result<Done, Failure> {
         resume: a.resume,
         force: a.force,
         threads: a.threads,
+        // an unsharded sweep draws its pictures after it: a user's file of
+        // their names is refused before the sweep writes anything
+        pictures: shard.1 == 1,
         ..Default::default()
     };
     let outcome = tsfuzzy_lab::sweep::run_sweep(&sweep, &dir, opts, &|done, total| {

@@ -33,6 +33,15 @@ pub struct SweepOptions {
     /// (`tsfuzzy::sim::run_batch`) where no run folder is kept; the rows
     /// are the same either way, byte for byte (default: on).
     pub batch: bool,
+    /// The caller draws the sweep's pictures afterwards ([`super::draw_plots`],
+    /// as `tsfuzzy sweep` does): a file of their names that an earlier
+    /// sweep did not draw is refused before the sweep runs, not after it.
+    pub pictures: bool,
+}
+
+/// Whether `name` is one of a sweep's pictures (`sweep-iae_z1.svg`).
+fn is_picture(name: &str) -> bool {
+    name.starts_with("sweep-") && (name.ends_with(".svg") || name.ends_with(".png"))
 }
 
 impl Default for SweepOptions {
@@ -44,6 +53,7 @@ impl Default for SweepOptions {
             threads: None,
             chunk: 256,
             batch: true,
+            pictures: false,
         }
     }
 }
@@ -439,8 +449,25 @@ pub(crate) fn lock_sweep_dir(dir: &Path) -> Result<OutDir, Error> {
         if parquet {
             out.adopt("sweep.parquet", "sweep");
         }
+        // and the pictures it drew
+        for name in pictures_in(dir) {
+            out.adopt(&name, "sweep");
+        }
     }
     Ok(out)
+}
+
+/// The names of the sweep pictures in `dir`.
+fn pictures_in(dir: &Path) -> Vec<String> {
+    fs::read_dir(dir).map_or_else(
+        |_| Vec::new(),
+        |it| {
+            it.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| is_picture(n))
+                .collect()
+        },
+    )
 }
 
 /// Runs `sweep` into `dir`: `sweep.csv` (one row per run of the shard, in
@@ -464,6 +491,9 @@ pub fn run_sweep(
     // held until the sweep returns: a second sweep (or a resume of this
     // one) into the folder stops at once
     let mut out = lock_sweep_dir(dir)?;
+    if opts.pictures {
+        out.claim(&pictures_in(dir), "sweep", Replace::Own)?;
+    }
     // a base inside the runs/ this sweep writes would be rewritten (keep
     // = "all") or deleted with it (--force)
     if let (Some(base), Ok(runs)) = (&sweep.base_path, fs::canonicalize(dir.join("runs"))) {

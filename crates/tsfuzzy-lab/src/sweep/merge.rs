@@ -103,6 +103,14 @@ fn check_shards(dirs: &[PathBuf]) -> Result<Vec<Manifest>, Error> {
     let mut manifests: Vec<Manifest> = Vec::new();
     for d in dirs {
         let p = d.join("sweep.json");
+        // a folder that is not a sweep's is the user's input (exit 2),
+        // not a file that failed
+        if d.is_dir() && !p.exists() {
+            return Err(invalid(format!(
+                "{}: not a sweep shard's folder (it has no sweep.json): give the folders that `tsfuzzy sweep FILE --shard K/N --out DIR` wrote",
+                d.display()
+            )));
+        }
         let m: Manifest = fs::read_to_string(&p)
             .map_err(|e| fail(&p, e.to_string()))
             .and_then(|t| serde_json::from_str(&t).map_err(|e| fail(&p, e.to_string())))?;

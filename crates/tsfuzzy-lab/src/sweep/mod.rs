@@ -330,7 +330,60 @@ pub fn fnv1a(text: &str) -> u64 {
     })
 }
 
+/// Scenario sections: a sweep file holding one of them at its top level is
+/// most likely a scenario given to `sweep`.
+const SCENARIO_SECTIONS: [&str; 8] = [
+    "simulation",
+    "plant",
+    "deadzone",
+    "fuzzy",
+    "controller",
+    "estimator",
+    "reference",
+    "description",
+];
+
+/// A sweep file's error as the user's input about that file (exit 2 in
+/// the CLI): "invalid sweep file F:" over its issues (the base scenario's
+/// own keys say `base:`), not "invalid scenario:"; a file that cannot be
+/// read stays an I/O error (exit 1), a base that cannot be read a
+/// scenario's. `file` is `None` for sweep text given directly.
+pub fn sweep_error(file: Option<&Path>, e: ScenarioError) -> crate::Error {
+    let issues = match e {
+        ScenarioError::Parse { issues } | ScenarioError::Invalid { issues } => issues,
+        ScenarioError::Read { path, source } => {
+            return match file.filter(|f| Path::new(&path) == *f) {
+                Some(f) => crate::Error::io(f, source),
+                None => ScenarioError::Read { path, source }.into(),
+            }
+        }
+        other => return other.into(),
+    };
+    let mut message = match file {
+        Some(f) => format!("invalid sweep file {}:", f.display()),
+        None => "invalid sweep:".to_string(),
+    };
+    for i in &issues {
+        message.push_str("\n  - ");
+        message.push_str(&i.to_string().replace('\n', "\n    "));
+    }
+    let scenario_like = issues.iter().any(|i| {
+        SCENARIO_SECTIONS.contains(&i.key.as_str()) && i.message.starts_with("unknown field")
+    });
+    if scenario_like {
+        message.push_str(
+            "\n  this looks like a scenario, not a sweep file: run it with `tsfuzzy run FILE`, or sweep it with a sweep file whose `base` names it (docs/sweeps.md)",
+        );
+    }
+    crate::Error::Sweep { message }
+}
+
 impl Sweep {
+    /// [`Sweep::load`] with its error as [`sweep_error`] words it.
+    pub fn open(path: &Path) -> Result<Sweep, crate::Error> {
+        Sweep::load(path).map_err(|e| sweep_error(Some(path), e))
+    }
+
     /// Reads a sweep file (its `base` relative to the file).
     pub fn load(path: &Path) -> Result<Sweep, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Read {
@@ -558,7 +611,7 @@ pub fn scenario_from_value(v: Value) -> Result<Scenario, ScenarioError> {
         ScenarioError::Parse {
             issues: vec![Issue::new(
                 if p == "." { "" } else { &p },
-                &tsfuzzy::error::with_suggestion(&e.inner().to_string()),
+                &tsfuzzy::error::with_suggestion(e.inner().message()),
             )],
         }
     })

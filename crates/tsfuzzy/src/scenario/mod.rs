@@ -599,7 +599,7 @@ impl Scenario {
             ScenarioError::Parse {
                 issues: vec![Issue::new(
                     if p == "." { "" } else { &p },
-                    &crate::error::with_suggestion(&e.inner().to_string()),
+                    &crate::error::with_suggestion(e.inner().message()),
                 )],
             }
         })
