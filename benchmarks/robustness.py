@@ -7,7 +7,8 @@ For each world (model error only; + a heavier link from t = 5 s; + a sine
 load; + noise on z1) and each true stiffness k in 20..80 (the design's
 nominal k stays 40), it runs `tsfuzzy compare` on scenarios/robust-joint.toml
 with the world's keys switched on or off, and prints one markdown table per
-world and metric: the eight variants down, the true k across.
+world and metric: the ten variants of `tsfuzzy compare` down, the true k
+across.
 """
 import csv
 import os
