@@ -286,6 +286,9 @@ fn every_extension_agrees_with_an_implementation_written_from_the_spec() {
         r.extend(h.join().unwrap());
         r
     });
+    for (n, (d, _)) in &results {
+        eprintln!("{n:<40} {d:.1e}");
+    }
     let bad: Vec<String> = results
         .iter()
         .filter(|(_, (d, _))| !(*d <= 1e-9))
