@@ -204,6 +204,12 @@ const CASES: &[(&str, &str, &str, &str)] = &[
         "integer multiple",
     ),
     (
+        "control = \"continuous\"",
+        "control = \"sampled\"\nsample_period = 1e300",
+        "simulation.sample_period",
+        "the controller would sample only at t = 0",
+    ),
+    (
         "record_every = 10",
         "record_every = 0",
         "simulation.record_every",

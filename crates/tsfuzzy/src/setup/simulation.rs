@@ -68,7 +68,17 @@ pub(super) fn check(sc: &Scenario, c: &mut Checker) -> Timing {
             Some(tp) => {
                 if c.positive("simulation.sample_period", tp) && step_ok {
                     let k = (tp / sim.step).round();
-                    if k < 1.0 || ((tp / sim.step) - k).abs() > 1e-9 * k {
+                    if dur_ok && tp > sim.duration {
+                        // the controller would sample once, at t = 0, and
+                        // hold that command for the whole run
+                        c.bad(
+                            "simulation.sample_period",
+                            format!(
+                                "must be <= simulation.duration ({}), got {tp}: the controller would sample only at t = 0",
+                                sim.duration
+                            ),
+                        );
+                    } else if k < 1.0 || ((tp / sim.step) - k).abs() > 1e-9 * k {
                         c.bad(
                             "simulation.sample_period",
                             format!(
