@@ -252,6 +252,21 @@ fn sweep_force_deletes_only_what_a_sweep_wrote() {
         std::fs::read_to_string(dir.join("sw/runs/000000/notes.txt")).unwrap(),
         "mine"
     );
+    // a folder of the user's inside the sweep's runs/ gets nothing of
+    // tsfuzzy's when a --force sweep clears runs/ (it got a lock file and
+    // an empty manifest)
+    std::fs::create_dir_all(dir.join("sw/runs/mine")).unwrap();
+    std::fs::write(dir.join("sw/runs/mine/notes.txt"), "mine").unwrap();
+    let again = run_in(
+        &dir,
+        &["sweep", "s.toml", "--out", "sw", "--quiet", "--force"],
+    );
+    assert!(again.status.success(), "{}", stderr(&again));
+    let names: Vec<String> = std::fs::read_dir(dir.join("sw/runs/mine"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["notes.txt"]);
 }
 
 #[test]

@@ -175,6 +175,9 @@ impl OutDir {
 
     /// Forgets `names` (after the command removed them).
     pub fn forget<S: AsRef<str>>(&mut self, names: &[S]) -> Result<(), Error> {
+        if names.is_empty() {
+            return Ok(());
+        }
         for n in names {
             self.manifest.written.remove(n.as_ref());
         }
@@ -371,6 +374,11 @@ fn remove_stale_partials(dir: &Path) {
 pub fn remove_written(dir: &Path, command: &str) -> Result<bool, Error> {
     if !dir.is_dir() {
         return Ok(true);
+    }
+    // a folder without a manifest holds nothing tsfuzzy wrote: it is not
+    // even locked (that would leave a lock file in a user's folder)
+    if fs::symlink_metadata(dir.join(MANIFEST)).is_err() {
+        return Ok(false);
     }
     let out = OutDir::lock(dir)?;
     let mine: Vec<String> = out
