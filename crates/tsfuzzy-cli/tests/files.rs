@@ -695,3 +695,70 @@ fn run_force_removes_the_figures_and_report_of_the_run_it_replaces() {
         "mine"
     );
 }
+
+#[test]
+fn a_compare_force_that_fails_midway_leaves_no_table_of_runs_that_are_gone() {
+    let dir = temp_dir("compare-midway");
+    let short = paper().replace("duration = 10.0", "duration = 0.2");
+    std::fs::write(dir.join("short.toml"), short).unwrap();
+    let long = paper()
+        .replace("duration = 10.0", "duration = 400.0")
+        .replace("record_every = 10", "record_every = 100000");
+    std::fs::write(dir.join("long.toml"), long).unwrap();
+    assert!(run_in(&dir, &["compare", "short.toml", "--out", "c"])
+        .status
+        .success());
+    let table = std::fs::read_to_string(dir.join("c/compare.csv")).unwrap();
+    // a folder put where a variant's summary.json goes, while the variants
+    // run: that variant's commit fails
+    let midway = |variant: &str| {
+        let child = bin()
+            .args(["compare", "long.toml", "--out", "c", "--force"])
+            .current_dir(&dir)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        wait_for(&dir.join(format!(
+            "c/{variant}/.trajectory.csv.{}.partial",
+            child.id()
+        )));
+        let target = dir.join(format!("c/{variant}/summary.json"));
+        std::fs::remove_file(&target).unwrap();
+        std::fs::create_dir(&target).unwrap();
+        let out = child.wait_with_output().unwrap();
+        std::fs::remove_dir(&target).unwrap();
+        out
+    };
+    // the first variant: nothing was replaced, and the table is back
+    let out = midway("adaptive");
+    assert_eq!(code(&out), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("is not a plain file"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("c/compare.csv")).unwrap(),
+        table
+    );
+    // a later one: the first variants hold new runs, so the old table goes
+    // and the message says which
+    let out = midway("fixed-model");
+    assert_eq!(code(&out), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("unfinished comparison: adaptive holds the new runs"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.join("c/compare.csv").exists());
+    let names: Vec<String> = std::fs::read_dir(dir.join("c"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".partial"))
+        .collect();
+    assert!(names.is_empty(), "{names:?}");
+    // and the next comparison writes over it as its own
+    let o = run_in(&dir, &["compare", "short.toml", "--out", "c", "--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -107,12 +107,12 @@ impl RunDir {
     }
 
     /// Writes the summary and the scenario, then puts all three files in
-    /// place as one change ([`swap_in`]): the earlier run's files are
+    /// place as one change (`swap_in`): the earlier run's files are
     /// moved aside first and come back if any step fails, so a failure
     /// leaves the earlier run whole and a crash midway never pairs a new
     /// trajectory with an old summary (the summary goes aside first and
     /// comes in last). Once the new run is in, what `plot` and `report`
-    /// drew from the run it replaced goes ([`remove_derived`]).
+    /// drew from the run it replaced goes (`remove_derived`).
     pub fn commit(mut self, summary: &Summary, scenario_toml: &str) -> Result<(), Error> {
         let result = self.commit_files(summary, scenario_toml);
         if result.is_err() {
