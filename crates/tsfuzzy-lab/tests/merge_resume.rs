@@ -181,3 +181,26 @@ fn resume_keeps_a_quoted_newline_and_reruns_an_overwritten_row() {
     assert_eq!(out.ran, 1);
     assert_eq!(read(&p), text);
 }
+
+/// A `--force` sweep that cannot write its `sweep.json` (here a folder
+/// holds the temporary name it writes through) leaves the earlier sweep
+/// whole: it cut `sweep.csv` to its header first, beside a `sweep.json`
+/// that still said complete.
+#[test]
+fn a_force_that_cannot_mark_the_sweep_unfinished_changes_nothing() {
+    let dir = temp("force-fails");
+    let sweep = sweep_in(&dir, SIX);
+    let out = dir.join("out");
+    go(&sweep, &out, (0, 1));
+    let (csv, json) = (read(&out.join("sweep.csv")), read(&out.join("sweep.json")));
+    let blocker = out.join(format!(".sweep.json.{}.partial", std::process::id()));
+    std::fs::create_dir(&blocker).unwrap();
+    let opts = SweepOptions {
+        force: true,
+        ..Default::default()
+    };
+    assert!(run_sweep(&sweep, &out, opts, &|_, _| {}).is_err());
+    assert_eq!(read(&out.join("sweep.csv")), csv);
+    assert_eq!(read(&out.join("sweep.json")), json);
+    std::fs::remove_dir(&blocker).unwrap();
+}

@@ -470,6 +470,18 @@ fn pictures_in(dir: &Path) -> Vec<String> {
     )
 }
 
+/// Writes `sweep.json` (at `path`, in `out`) through a temporary name.
+fn write_manifest(out: &OutDir, path: &Path, m: &Manifest) -> Result<(), Error> {
+    let tmp = out.temporary("sweep.json");
+    let text = serde_json::to_string_pretty(m).unwrap_or_default() + "\n";
+    fs::write(&tmp, text)
+        .and_then(|_| fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = fs::remove_file(&tmp);
+            Error::io(path, e)
+        })
+}
+
 /// Runs `sweep` into `dir`: `sweep.csv` (one row per run of the shard, in
 /// index order), `sweep.json`, and run folders as `keep` says. `progress`
 /// is called with the number of the shard's rows done so far.
@@ -594,6 +606,11 @@ pub fn run_sweep(
             });
         }
         out.claim(&SWEEP_FILES, "sweep", replace)?;
+        // the earlier sweep is marked unfinished before any of its files
+        // goes: a failure past this point never leaves a sweep.json that
+        // says complete beside a sweep.csv cut to its header
+        out.record("sweep", &["sweep.csv", "sweep.json"])?;
+        write_manifest(&out, &manifest_path, &manifest)?;
         if out.written_by("sweep.parquet") == Some("sweep") {
             let p = dir.join("sweep.parquet");
             match fs::remove_file(&p) {
@@ -604,21 +621,13 @@ pub fn run_sweep(
         if out.written_by("runs") == Some("sweep") && remove_runs(&dir.join("runs"))? {
             out.forget(&["runs"])?;
         }
-        out.record("sweep", &["sweep.csv", "sweep.json"])?;
         // through a temporary name: never written through a link
         out.write("sweep.csv", format!("{head}\n").as_bytes())?;
     }
     if sweep.spec.keep != Keep::None {
         out.record("sweep", &["runs"])?;
     }
-    let write_manifest = |m: &Manifest| -> Result<(), Error> {
-        let tmp = out.temporary("sweep.json");
-        let text = serde_json::to_string_pretty(m).unwrap_or_default() + "\n";
-        fs::write(&tmp, text)
-            .and_then(|_| fs::rename(&tmp, &manifest_path))
-            .map_err(io(&manifest_path))
-    };
-    write_manifest(&manifest)?;
+    write_manifest(&out, &manifest_path, &manifest)?;
     let first = match start_after {
         None => k,
         Some(l) => l + n_shards,
@@ -675,7 +684,7 @@ pub fn run_sweep(
     }
     file.sync_all().map_err(io(&csv))?;
     manifest.complete = true;
-    write_manifest(&manifest)?;
+    write_manifest(&out, &manifest_path, &manifest)?;
     if cfg!(feature = "parquet") {
         out.record("sweep", &["sweep.parquet"])?;
     }
