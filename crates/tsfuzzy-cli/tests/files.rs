@@ -267,6 +267,31 @@ fn sweep_force_deletes_only_what_a_sweep_wrote() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names, ["notes.txt"]);
+    // a run folder a killed sweep left (its lock and a .partial, no
+    // manifest yet) is cleared by the next --force, the user's stays
+    std::fs::create_dir_all(dir.join("sw/runs/000005")).unwrap();
+    std::fs::write(dir.join("sw/runs/000005/.tsfuzzy.lock"), "4242").unwrap();
+    std::fs::write(
+        dir.join("sw/runs/000005/.trajectory.csv.4242.partial"),
+        "t\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("none.toml"),
+        std::fs::read_to_string(dir.join("s.toml"))
+            .unwrap()
+            .replace("keep = \"all\"", "keep = \"none\""),
+    )
+    .unwrap();
+    let again = run_in(
+        &dir,
+        &["sweep", "none.toml", "--out", "sw", "--quiet", "--force"],
+    );
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(!dir.join("sw/runs/000005").exists());
+    // (000000 holds a note of the user's, so it stays with only that)
+    assert!(!dir.join("sw/runs/000001").exists());
+    assert!(dir.join("sw/runs/mine/notes.txt").exists());
 }
 
 #[test]

@@ -58,9 +58,11 @@ pub fn plot_run_view(run_dir: &Path, out: &Path, view: plot::View) -> Result<Vec
 }
 
 /// Asked before `run --plot` runs: refuses at once what drawing into
-/// `out` would refuse after the run (a figure there that `plot` did not
-/// draw, a file named like the folder), so that a refusal never comes
-/// after the run has replaced an earlier one.
+/// `out` could refuse after the run, so that a refusal never comes after
+/// the run has replaced an earlier one. Which figures a run has depends on
+/// its numbers (the `-detail` ones), so every `.svg` and `.png` there that
+/// `plot` did not draw is refused, a stricter rule than [`plot_run`]'s,
+/// and so is a file named like the folder.
 pub fn precheck_plot(out: &Path) -> Result<(), Error> {
     outdir::precheck(out, "plot", |n| n.ends_with(".svg") || n.ends_with(".png"))
 }

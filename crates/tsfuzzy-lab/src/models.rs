@@ -277,7 +277,11 @@ pub fn identify_file(
     // two `z1` columns was meant cannot be guessed
     let mut used: Vec<String> = (1..=n).map(|j| format!("z{j}")).collect();
     used.extend(u_column.split('+').map(|c| c.trim().to_string()));
-    used.extend(["dzn".into(), "t".into()]);
+    // t only where it is read: to differentiate z_n when there is no dzn
+    used.push("dzn".into());
+    if col("dzn").is_none() {
+        used.push("t".into());
+    }
     for name in &used {
         let at: Vec<usize> = (0..header.len())
             .filter(|&c| header[c].trim() == name)

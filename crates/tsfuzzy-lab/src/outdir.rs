@@ -375,9 +375,13 @@ pub fn remove_written(dir: &Path, command: &str) -> Result<bool, Error> {
     if !dir.is_dir() {
         return Ok(true);
     }
-    // a folder without a manifest holds nothing tsfuzzy wrote: it is not
-    // even locked (that would leave a lock file in a user's folder)
-    if fs::symlink_metadata(dir.join(MANIFEST)).is_err() {
+    // a folder with neither a manifest nor a lock holds nothing tsfuzzy
+    // wrote: it is not even locked (that would leave a lock file in a
+    // user's folder); one a killed writer left (a lock and its .partial
+    // files, no manifest yet) is cleared as before
+    if fs::symlink_metadata(dir.join(MANIFEST)).is_err()
+        && fs::symlink_metadata(dir.join(LOCK)).is_err()
+    {
         return Ok(false);
     }
     let out = OutDir::lock(dir)?;

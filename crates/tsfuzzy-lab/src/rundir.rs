@@ -66,6 +66,7 @@ impl RunDir {
     /// earlier run are replaced.
     pub fn create_with(dir: &Path, opts: &RunDirOptions) -> Result<RunDir, Error> {
         let mut out = OutDir::lock(dir)?;
+        recover_swap(dir);
         if let Some(input) = &opts.input {
             let target = dir.join(SCENARIO);
             if crate::outdir::same_file(input, &target) {
@@ -170,21 +171,30 @@ fn plain_files(dir: &Path) -> Result<(), Error> {
     Ok(())
 }
 
+/// Where `swap_in` keeps the earlier `name` while the new one goes in:
+/// `.NAME.PID.aside`, a name the next writer's clean-up of `.partial`
+/// files leaves alone, so that [`recover_swap`] can put it back after a
+/// kill midway.
+fn aside(out: &OutDir, name: &str) -> PathBuf {
+    out.path()
+        .join(format!(".{name}.{}.aside", std::process::id()))
+}
+
 /// Renames each of `names` from its temporary name into place as one
-/// change: the files there go aside first (`.NAME.old.PID.partial`), in
-/// the order given, then the new ones come in, in reverse order; if any
-/// rename fails, the new files go back out and the old ones back in, and
-/// the error is returned. Only then are the old files removed.
+/// change: the files there go aside first ([`aside`]), in the order
+/// given, then the new ones come in, in reverse order (the first name,
+/// `summary.json`, last); if any rename fails, the new files go back out
+/// and the old ones back in, and the error is returned. Only then are the
+/// old files removed.
 fn swap_in(out: &OutDir, names: &[&str]) -> Result<(), Error> {
     let dir = out.path();
-    let aside = |name: &str| out.temporary(&format!("{name}.old"));
     let mut moved: Vec<&str> = Vec::new();
     let mut placed: Vec<&str> = Vec::new();
     let result = (|| -> Result<(), Error> {
         for &name in names {
             let to = dir.join(name);
             if fs::symlink_metadata(&to).is_ok() {
-                fs::rename(&to, aside(name)).map_err(io_err(&to))?;
+                fs::rename(&to, aside(out, name)).map_err(io_err(&to))?;
                 moved.push(name);
             }
         }
@@ -198,7 +208,7 @@ fn swap_in(out: &OutDir, names: &[&str]) -> Result<(), Error> {
     match result {
         Ok(()) => {
             for name in moved {
-                let _ = fs::remove_file(aside(name));
+                let _ = fs::remove_file(aside(out, name));
             }
             Ok(())
         }
@@ -207,10 +217,43 @@ fn swap_in(out: &OutDir, names: &[&str]) -> Result<(), Error> {
                 let _ = fs::rename(dir.join(name), out.temporary(name));
             }
             for name in moved {
-                let _ = fs::rename(aside(name), dir.join(name));
+                let _ = fs::rename(aside(out, name), dir.join(name));
             }
             Err(e)
         }
+    }
+}
+
+/// After a writer was killed inside [`swap_in`]: with its new
+/// `summary.json` in place (it comes in last) the swap was done and the
+/// earlier files set aside go; without it, they come back, over whatever
+/// new file got in, so the folder holds the earlier run whole. The caller
+/// holds the folder's lock, so no swap is under way.
+fn recover_swap(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    let set_aside: Vec<(&str, PathBuf)> = entries
+        .flatten()
+        .filter_map(|e| {
+            let file = e.file_name();
+            let file = file.to_str()?;
+            let inner = file.strip_prefix('.')?.strip_suffix(".aside")?;
+            let (name, pid) = inner.rsplit_once('.')?;
+            let ours = [TRAJECTORY, SCENARIO, SUMMARY]
+                .into_iter()
+                .find(|n| *n == name)?;
+            (!pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()) && e.path().is_file())
+                .then(|| (ours, e.path()))
+        })
+        .collect();
+    let finished = dir.join(SUMMARY).is_file();
+    for (name, path) in set_aside {
+        let _ = if finished {
+            fs::remove_file(&path)
+        } else {
+            fs::rename(&path, dir.join(name))
+        };
     }
 }
 
@@ -287,33 +330,49 @@ mod tests {
         let d = std::env::temp_dir().join(format!("tsfuzzy-swap-{}", std::process::id()));
         let _ = fs::remove_dir_all(&d);
         let out = OutDir::lock(&d).unwrap();
+        let old = |name: &str| format!("old {name}");
         for name in [SUMMARY, TRAJECTORY, SCENARIO] {
-            fs::write(d.join(name), format!("old {name}")).unwrap();
+            fs::write(d.join(name), old(name)).unwrap();
         }
-        // the new scenario's temporary is missing: its rename fails after
-        // the new trajectory is already in place
-        fs::write(out.temporary(SUMMARY), "new").unwrap();
+        // the new summary's temporary is missing: its rename, the last,
+        // fails after the new scenario and trajectory are in place
+        fs::write(out.temporary(SCENARIO), "new").unwrap();
         fs::write(out.temporary(TRAJECTORY), "new").unwrap();
         assert!(swap_in(&out, &[SUMMARY, TRAJECTORY, SCENARIO]).is_err());
         for name in [SUMMARY, TRAJECTORY, SCENARIO] {
-            assert_eq!(
-                fs::read_to_string(d.join(name)).unwrap(),
-                format!("old {name}")
-            );
-            assert!(!out.temporary(&format!("{name}.old")).exists());
+            assert_eq!(fs::read_to_string(d.join(name)).unwrap(), old(name));
+            assert!(!aside(&out, name).exists());
         }
-        assert_eq!(
-            fs::read_to_string(out.temporary(TRAJECTORY)).unwrap(),
-            "new"
-        );
+        // the new files that got in went back to their temporary names
+        for name in [TRAJECTORY, SCENARIO] {
+            assert_eq!(fs::read_to_string(out.temporary(name)).unwrap(), "new");
+        }
         // and a full set goes in, the old files gone
-        fs::write(out.temporary(SCENARIO), "new").unwrap();
+        fs::write(out.temporary(SUMMARY), "new").unwrap();
         swap_in(&out, &[SUMMARY, TRAJECTORY, SCENARIO]).unwrap();
         for name in [SUMMARY, TRAJECTORY, SCENARIO] {
             assert_eq!(fs::read_to_string(d.join(name)).unwrap(), "new");
             assert!(!out.temporary(name).exists());
-            assert!(!out.temporary(&format!("{name}.old")).exists());
+            assert!(!aside(&out, name).exists());
         }
+        // a writer killed midway: before its summary came in, the earlier
+        // files come back whole; after it, the ones set aside go
+        for name in [SUMMARY, TRAJECTORY, SCENARIO] {
+            fs::write(aside(&out, name), old(name)).unwrap();
+        }
+        fs::remove_file(d.join(SUMMARY)).unwrap();
+        recover_swap(&d);
+        for name in [SUMMARY, TRAJECTORY, SCENARIO] {
+            assert_eq!(fs::read_to_string(d.join(name)).unwrap(), old(name));
+            assert!(!aside(&out, name).exists());
+        }
+        fs::write(aside(&out, TRAJECTORY), "older").unwrap();
+        recover_swap(&d);
+        assert!(!aside(&out, TRAJECTORY).exists());
+        assert_eq!(
+            fs::read_to_string(d.join(TRAJECTORY)).unwrap(),
+            old(TRAJECTORY)
+        );
         drop(out);
         let _ = fs::remove_dir_all(&d);
     }

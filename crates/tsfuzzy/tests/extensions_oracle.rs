@@ -291,7 +291,7 @@ fn every_extension_agrees_with_an_implementation_written_from_the_spec() {
     }
     let bad: Vec<String> = results
         .iter()
-        .filter(|(_, (d, _))| !(*d <= 1e-9))
+        .filter(|(_, (d, _))| d.is_nan() || *d > 1e-9)
         .map(|(n, (d, first))| format!("{n}: {d:e} (first: {first})"))
         .collect();
     assert!(bad.is_empty(), "disagreements:\n{}", bad.join("\n"));

@@ -168,13 +168,22 @@ pub fn run_compare(
     // are partly gone
     let table = dir.join("compare.csv");
     let aside = out.temporary("compare.csv.old");
-    let had_table = table.is_file() && std::fs::rename(&table, &aside).is_ok();
+    let had_table = table.is_file();
+    if had_table {
+        if let Err(e) = std::fs::rename(&table, &aside) {
+            dirs.into_iter().for_each(RunDir::abandon);
+            return Err(Error::io(&table, e));
+        }
+    }
     let mut pending = dirs.into_iter().zip(done).zip(variants);
     while let Some(((d, (summary, toml)), (name, scenario))) = pending.next() {
         if let Err(e) = d.commit(&summary, &toml) {
             pending.for_each(|((d, _), _)| d.abandon());
-            if had_table && rows.is_empty() {
-                let _ = std::fs::rename(&aside, &table);
+            if rows.is_empty() {
+                // nothing changed: the table (if any) comes back
+                if had_table {
+                    let _ = std::fs::rename(&aside, &table);
+                }
                 return Err(e);
             }
             let _ = std::fs::remove_file(&aside);

@@ -607,10 +607,16 @@ pub fn run_sweep(
         }
         out.claim(&SWEEP_FILES, "sweep", replace)?;
         // the earlier sweep is marked unfinished before any of its files
-        // goes: a failure past this point never leaves a sweep.json that
-        // says complete beside a sweep.csv cut to its header
+        // goes, with a fingerprint no sweep has: a failure past this point
+        // never leaves a sweep.json that says complete beside a sweep.csv
+        // cut to its header, nor one that a --resume of the new sweep
+        // would take for its own beside the old rows
         out.record("sweep", &["sweep.csv", "sweep.json"])?;
-        write_manifest(&out, &manifest_path, &manifest)?;
+        let replacing = Manifest {
+            fingerprint: "(being replaced)".into(),
+            ..manifest.clone()
+        };
+        write_manifest(&out, &manifest_path, &replacing)?;
         if out.written_by("sweep.parquet") == Some("sweep") {
             let p = dir.join("sweep.parquet");
             match fs::remove_file(&p) {
