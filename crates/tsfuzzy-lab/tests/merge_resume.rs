@@ -204,3 +204,36 @@ fn a_force_that_cannot_mark_the_sweep_unfinished_changes_nothing() {
     assert_eq!(read(&out.join("sweep.json")), json);
     std::fs::remove_dir(&blocker).unwrap();
 }
+
+/// A `--force` of a changed sweep that stops after marking the folder
+/// unfinished (a run folder in use) leaves nothing a `--resume` of the
+/// new sweep takes for its own: the old rows beside a sweep.json with the
+/// new sweep's fingerprint were resumed and marked complete.
+#[test]
+fn a_stopped_force_leaves_nothing_the_new_sweep_resumes() {
+    let dir = temp("force-stopped");
+    let out = dir.join("out");
+    let old = sweep_in(&dir, &format!("keep = \"all\"\n{SIX}"));
+    go(&old, &out, (0, 1));
+    let changed = sweep_in(
+        &dir,
+        "keep = \"all\"\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]\n",
+    );
+    let busy = tsfuzzy_lab::outdir::OutDir::lock(&out.join("runs/000002")).unwrap();
+    let force = SweepOptions {
+        force: true,
+        ..Default::default()
+    };
+    let e = run_sweep(&changed, &out, force, &|_, _| {}).unwrap_err();
+    assert!(e.to_string().contains("in use"), "{e}");
+    drop(busy);
+    let resume = SweepOptions {
+        resume: true,
+        ..Default::default()
+    };
+    let e = run_sweep(&changed, &out, resume, &|_, _| {}).unwrap_err();
+    assert!(
+        e.to_string().contains("changed since this sweep started"),
+        "{e}"
+    );
+}
