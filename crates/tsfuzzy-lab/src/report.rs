@@ -77,7 +77,7 @@ pub fn report_html(run: &RunData) -> Result<String, PlotError> {
     let tracking = s.rms_ey.is_some();
     let mut metrics: Vec<&tsfuzzy::MetricDef> = tsfuzzy::METRICS
         .iter()
-        .filter(|m| m.quality && (tracking || !m.tracking))
+        .filter(|m| m.quality && (tracking || !m.tracking) && !(tracking && m.regulation))
         .collect();
     metrics.sort_by_key(|m| !(m.tracking && tracking));
     for m in metrics {

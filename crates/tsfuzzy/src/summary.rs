@@ -77,6 +77,13 @@ pub struct Summary {
     /// The largest `|y - y_d|` of a recorded row, with a reference.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_abs_ey: Option<f64>,
+    /// RMS of `z1` over the recorded rows of the second half of the run,
+    /// without a reference: the regulation error once the start is over,
+    /// what a persistent load or noise leaves (absent in summaries written
+    /// before it, and with a reference, where `rms_ey_last_half` is its
+    /// counterpart).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms_z1_last_half: Option<f64>,
     /// Last row of `P`.
     pub p1: Vec<f64>,
     /// Last row of `A_s`.
@@ -112,6 +119,8 @@ pub struct MetricDef {
     /// Whether it measures tracking (`ey = y - y_d`; absent without a
     /// reference).
     pub tracking: bool,
+    /// Whether it measures regulation only (absent with a reference).
+    pub regulation: bool,
     get: fn(&Summary) -> Option<f64>,
 }
 
@@ -142,6 +151,7 @@ macro_rules! metric {
             quality: $quality,
             integer: false,
             tracking: false,
+            regulation: false,
             get: |$s: &Summary| $get,
         }
     };
@@ -163,6 +173,11 @@ pub const METRICS: &[MetricDef] = &[
         true,
         |s| s.settling_time_z1
     ),
+    MetricDef {
+        regulation: true,
+        ..metric!(rms_z1_last_half, "RMS of z1, second half", true, |s| s
+            .rms_z1_last_half)
+    },
     MetricDef {
         tracking: true,
         ..metric!(iae_ey, "IAE of ey", true, |s| s.iae_ey)

@@ -237,3 +237,43 @@ fn a_start_beyond_the_limit_diverges_at_step_0() {
     assert_eq!(rows.rows.len(), 1);
     assert_eq!(s.diverged_component.as_deref(), Some("a_hat_1_1"));
 }
+
+/// `rms_z1_last_half`: the RMS of `z1` over the recorded rows from half
+/// the run on, computed again from the rows; none with a reference (there
+/// `rms_ey_last_half` is the error), none in a summary written before it.
+#[test]
+fn the_regulation_error_of_the_second_half_is_the_rms_of_its_rows() {
+    let (s, rows) = simulate(&Scenario::paper());
+    let (t, z1) = (rows.column("t").unwrap(), rows.column("z1").unwrap());
+    let late: Vec<f64> = t
+        .iter()
+        .zip(&z1)
+        .filter(|(t, _)| **t >= 5.0)
+        .map(|(_, z)| z * z)
+        .collect();
+    assert_eq!(late.len(), 501);
+    let rms = (late.iter().sum::<f64>() / late.len() as f64).sqrt();
+    let got = s.rms_z1_last_half.expect("a regulation run has it");
+    assert!((got - rms).abs() <= 1e-15 * rms, "{got} vs {rms}");
+    // below the whole run's: the start is where z1 is large
+    assert!(got * got * 10.0 < s.ise_z1, "{got} {}", s.ise_z1);
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/inverted-pendulum.toml"
+    ))
+    .unwrap();
+    let (tracking, _) = simulate(&Scenario::from_toml(&text).unwrap());
+    assert!(tracking.rms_ey_last_half.is_some());
+    assert_eq!(tracking.rms_z1_last_half, None);
+    let json = serde_json::to_string(&s).unwrap();
+    let old = json.replace(
+        &format!(
+            ",\"rms_z1_last_half\":{}",
+            serde_json::to_string(&got).unwrap()
+        ),
+        "",
+    );
+    assert_ne!(old, json);
+    let back: Summary = serde_json::from_str(&old).unwrap();
+    assert_eq!(back.rms_z1_last_half, None);
+}

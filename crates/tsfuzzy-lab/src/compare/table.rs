@@ -71,6 +71,7 @@ pub fn table(rows: &[Row]) -> (Vec<&'static str>, Vec<Vec<String>>) {
             "variant",
             "diverged",
             "final |z|",
+            "RMS z1, 2nd half",
             "max |u|",
             "IAE z1",
             "ISE z1",
@@ -90,7 +91,7 @@ pub fn table(rows: &[Row]) -> (Vec<&'static str>, Vec<Vec<String>>) {
                 "no".into()
             };
             let numbers = if tracking {
-                [
+                vec![
                     opt(s.rms_ey),
                     opt(s.max_abs_ey),
                     opt(s.iae_ey),
@@ -99,8 +100,9 @@ pub fn table(rows: &[Row]) -> (Vec<&'static str>, Vec<Vec<String>>) {
                     r(s.total_variation_u),
                 ]
             } else {
-                [
+                vec![
                     r(s.final_z_norm),
+                    opt(s.rms_z1_last_half),
                     r(s.max_abs_u),
                     r(s.iae_z1),
                     r(s.ise_z1),
