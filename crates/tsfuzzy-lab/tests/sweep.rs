@@ -739,3 +739,42 @@ fn a_sweep_in_lockstep_batches_equals_the_run_by_run_sweep_byte_for_byte() {
     let o = &texts[0].1;
     assert_eq!(o.invalid, 40, "{o:?}");
 }
+
+/// `paired = true`: draw `j` of every grid point is the same (common
+/// random numbers), so two designs meet the same seeds and loads; without
+/// it every run draws its own. A `paired` with nothing drawn is refused.
+#[test]
+fn paired_draws_are_the_same_at_every_grid_point() {
+    let dir = temp("paired");
+    let body = "seed = 5\nsamples = 4\n[[axis]]\nkey = \"estimator.adapt\"\nvalues = [true, false]\n\n[[axis]]\nkey = \"noise.seed\"\nuniform = [0.0, 1e6]\n\n[[axis]]\nkey = \"plant.params.k\"\nuniform = [30.0, 50.0]\n\n[[axis]]\nkey = \"noise.std\"\nvalues = [[1e-3, 0.0, 0.0, 0.0]]\n";
+    let unpaired = sweep_in(&dir, body);
+    let paired = sweep_in(&dir, &format!("paired = true\n{body}"));
+    assert_eq!(paired.total, 8);
+    for j in 0..4 {
+        let (a, b) = (paired.params(j), paired.params(4 + j));
+        assert_eq!(a[0], toml::Value::Boolean(true));
+        assert_eq!(b[0], toml::Value::Boolean(false));
+        assert_eq!(a[1..3], b[1..3], "draw {j}");
+        // the first grid point's draws are the unpaired sweep's
+        assert_eq!(a, unpaired.params(j));
+        assert_ne!(unpaired.params(j)[1..3], unpaired.params(4 + j)[1..3]);
+    }
+    assert_ne!(paired.params(0)[1..3], paired.params(1)[1..3]);
+    // and the runs see them: the same seed in both arms' rows
+    go(&paired, &dir.join("out"), SweepOptions::default());
+    let text = csv(&dir.join("out"));
+    let mut lines = text.lines();
+    let head = split_csv_line(lines.next().unwrap());
+    let col = head.iter().position(|h| h == "noise.seed").unwrap();
+    let rows: Vec<Vec<String>> = lines.map(split_csv_line).collect();
+    assert!(rows.iter().all(|r| r.last().unwrap().is_empty()), "{text}");
+    let seeds: Vec<&String> = rows.iter().map(|r| &r[col]).collect();
+    assert_eq!(seeds[..4], seeds[4..]);
+    assert_ne!(paired.fingerprint, unpaired.fingerprint);
+    assert_refused(
+        &dir,
+        "paired = true\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, 1.0]\n",
+        "paired",
+        "no axis has one",
+    );
+}

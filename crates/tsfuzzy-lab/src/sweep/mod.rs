@@ -8,7 +8,8 @@
 //! distribution (`uniform = [lo, hi]`, `normal = [mean, sd, lo, hi]`,
 //! `log_uniform = [lo, hi]`) drawn `samples` times per grid point. Run `i`
 //! is grid point `i / samples`, draw `i % samples`; its draws come from a
-//! random stream keyed by `(seed, i, axis)` alone.
+//! random stream keyed by `(seed, i, axis)` alone, or with `paired = true`
+//! by `(seed, i % samples, axis)`: the same draws at every grid point.
 
 mod axis;
 mod exec;
@@ -122,6 +123,12 @@ pub struct SweepSpec {
     /// Draws of the distribution axes per grid point (default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub samples: Option<u64>,
+    /// Common random numbers: draw `j` of every grid point takes the same
+    /// values (the stream keyed by `(seed, j, axis)`), so that grid points
+    /// are compared on the same noise seeds and loads (default `false`:
+    /// keyed by the run index, every run its own draws).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub paired: bool,
     /// What to keep besides the rows (default `"none"`).
     #[serde(default)]
     pub keep: Keep,
@@ -482,6 +489,12 @@ impl Sweep {
                 "repeats identical runs: no axis has a distribution",
             ));
         }
+        if spec.paired && !has_draws {
+            issues.push(Issue::new(
+                "paired",
+                "pairs the draws of the distribution axes, and no axis has one",
+            ));
+        }
         if !issues.is_empty() {
             return Err(ScenarioError::Invalid { issues });
         }
@@ -548,11 +561,17 @@ impl Sweep {
                 g /= len;
             }
         }
+        // paired: the draw's index within its grid point, shared by all
+        let stream = if self.spec.paired {
+            i % self.samples
+        } else {
+            i
+        };
         self.axes
             .iter()
             .enumerate()
             .map(|(k, (_, _, a))| {
-                let mut r = SplitMix64::for_draw(self.spec.seed, i, k as u64);
+                let mut r = SplitMix64::for_draw(self.spec.seed, stream, k as u64);
                 let draw = match a {
                     Axis::Values(v) => return v[grid_index[k]].clone(),
                     Axis::Uniform(lo, hi) => r.uniform(*lo, *hi),
