@@ -343,16 +343,19 @@ fn draw_heat_on<DB: DrawingBackend>(
         .axis_desc_style((FAMILY, 16))
         .draw()
         .map_err(err)?;
-    let cells = hm.values.iter().enumerate().map(|(k, v)| {
-        let (ix, iy) = ((k as i32) % nx, (k as i32) / nx);
+    let colour_of = |k: usize, v: f64| {
         let (dr, dg, db) = super::DIVERGED_COLOUR;
-        let color = if hm.diverged.get(k).copied().unwrap_or(false) {
+        if hm.diverged.get(k).copied().unwrap_or(false) {
             RGBColor(dr, dg, db)
-        } else if v.is_finite() && (!hm.log || *v > 0.0) {
-            ramp((coord(*v) - lo) / span)
+        } else if v.is_finite() && (!hm.log || v > 0.0) {
+            ramp((coord(v) - lo) / span)
         } else {
             RGBColor(200, 200, 200)
-        };
+        }
+    };
+    let cells = hm.values.iter().enumerate().map(|(k, v)| {
+        let (ix, iy) = ((k as i32) % nx, (k as i32) / nx);
+        let color = colour_of(k, *v);
         Rectangle::new(
             [
                 (SegmentValue::Exact(ix), SegmentValue::Exact(iy)),
@@ -362,6 +365,34 @@ fn draw_heat_on<DB: DrawingBackend>(
         )
     });
     chart.draw_series(cells).map_err(err)?;
+    // how many of a cell's runs diverged, where some did (a grid too fine
+    // for a word a cell gets none; the legend still says what they mean)
+    let marked = hm.marks.iter().any(|m| !m.is_empty());
+    if marked && nx * ny <= 144 {
+        use plotters::style::text_anchor::{HPos, Pos, VPos};
+        let words = hm
+            .marks
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| !m.is_empty())
+            .map(|(k, m)| {
+                let (ix, iy) = ((k as i32) % nx, (k as i32) / nx);
+                // white on a dark cell, black on a light one
+                let v = hm.values.get(k).copied().unwrap_or(f64::NAN);
+                let RGBColor(r, g, b) = colour_of(k, v);
+                let light =
+                    0.299 * f64::from(r) + 0.587 * f64::from(g) + 0.114 * f64::from(b) > 140.0;
+                let style = TextStyle::from((FAMILY, 15).into_font())
+                    .pos(Pos::new(HPos::Center, VPos::Center))
+                    .color(if light { &BLACK } else { &WHITE });
+                Text::new(
+                    m.clone(),
+                    (SegmentValue::CenterOf(ix), SegmentValue::CenterOf(iy)),
+                    style,
+                )
+            });
+        chart.draw_series(words).map_err(err)?;
+    }
     // colour scale
     let (top, bottom) = (60i32, 360i32);
     for p in top..bottom {
@@ -400,6 +431,24 @@ fn draw_heat_on<DB: DrawingBackend>(
         legend_area
             .draw(&Text::new("all diverged", (50, bottom + 37), (FAMILY, 13)))
             .map_err(err)?;
+    }
+    if marked {
+        for (i, line) in [
+            "k/n div.: k of n",
+            "runs diverged; the",
+            "colour is the rest's",
+        ]
+        .iter()
+        .enumerate()
+        {
+            legend_area
+                .draw(&Text::new(
+                    *line,
+                    (10, bottom + 62 + 16 * i as i32),
+                    (FAMILY, 13),
+                ))
+                .map_err(err)?;
+        }
     }
     root.present().map_err(err)?;
     Ok(())

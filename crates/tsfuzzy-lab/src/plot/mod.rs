@@ -81,6 +81,10 @@ pub struct HeatMap {
     /// Cells whose every run diverged (row-major, or empty): drawn in
     /// [`DIVERGED_COLOUR`], never averaged into a number.
     pub diverged: Vec<bool>,
+    /// A word written in a cell (row-major, or empty; `""` for none): how
+    /// many of a cell's runs diverged where some but not all did, so that
+    /// a mean of the survivors is not read as the cell's whole story.
+    pub marks: Vec<String>,
     /// A log colour scale (positive values spanning over two decades).
     pub log: bool,
 }

@@ -203,6 +203,7 @@ pub fn model_error_maps(run: &RunData) -> Vec<HeatMap> {
             ys: g1.iter().map(num).collect(),
             values,
             diverged: Vec::new(),
+            marks: Vec::new(),
             log: false,
         });
     }

@@ -359,6 +359,17 @@ fn heat_map(
             .zip(&div)
             .map(|(r, d)| *r > 0 && d == r)
             .collect(),
+        marks: runs
+            .iter()
+            .zip(&div)
+            .map(|(r, d)| {
+                if *d > 0 && d < r {
+                    format!("{d}/{r} div.")
+                } else {
+                    String::new()
+                }
+            })
+            .collect(),
         log,
     }
 }
@@ -392,6 +403,11 @@ mod tests {
         assert_eq!(h.values[0], 1.0);
         assert!(h.values[1].is_nan());
         assert_eq!(h.diverged, vec![false, true]);
+        // a cell where some runs diverged says how many, in the picture
+        assert_eq!(h.marks, vec!["1/2 div.".to_string(), String::new()]);
+        let svg = crate::plot::render_heat_svg(&h, crate::plot::SIZE).unwrap();
+        assert!(svg.contains("1/2 div."), "no mark in the picture");
+        assert!(svg.contains("runs diverged; the"), "no legend for the mark");
     }
 
     #[test]
