@@ -300,6 +300,41 @@ fn compare_from_the_command_line() {
     ] {
         assert!(dir.join("c").join(f).is_file(), "{f} missing");
     }
+    // the report says what every variant faced and what its columns mean
+    let html = std::fs::read_to_string(dir.join("c/report.html")).unwrap();
+    for words in [
+        "id=\"world\"",
+        "[plant.params]",
+        "k = 40.0",
+        "duration = 2.0",
+        "RMS z1, 2nd half: the RMS of z1",
+    ] {
+        assert!(html.contains(words), "{words} not in the report");
+    }
+    let rj = shipped("robust-joint")
+        .replace("duration = 10.0", "duration = 0.5")
+        .replace("t = 5.0", "t = 0.25");
+    std::fs::write(dir.join("rj.toml"), rj).unwrap();
+    let out = run_in(&dir, &["compare", "rj.toml", "--out", "rjc", "--report"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let html = std::fs::read_to_string(dir.join("rjc/report.html")).unwrap();
+    for words in [
+        "designed for k = 40",
+        "[model.params]",
+        "[disturbance]",
+        "[noise]",
+        "u_max = 400.0",
+        "changes",
+    ] {
+        assert!(
+            html.contains(words),
+            "{words} not in the uncertain world's report"
+        );
+    }
     // a second time needs --force
     assert_eq!(
         run_in(&dir, &["compare", "s.toml", "--out", "c"])

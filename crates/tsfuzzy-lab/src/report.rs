@@ -23,6 +23,48 @@ pub fn escape(s: &str) -> String {
     out
 }
 
+/// What the columns of a comparison's table measure, without and with a
+/// reference.
+const COLUMNS: [&str; 2] = [
+    "final |z|: the norm of z at the end (one instant); RMS z1, 2nd half: the RMS of z1 over the recorded rows of the second half, the regulation error a load or noise leaves; max |u|: the largest command, before any saturation; IAE and ISE z1: integrals of |z1| and z1^2 over the run, mostly its start; TV u: the total variation of u over the recorded rows, the chattering (it grows with the recording rate); settling z1: when z1 enters and stays in 2% of |z1(0)|. Each variant's name links to its own report.",
+    "RMS ey: the RMS of the tracking error ey = z1 - yd over the run; max |ey|: its largest value; IAE ey: the integral of |ey|; RMS ey, 2nd half: its RMS over the recorded rows of the second half; max |u|: the largest command, before any saturation; TV u: the total variation of u over the recorded rows, the chattering (it grows with the recording rate). Each variant's name links to its own report.",
+];
+
+/// The world every variant of a comparison faces, from the base scenario:
+/// its description, and its plant, the nominal model the designs were made
+/// for, the actuator, the disturbance, the noise, the reference and the
+/// run's timing, as the scenario writes them.
+fn world(h: &mut String, base: &tsfuzzy::Scenario) {
+    let _ = writeln!(h, "<h2 id=\"world\">What every variant faces</h2>");
+    if let Some(d) = base.description.as_deref().filter(|d| !d.is_empty()) {
+        let _ = writeln!(h, "<p>{}</p>", escape(d));
+    }
+    let _ = writeln!(
+        h,
+        "<p>Every variant runs on this plant from this start for this long; they differ in the controller only (the laws column). The designs use the nominal model where <code>[model]</code> gives one, never the true plant's parameters.</p>"
+    );
+    let Ok(toml::Value::Table(all)) = toml::Value::try_from(base) else {
+        return;
+    };
+    let mut shown = toml::Table::new();
+    for section in [
+        "simulation",
+        "plant",
+        "model",
+        "deadzone",
+        "disturbance",
+        "noise",
+        "reference",
+    ] {
+        if let Some(v) = all.get(section) {
+            shown.insert(section.into(), v.clone());
+        }
+    }
+    if let Ok(text) = toml::to_string(&shown) {
+        let _ = writeln!(h, "<pre>{}</pre>", escape(text.trim_end()));
+    }
+}
+
 /// A number for reading (4 significant digits, no exponent from 1e-3 to
 /// 1e4), or "none".
 fn fmt_opt(v: Option<f64>) -> String {
@@ -129,18 +171,19 @@ pub fn report_html(run: &RunData) -> Result<String, PlotError> {
 /// The comparison report: the table of every variant and the overlays of
 /// `z1` and `u`, self-contained like [`report_html`].
 pub fn compare_html(
-    name: &str,
+    base: &tsfuzzy::Scenario,
     rows: &[crate::compare::Row],
     overlays: &[crate::plot::Figure],
 ) -> Result<String, PlotError> {
-    let name = escape(name);
+    let name = escape(&base.name);
     let mut h = String::new();
     let _ = write!(
         h,
         "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n\
-         <title>tsfuzzy compare: {name}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>tsfuzzy compare: {name}</h1>\n\
-         <h2 id=\"table\">Variants</h2>\n<table>\n"
+         <title>tsfuzzy compare: {name}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>tsfuzzy compare: {name}</h1>\n"
     );
+    world(&mut h, base);
+    let _ = write!(h, "<h2 id=\"table\">Variants</h2>\n<table>\n");
     let (header, cells) = crate::compare::table(rows);
     let _ = writeln!(
         h,
@@ -162,7 +205,10 @@ pub fn compare_html(
         }
         let _ = writeln!(h, "<tr>{tds}</tr>");
     }
-    let _ = writeln!(h, "</table>\n<h2 id=\"figures\">Overlays</h2>");
+    let _ = writeln!(h, "</table>");
+    let tracking = rows.iter().any(|row| row.summary.rms_ey.is_some());
+    let _ = writeln!(h, "<p>{}</p>", COLUMNS[usize::from(tracking)]);
+    let _ = writeln!(h, "<h2 id=\"figures\">Overlays</h2>");
     for fig in overlays {
         let svg = render_svg(fig, SIZE)?;
         let svg = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);

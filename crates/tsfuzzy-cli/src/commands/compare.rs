@@ -43,7 +43,7 @@ pub fn run(
             tsfuzzy_lab::report_run(&dir.join(&r.variant))?;
         }
         let html =
-            tsfuzzy_lab::report::compare_html(&sc.name, &rows, &overlays).map_err(|e| fail(&e))?;
+            tsfuzzy_lab::report::compare_html(&sc, &rows, &overlays).map_err(|e| fail(&e))?;
         let path = tsfuzzy_lab::write_owned(&mut folder, "compare", "report.html", &html)?;
         crate::outln!("wrote {}", path.display());
     }
