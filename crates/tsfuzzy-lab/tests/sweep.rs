@@ -290,6 +290,21 @@ fn invalid_runs_are_counted_not_fatal_and_bad_axes_are_refused() {
         bad.contains("\"invalid scenario: deadzone.br: must be >= 0"),
         "{bad}"
     );
+    // a sweep whose every run is invalid draws nothing, and says why
+    let all_bad = sweep_in(
+        &temp("all-invalid"),
+        "[[axis]]\nkey = \"deadzone.br\"\nvalues = [-0.5, -1.0]\n",
+    );
+    let d = temp("all-invalid-out");
+    run_sweep(&all_bad, &d, SweepOptions::default(), &|_, _| {}).unwrap();
+    let (files, notes) = tsfuzzy_lab::sweep::draw_plots_noting(&d).unwrap();
+    assert!(files.is_empty(), "{files:?}");
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("every one of the 2 runs was invalid")),
+        "{notes:?}"
+    );
     // a typo in an axis key is refused when the sweep is loaded
     std::fs::write(
         dir.join("typo.toml"),

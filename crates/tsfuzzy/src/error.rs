@@ -167,6 +167,9 @@ fn in_toml_words(message: &str) -> String {
     if message == "wanted string or table" {
         return "expected a name in quotes (a string)".into();
     }
+    if message == "u64 value was too large" {
+        return "is a whole number above 9223372036854775807, the largest a TOML file holds".into();
+    }
     let mut out = message.to_string();
     for (rust, toml) in [
         ("expected u64", "expected a whole number >= 0"),
@@ -260,6 +263,10 @@ mod tests {
                 "expected a name in quotes (a string)",
             ),
             ("expected u64s", "expected u64s"),
+            (
+                "u64 value was too large",
+                "is a whole number above 9223372036854775807, the largest a TOML file holds",
+            ),
         ] {
             assert_eq!(with_suggestion(serde), plain);
         }

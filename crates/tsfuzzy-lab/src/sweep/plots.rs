@@ -133,6 +133,22 @@ pub fn sweep_figures(
 ) -> Result<SweepPictures, String> {
     let (header, rows) = read_table(&dir.join("sweep.csv"))?;
     let col = |name: &str| header.iter().position(|h| h == name);
+    // a sweep whose every run was invalid has nothing to draw: say so, not
+    // empty pictures
+    if let Some(e) = col("error") {
+        let invalid = rows
+            .iter()
+            .filter(|r| r.get(e).is_some_and(|v| !v.is_empty()))
+            .count();
+        if !rows.is_empty() && invalid == rows.len() {
+            return Ok(SweepPictures {
+                notes: vec![format!(
+                    "every one of the {invalid} runs was invalid (sweep.csv's error column says why): no pictures drawn"
+                )],
+                ..SweepPictures::default()
+            });
+        }
+    }
     let div_col = col("diverged");
     let diverged = |r: &Vec<String>| div_col.and_then(|j| r.get(j)).is_some_and(|v| v == "true");
     let value_axes: Vec<(usize, &String)> = axes
