@@ -793,3 +793,22 @@ fn paired_draws_are_the_same_at_every_grid_point() {
         "no axis has one",
     );
 }
+
+/// A value axis that holds one value (a key fixed for the whole sweep) is
+/// no dimension of the pictures: two varying axes beside it still give
+/// heat maps (it made three value axes, and no pictures).
+#[test]
+fn a_value_axis_of_one_value_is_not_a_picture_axis() {
+    let dir = temp("fixed-axis");
+    let sweep = sweep_in(
+        &dir,
+        "metrics = [\"iae_z1\"]\n[[axis]]\nkey = \"simulation.duration\"\nvalues = [0.5]\n\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, 1.0]\n\n[[axis]]\nkey = \"plant.params.k\"\nvalues = [30.0, 40.0]\n",
+    );
+    let out = dir.join("out");
+    go(&sweep, &out, SweepOptions::default());
+    let (files, notes) = tsfuzzy_lab::sweep::draw_plots_noting(&out).unwrap();
+    assert!(
+        files.iter().any(|f| f.ends_with("sweep-iae_z1.svg")),
+        "{files:?} {notes:?}"
+    );
+}

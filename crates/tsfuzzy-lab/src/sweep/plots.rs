@@ -151,11 +151,19 @@ pub fn sweep_figures(
     }
     let div_col = col("diverged");
     let diverged = |r: &Vec<String>| div_col.and_then(|j| r.get(j)).is_some_and(|v| v == "true");
+    // a value axis of one value (a key held fixed: `values = [30.0]`) is
+    // no dimension of a picture
+    let varies = |j: usize| {
+        let mut seen = rows.iter().filter_map(|r| r.get(j));
+        let first = seen.next();
+        seen.any(|v| Some(v) != first)
+    };
     let value_axes: Vec<(usize, &String)> = axes
         .iter()
         .zip(grid)
         .filter(|(_, g)| **g)
         .filter_map(|(a, _)| col(a).map(|j| (j, a)))
+        .filter(|(j, _)| varies(*j))
         .collect();
     let mut out = SweepPictures::default();
     let metrics: Vec<(&String, usize)> = metrics
@@ -170,7 +178,7 @@ pub fn sweep_figures(
         })
         .collect();
     match value_axes.as_slice() {
-        [] if axes.len() == 1 => {
+        [] if axes.len() == 1 && !grid.first().copied().unwrap_or(false) => {
             // one distribution axis: each run a point
             let a = col(&axes[0]).unwrap_or(0);
             for (m, mj) in &metrics {
