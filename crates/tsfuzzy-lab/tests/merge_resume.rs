@@ -108,7 +108,10 @@ fn merge_names_duplicates_gaps_shards_and_bad_rows() {
         &dir.join("m4"),
     );
     assert!(e.contains("line 2: "), "{e}");
-    assert!(e.contains("fields where the header has"), "{e}");
+    assert!(
+        e.contains("fields where the header has") && e.contains("--resume"),
+        "{e}"
+    );
     let short = dir.join("short");
     copy_dir(&all[2], &short);
     edit_rows(&short, |l| {

@@ -49,7 +49,7 @@ impl Shard {
                 let line = self.rec.position().map_or(0, csv::Position::line);
                 if self.rec.len() != self.fields {
                     return Err(invalid(format!(
-                        "{} line {line}: {} fields where the header has {}",
+                        "{} line {line}: {} fields where the header has {}; a shard killed while it wrote ends in such a row: resume it (tsfuzzy sweep FILE --shard K/N --out DIR --resume) and merge again",
                         self.path.display(),
                         self.rec.len(),
                         self.fields
