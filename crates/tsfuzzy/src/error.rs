@@ -72,7 +72,14 @@ impl ScenarioError {
 }
 
 fn list(issues: &[Issue]) -> String {
-    let mut s = String::from("invalid scenario:");
+    issue_list("invalid scenario:", issues)
+}
+
+/// `heading`, then each issue on its own `  - ` line (its own lines
+/// indented under it): how scenario errors, and the tools' errors about
+/// other files of issues (a sweep file), are written.
+pub fn issue_list(heading: &str, issues: &[Issue]) -> String {
+    let mut s = heading.to_string();
     for i in issues {
         s.push_str("\n  - ");
         s.push_str(&i.to_string().replace('\n', "\n    "));

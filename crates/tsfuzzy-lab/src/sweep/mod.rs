@@ -221,14 +221,11 @@ pub fn sweep_error(file: Option<&Path>, e: ScenarioError) -> crate::Error {
         }
         other => return other.into(),
     };
-    let mut message = match file {
+    let heading = match file {
         Some(f) => format!("invalid sweep file {}:", f.display()),
         None => "invalid sweep:".to_string(),
     };
-    for i in &issues {
-        message.push_str("\n  - ");
-        message.push_str(&i.to_string().replace('\n', "\n    "));
-    }
+    let mut message = tsfuzzy::error::issue_list(&heading, &issues);
     let scenario_like = issues.iter().any(|i| {
         SCENARIO_SECTIONS.contains(&i.key.as_str()) && i.message.starts_with("unknown field")
     });
