@@ -93,11 +93,9 @@ impl OutDir {
         match file.try_lock() {
             Ok(()) => {}
             Err(fs::TryLockError::WouldBlock) => {
-                let mut text = String::new();
-                let _ = file.read_to_string(&mut text);
                 return Err(Error::Busy {
                     dir: dir.display().to_string(),
-                    pid: text.trim().parse().ok(),
+                    pid: holder(&mut file),
                 });
             }
             Err(fs::TryLockError::Error(e)) => return Err(Error::io(&lock_path, e)),
@@ -270,6 +268,14 @@ pub fn precheck(dir: &Path, command: &str, writes: impl Fn(&str) -> bool) -> Res
     Ok(())
 }
 
+/// The process id the holder of a folder's lock wrote into it, when it
+/// can be read.
+fn holder(lock: &mut File) -> Option<u32> {
+    let mut text = String::new();
+    lock.read_to_string(&mut text).ok()?;
+    text.trim().parse().ok()
+}
+
 /// Refuses to read `dir` while another process writes it (holds its lock):
 /// `plot`, `report` and `model export` of a run folder that a `run --force`
 /// is still writing would read the run it is replacing, or call it
@@ -280,9 +286,7 @@ pub fn not_in_use(dir: &Path) -> Result<(), Error> {
     };
     match file.try_lock_shared() {
         Err(fs::TryLockError::WouldBlock) => {
-            let mut text = String::new();
-            let _ = file.read_to_string(&mut text);
-            let pid: Option<u32> = text.trim().parse().ok();
+            let pid = holder(&mut file);
             if pid == Some(std::process::id()) {
                 return Ok(());
             }
