@@ -1,7 +1,7 @@
 //! Run metrics (scheme §8), accumulated row by row as the run records, so
 //! nothing is stored: IAE and ISE of `z1` by the trapezoid rule, the total
-//! variation of `u`, `max |u|`, and the 2% settling time of `z1`, all over
-//! the recorded rows.
+//! variation of `u`, `max |u|`, the 2% settling time of `z1` and the RMS
+//! of `z1` over the second half, all over the recorded rows.
 
 /// Streaming accumulator of the scheme §8 metrics.
 #[derive(Clone, Debug, Default)]
@@ -19,12 +19,26 @@ pub struct Metrics {
     settled_since: Option<f64>,
     /// Rows seen.
     pub rows: u64,
+    /// Where the second half of the run starts.
+    half: f64,
+    /// Sum of `z1^2` over the rows at or after `half`, and their count.
+    late_sq: f64,
+    late: u64,
 }
 
 impl Metrics {
     /// An empty accumulator.
     pub fn new() -> Metrics {
         Metrics::default()
+    }
+
+    /// An empty accumulator whose second half starts at `half`
+    /// ([`Metrics::rms_z1_last_half`]).
+    pub fn with_half(half: f64) -> Metrics {
+        Metrics {
+            half,
+            ..Metrics::default()
+        }
     }
 
     /// Takes one recorded row.
@@ -49,8 +63,19 @@ impl Metrics {
         } else {
             self.settled_since = None;
         }
+        if t >= self.half {
+            self.late_sq += z1 * z1;
+            self.late += 1;
+        }
         self.prev = Some((t, z1, u));
         self.rows += 1;
+    }
+
+    /// RMS of `z1` over the rows at or after the second half's start (NaN
+    /// when no row fell in it): the regulation error once the start is
+    /// over.
+    pub fn rms_z1_last_half(&self) -> f64 {
+        (self.late_sq / self.late as f64).sqrt()
     }
 
     /// First time after which `|z1| <= 2% |z1(0)|` for the rest of the run.

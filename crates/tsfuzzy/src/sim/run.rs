@@ -96,8 +96,6 @@ pub(crate) struct Recorder {
     start: Instant,
     tracking: bool,
     track: crate::metrics::Tracking,
-    /// `z1` as the regulation error: its RMS over the second half.
-    regulation: crate::metrics::Tracking,
     ey_col: usize,
     row: Vec<f64>,
     metrics: Metrics,
@@ -140,10 +138,9 @@ impl Recorder {
             start,
             tracking,
             track: crate::metrics::Tracking::new(0.5 * big_n_time(setup)),
-            regulation: crate::metrics::Tracking::new(0.5 * big_n_time(setup)),
             ey_col: cols.iter().position(|c| c == "ey").unwrap_or(0),
             row: vec![0.0; cols.len()],
-            metrics: Metrics::new(),
+            metrics: Metrics::with_half(0.5 * big_n_time(setup)),
             record_every: setup.record_every().max(1),
             next_row: 0,
             big_n: setup.steps(),
@@ -175,8 +172,6 @@ impl Recorder {
             self.metrics.observe(self.row[0], self.row[1], u);
             if self.tracking {
                 self.track.observe(self.row[0], self.row[self.ey_col]);
-            } else {
-                self.regulation.observe(self.row[0], self.row[1]);
             }
         }
         Ok(over)
@@ -203,7 +198,6 @@ impl Recorder {
         let setup = cl.setup();
         let (n, row, metrics, track, tracking) =
             (setup.n(), self.row, self.metrics, self.track, self.tracking);
-        let regulation = self.regulation;
         let start = self.start;
         // the last recorded row holds t, z and e
         let t = cl.time();
@@ -247,7 +241,7 @@ impl Recorder {
             rms_ey_last_half: tracking.then(|| track.rms_last_half()),
             rms_ey: tracking.then(|| track.rms()),
             max_abs_ey: tracking.then_some(track.max_abs),
-            rms_z1_last_half: (!tracking).then(|| regulation.rms_last_half()),
+            rms_z1_last_half: (!tracking).then(|| metrics.rms_z1_last_half()),
             steps: cl.step_index(),
             rows: metrics.rows,
             t_end: t,
