@@ -26,6 +26,11 @@ fn paper() -> String {
     .unwrap()
 }
 
+/// The paper scenario, run for `seconds` instead of 10.
+fn paper_lasting(seconds: f64) -> String {
+    paper().replace("duration = 10.0", &format!("duration = {seconds:?}"))
+}
+
 fn run_in(dir: &Path, args: &[&str]) -> Output {
     bin().args(args).current_dir(dir).output().unwrap()
 }
@@ -72,9 +77,7 @@ fn wait_for(path: &Path) {
 
 /// A run of 2e7 steps, long enough to be busy while the test acts.
 fn long_run(dir: &Path, out: &str) -> Child {
-    let text = paper()
-        .replace("duration = 10.0", "duration = 20000.0")
-        .replace("record_every = 10", "record_every = 100000");
+    let text = paper_lasting(20000.0).replace("record_every = 10", "record_every = 100000");
     std::fs::write(dir.join("long.toml"), text).unwrap();
     bin()
         .args(["run", "long.toml", "--out", out, "--quiet"])
@@ -140,9 +143,7 @@ fn a_second_writer_into_a_busy_folder_stops_at_once_naming_the_first() {
 #[test]
 fn a_resume_while_the_sweep_still_runs_is_refused() {
     let dir = temp_dir("resume-busy");
-    let text = paper()
-        .replace("duration = 10.0", "duration = 2000.0")
-        .replace("record_every = 10", "record_every = 100000");
+    let text = paper_lasting(2000.0).replace("record_every = 10", "record_every = 100000");
     std::fs::write(dir.join("long.toml"), text).unwrap();
     std::fs::write(
         dir.join("s.toml"),
@@ -217,7 +218,7 @@ fn run_never_replaces_a_users_files_force_or_not() {
 #[test]
 fn sweep_force_deletes_only_what_a_sweep_wrote() {
     let dir = temp_dir("sweep-force");
-    let base = paper().replace("duration = 10.0", "duration = 0.2");
+    let base = paper_lasting(0.2);
     std::fs::write(dir.join("base.toml"), base).unwrap();
     std::fs::write(
         dir.join("s.toml"),
@@ -297,7 +298,7 @@ fn sweep_force_deletes_only_what_a_sweep_wrote() {
 #[test]
 fn merge_never_replaces_a_sweep_or_writes_into_a_shard() {
     let dir = temp_dir("merge");
-    let base = paper().replace("duration = 10.0", "duration = 0.2");
+    let base = paper_lasting(0.2);
     std::fs::write(dir.join("base.toml"), base).unwrap();
     std::fs::write(
         dir.join("s.toml"),
@@ -439,7 +440,7 @@ fn plot_draws_again_over_its_own_figures_but_not_over_a_users_file() {
     std::fs::remove_file(dir.join("r/figures/mine.png")).unwrap();
     let o = run_in(&dir, &["run", "--out", "r", "--quiet", "--force", "--plot"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let short = paper().replace("duration = 10.0", "duration = 0.5");
+    let short = paper_lasting(0.5);
     std::fs::write(dir.join("short.toml"), short).unwrap();
     assert!(run_in(&dir, &["compare", "short.toml", "--out", "c"])
         .status
@@ -447,11 +448,7 @@ fn plot_draws_again_over_its_own_figures_but_not_over_a_users_file() {
     std::fs::write(dir.join("c/adaptive/report.html"), "mine").unwrap();
     let table = std::fs::read_to_string(dir.join("c/compare.csv")).unwrap();
     let fixed = std::fs::read_to_string(dir.join("c/fixed-model/summary.json")).unwrap();
-    std::fs::write(
-        dir.join("short.toml"),
-        paper().replace("duration = 10.0", "duration = 0.25"),
-    )
-    .unwrap();
+    std::fs::write(dir.join("short.toml"), paper_lasting(0.25)).unwrap();
     let o = run_in(
         &dir,
         &["compare", "short.toml", "--out", "c", "--force", "--report"],
@@ -479,9 +476,7 @@ fn plot_draws_again_over_its_own_figures_but_not_over_a_users_file() {
 #[test]
 fn a_file_the_user_puts_in_the_folder_during_a_run_is_not_replaced() {
     let dir = temp_dir("during");
-    let text = paper()
-        .replace("duration = 10.0", "duration = 4000.0")
-        .replace("record_every = 10", "record_every = 100000");
+    let text = paper_lasting(4000.0).replace("record_every = 10", "record_every = 100000");
     std::fs::write(dir.join("mid.toml"), text).unwrap();
     let child = bin()
         .args(["run", "mid.toml", "--out", "r", "--quiet"])
@@ -509,11 +504,7 @@ fn a_file_the_user_puts_in_the_folder_during_a_run_is_not_replaced() {
 #[test]
 fn compare_never_writes_over_the_scenario_it_compares() {
     let dir = temp_dir("compare-input");
-    std::fs::write(
-        dir.join("short.toml"),
-        paper().replace("duration = 10.0", "duration = 0.2"),
-    )
-    .unwrap();
+    std::fs::write(dir.join("short.toml"), paper_lasting(0.2)).unwrap();
     let o = run_in(&dir, &["compare", "short.toml", "--out", "c"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let variant = std::fs::read_dir(dir.join("c"))
@@ -540,11 +531,7 @@ fn compare_never_writes_over_the_scenario_it_compares() {
 #[test]
 fn compare_force_leaves_a_users_compare_csv_alone() {
     let dir = temp_dir("compare-user-csv");
-    std::fs::write(
-        dir.join("short.toml"),
-        paper().replace("duration = 10.0", "duration = 0.05"),
-    )
-    .unwrap();
+    std::fs::write(dir.join("short.toml"), paper_lasting(0.05)).unwrap();
     // a user's compare.csv in the folder: it was taken for an earlier
     // comparison's (written before manifests) and replaced under --force
     std::fs::create_dir_all(dir.join("c")).unwrap();
@@ -587,7 +574,7 @@ fn without_manifests(dir: &Path) {
 #[test]
 fn a_folder_from_before_manifests_is_adopted_only_when_it_reads_back_as_tsfuzzys() {
     let dir = temp_dir("adopt");
-    let short = paper().replace("duration = 10.0", "duration = 0.2");
+    let short = paper_lasting(0.2);
     std::fs::write(dir.join("short.toml"), &short).unwrap();
     assert!(
         run_in(&dir, &["run", "short.toml", "--out", "old", "--quiet"])
@@ -641,7 +628,7 @@ fn a_folder_from_before_manifests_is_adopted_only_when_it_reads_back_as_tsfuzzys
 #[test]
 fn a_sweep_whose_base_lies_in_the_runs_it_writes_is_refused() {
     let dir = temp_dir("base-in-runs");
-    let short = paper().replace("duration = 10.0", "duration = 0.2");
+    let short = paper_lasting(0.2);
     std::fs::write(dir.join("short.toml"), &short).unwrap();
     let sweep = "keep = \"all\"\n[[axis]]\nkey = \"deadzone.br\"\nvalues = [0.5, 1.0]\n";
     std::fs::write(
@@ -679,7 +666,7 @@ fn a_sweep_whose_base_lies_in_the_runs_it_writes_is_refused() {
 #[test]
 fn run_force_removes_the_figures_and_report_of_the_run_it_replaces() {
     let dir = temp_dir("derived");
-    let short = paper().replace("duration = 10.0", "duration = 0.2");
+    let short = paper_lasting(0.2);
     std::fs::write(dir.join("short.toml"), &short).unwrap();
     assert!(run_in(
         &dir,
@@ -724,11 +711,9 @@ fn run_force_removes_the_figures_and_report_of_the_run_it_replaces() {
 #[test]
 fn a_compare_force_that_fails_midway_leaves_no_table_of_runs_that_are_gone() {
     let dir = temp_dir("compare-midway");
-    let short = paper().replace("duration = 10.0", "duration = 0.2");
+    let short = paper_lasting(0.2);
     std::fs::write(dir.join("short.toml"), short).unwrap();
-    let long = paper()
-        .replace("duration = 10.0", "duration = 400.0")
-        .replace("record_every = 10", "record_every = 100000");
+    let long = paper_lasting(400.0).replace("record_every = 10", "record_every = 100000");
     std::fs::write(dir.join("long.toml"), long).unwrap();
     assert!(run_in(&dir, &["compare", "short.toml", "--out", "c"])
         .status
