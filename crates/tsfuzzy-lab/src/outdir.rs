@@ -339,20 +339,21 @@ const OLD_PARTIALS: [&str; 6] = [
 /// Whether `name` is a temporary name of tsfuzzy's: `.NAME.PID.partial`,
 /// or an earlier version's `.NAME.partial` for one of its own files.
 fn is_our_partial(name: &str) -> bool {
-    let Some(inner) = name
-        .strip_prefix('.')
-        .and_then(|n| n.strip_suffix(".partial"))
-    else {
-        return false;
-    };
-    match inner.rsplit_once('.') {
-        Some((base, pid))
-            if !base.is_empty() && !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()) =>
-        {
-            true
-        }
-        _ => OLD_PARTIALS.contains(&inner),
+    if temporary_base(name, ".partial").is_some() {
+        return true;
     }
+    name.strip_prefix('.')
+        .and_then(|n| n.strip_suffix(".partial"))
+        .is_some_and(|inner| OLD_PARTIALS.contains(&inner))
+}
+
+/// `BASE` of a file named `.BASE.PID{suffix}`, tsfuzzy's form for the
+/// files a writer keeps beside the one it writes (`.partial`, `.aside`);
+/// `None` for any other name.
+pub(crate) fn temporary_base<'a>(name: &'a str, suffix: &str) -> Option<&'a str> {
+    let inner = name.strip_prefix('.')?.strip_suffix(suffix)?;
+    let (base, pid) = inner.rsplit_once('.')?;
+    (!base.is_empty() && !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit())).then_some(base)
 }
 
 /// Removes tsfuzzy's temporary files ([`is_our_partial`], regular files

@@ -237,14 +237,11 @@ fn recover_swap(dir: &Path) {
         .flatten()
         .filter_map(|e| {
             let file = e.file_name();
-            let file = file.to_str()?;
-            let inner = file.strip_prefix('.')?.strip_suffix(".aside")?;
-            let (name, pid) = inner.rsplit_once('.')?;
+            let name = crate::outdir::temporary_base(file.to_str()?, ".aside")?;
             let ours = [TRAJECTORY, SCENARIO, SUMMARY]
                 .into_iter()
                 .find(|n| *n == name)?;
-            (!pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()) && e.path().is_file())
-                .then(|| (ours, e.path()))
+            e.path().is_file().then(|| (ours, e.path()))
         })
         .collect();
     let finished = dir.join(SUMMARY).is_file();
