@@ -403,6 +403,9 @@ fn a_recorded_run_identifies_a_model_whose_loop_converges() {
     fields[2] = "NaN";
     lines[3] = fields.join(",");
     std::fs::write(dir.join("nan.csv"), lines.join("\n") + "\n").unwrap();
+    // a blank line (which the reader skips) still counts as a line
+    lines.insert(2, String::new());
+    std::fs::write(dir.join("blank.csv"), lines.join("\n") + "\n").unwrap();
     let twice: String = text
         .lines()
         .enumerate()
@@ -414,6 +417,10 @@ fn a_recorded_run_identifies_a_model_whose_loop_converges() {
         (
             "nan.csv",
             "nan.csv line 4: column z2 is `NaN`, not a finite number".to_string(),
+        ),
+        (
+            "blank.csv",
+            "blank.csv line 5: column z2 is `NaN`, not a finite number".to_string(),
         ),
         (
             "twice.csv",

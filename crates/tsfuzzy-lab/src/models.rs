@@ -239,7 +239,7 @@ pub fn identify_file(
             format!("`{u_column}` has an empty column name{}: give a column, or columns joined by + (phi+d)", if part.is_empty() && u_column.is_empty() { "" } else { " beside a + sign" }),
         ));
     }
-    let (header, rows) = crate::sweep::read_table(data).map_err(|e| invalid("DATA", e))?;
+    let (header, rows) = crate::sweep::read_table_lines(data).map_err(|e| invalid("DATA", e))?;
     // names as written, spaces around them aside (`t, z1, z2`)
     let col = |name: &str| header.iter().position(|h| h.trim() == name);
     let mut need = Vec::new();
@@ -300,14 +300,14 @@ pub fn identify_file(
     }
     // each number with the line it is on (line 1 is the header)
     let value = |k: usize, c: usize| -> Result<f64, Error> {
-        let f = rows[k].get(c).map(String::as_str).unwrap_or("");
+        let (line, row) = &rows[k];
+        let f = row.get(c).map(String::as_str).unwrap_or("");
         let bad = |what: &str| {
             invalid(
                 "DATA",
                 format!(
-                    "{} line {}: column {} is `{f}`, {what}",
+                    "{} line {line}: column {} is `{f}`, {what}",
                     data.display(),
-                    k + 2,
                     header[c].trim()
                 ),
             )

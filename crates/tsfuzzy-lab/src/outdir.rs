@@ -39,8 +39,13 @@ pub struct Manifest {
 pub struct OutDir {
     dir: PathBuf,
     // held for the value's life: the lock goes with the file
-    _lock: File,
+    lock: File,
     manifest: Manifest,
+    // what [`OutDir::lock`] made that was not there: removed again on drop
+    // when the command recorded nothing (a refusal leaves the folder as
+    // it found it)
+    made_lock: bool,
+    made_dirs: Vec<PathBuf>,
 }
 
 /// How a command may treat a name that is already in the folder.
@@ -75,30 +80,30 @@ impl OutDir {
                 ),
             });
         }
+        // the folders this call makes, deepest first
+        let made_dirs: Vec<PathBuf> = dir
+            .ancestors()
+            .take_while(|a| !a.as_os_str().is_empty() && fs::symlink_metadata(a).is_err())
+            .map(Path::to_path_buf)
+            .collect();
         fs::create_dir_all(dir).map_err(io(dir))?;
         let lock_path = dir.join(LOCK);
-        if fs::symlink_metadata(&lock_path).is_ok_and(|m| !m.is_file()) {
+        let (mut file, made_lock) = loop {
+            let (file, made) = open_lock(dir, &lock_path)?;
+            // a holder that found nothing to write removes the lock file
+            // it made (on drop) while still holding it: a lock taken on
+            // that unlinked file locks nothing, so take the new one
+            if same_inode(&file, &lock_path) {
+                break (file, made);
+            }
+        };
+        let mut previous = String::new();
+        let _ = file.read_to_string(&mut previous);
+        if !previous.trim().bytes().all(|b| b.is_ascii_digit()) {
             return Err(Error::Exists {
                 path: lock_path.display().to_string(),
-                why: "is not a plain file (a link?); tsfuzzy will not write through it".into(),
+                why: "holds something other than a process id, so it is not tsfuzzy's lock file; it is left as it is: move it away or use another --out".into(),
             });
-        }
-        let mut file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&lock_path)
-            .map_err(io(&lock_path))?;
-        match file.try_lock() {
-            Ok(()) => {}
-            Err(fs::TryLockError::WouldBlock) => {
-                return Err(Error::Busy {
-                    dir: dir.display().to_string(),
-                    pid: holder(&mut file),
-                });
-            }
-            Err(fs::TryLockError::Error(e)) => return Err(Error::io(&lock_path, e)),
         }
         // the holder's process id, for the message a second writer gets
         let pid = std::process::id().to_string();
@@ -110,8 +115,10 @@ impl OutDir {
         let manifest = read_manifest(dir)?;
         Ok(OutDir {
             dir: dir.to_path_buf(),
-            _lock: file,
+            lock: file,
             manifest,
+            made_lock,
+            made_dirs,
         })
     }
 
@@ -193,6 +200,78 @@ impl OutDir {
     pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), Error> {
         write_replacing(&self.dir, name, bytes).map_err(io(&self.dir.join(name)))
     }
+}
+
+impl Drop for OutDir {
+    /// A command that recorded nothing here (it was refused, or failed
+    /// before its first file) takes away the lock file and the folders it
+    /// made, so that a refusal leaves a user's folder as it was.
+    fn drop(&mut self) {
+        if self.made_lock && fs::symlink_metadata(self.dir.join(MANIFEST)).is_err() {
+            // still held: a writer that opened it meanwhile sees, once it
+            // has the lock, that the name no longer leads to its file
+            let _ = self.lock.set_len(0);
+            let _ = fs::remove_file(self.dir.join(LOCK));
+            for d in &self.made_dirs {
+                if fs::remove_dir(d).is_err() {
+                    break;
+                }
+            }
+        }
+    }
+}
+
+/// Opens (creating it where it is missing) and locks `DIR/.tsfuzzy.lock`;
+/// says whether this call created it.
+fn open_lock(dir: &Path, lock_path: &Path) -> Result<(File, bool), Error> {
+    if fs::symlink_metadata(lock_path).is_ok_and(|m| !m.is_file()) {
+        return Err(Error::Exists {
+            path: lock_path.display().to_string(),
+            why: "is not a plain file (a link?); tsfuzzy will not write through it".into(),
+        });
+    }
+    let (mut file, made) = match OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create_new(true)
+        .open(lock_path)
+    {
+        Ok(f) => (f, true),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => (
+            OpenOptions::new()
+                .read(true)
+                .write(true)
+                .open(lock_path)
+                .map_err(io(lock_path))?,
+            false,
+        ),
+        Err(e) => return Err(Error::io(lock_path, e)),
+    };
+    match file.try_lock() {
+        Ok(()) => Ok((file, made)),
+        Err(fs::TryLockError::WouldBlock) => Err(Error::Busy {
+            dir: dir.display().to_string(),
+            pid: holder(&mut file),
+        }),
+        Err(fs::TryLockError::Error(e)) => Err(Error::io(lock_path, e)),
+    }
+}
+
+/// Whether `path` still names the file `file` has open.
+#[cfg(unix)]
+fn same_inode(file: &File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+/// Whether `path` still names the file `file` has open (off Unix the
+/// lock file is never removed while held, see [`OutDir`]'s drop).
+#[cfg(not(unix))]
+fn same_inode(_file: &File, path: &Path) -> bool {
+    path.is_file()
 }
 
 /// Why `command` may not write `name` in `dir` (`writer`: who the manifest
@@ -521,6 +600,55 @@ mod tests {
                 .ends_with("move it away, or copy the run folder and report on the copy"),
             "{e}"
         );
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn a_holder_that_wrote_nothing_leaves_the_folder_as_it_was() {
+        let d = tmp("nothing");
+        fs::create_dir_all(&d).unwrap();
+        // folders it made go again, the one that was there stays
+        drop(OutDir::lock(&d.join("a/b")).unwrap());
+        assert!(d.is_dir() && !d.join("a").exists());
+        // a user's folder: no lock file left beside the user's file
+        fs::write(d.join("notes.txt"), "a user's").unwrap();
+        drop(OutDir::lock(&d).unwrap());
+        assert!(!d.join(LOCK).exists());
+        assert_eq!(fs::read_to_string(d.join("notes.txt")).unwrap(), "a user's");
+        // a folder it made but something else wrote into stays
+        let o = OutDir::lock(&d.join("c")).unwrap();
+        fs::write(d.join("c/other.txt"), "x").unwrap();
+        drop(o);
+        assert!(d.join("c/other.txt").is_file() && !d.join("c").join(LOCK).exists());
+        // once it records a file, the lock and manifest stay
+        let mut o = OutDir::lock(&d).unwrap();
+        o.write("out.csv", b"1\n").unwrap();
+        o.record("run", &["out.csv"]).unwrap();
+        drop(o);
+        assert!(d.join(LOCK).is_file() && d.join(MANIFEST).is_file());
+        // and a lock file that was there before is not removed
+        let e = d.join("e");
+        fs::create_dir_all(&e).unwrap();
+        fs::write(e.join(LOCK), "").unwrap();
+        drop(OutDir::lock(&e).unwrap());
+        assert!(e.join(LOCK).is_file());
+        let _ = fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn a_users_file_named_like_the_lock_is_not_overwritten() {
+        let d = tmp("userlock");
+        fs::create_dir_all(&d).unwrap();
+        fs::write(d.join(LOCK), "my notes").unwrap();
+        let e = OutDir::lock(&d).unwrap_err();
+        assert!(
+            e.to_string().contains("is not tsfuzzy's lock file") && e.is_invalid_input(),
+            "{e}"
+        );
+        assert_eq!(fs::read_to_string(d.join(LOCK)).unwrap(), "my notes");
+        // a lock with a (stale) process id in it is tsfuzzy's
+        fs::write(d.join(LOCK), "12345").unwrap();
+        drop(OutDir::lock(&d).unwrap());
         let _ = fs::remove_dir_all(&d);
     }
 

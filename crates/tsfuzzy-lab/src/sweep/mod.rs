@@ -43,7 +43,7 @@ pub(crate) fn write_parquet_if_enabled(dir: &Path) -> Result<bool, String> {
         Ok(false)
     }
 }
-pub use plots::{for_each_record, read_table, sweep_figures, DEFAULT_METRICS};
+pub use plots::{for_each_record, read_table, read_table_lines, sweep_figures, DEFAULT_METRICS};
 
 use rng::SplitMix64;
 use serde::{Deserialize, Serialize};

@@ -10,10 +10,18 @@ use std::path::Path;
 /// (quoted fields holding commas, quotes or newlines included). A record
 /// that cannot be read is an error naming its line.
 pub fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), String> {
+    let (header, rows) = read_table_lines(path)?;
+    Ok((header, rows.into_iter().map(|(_, r)| r).collect()))
+}
+
+/// [`read_table`], each record with the line of the file it starts on
+/// (line 1 is the header; blank lines, which the reader skips, count), for
+/// errors that name where a bad value is.
+pub fn read_table_lines(path: &Path) -> Result<(Vec<String>, Vec<(u64, Vec<String>)>), String> {
     let mut header = Vec::new();
     let mut rows = Vec::new();
-    for_each_record(path, &mut |h| header = h.to_vec(), &mut |r| {
-        rows.push(r);
+    records(path, &mut |h| header = h.to_vec(), &mut |line, r| {
+        rows.push((line, r));
         Ok(())
     })?;
     Ok((header, rows))
@@ -25,6 +33,15 @@ pub fn for_each_record(
     path: &Path,
     head: &mut dyn FnMut(&[String]),
     row: &mut dyn FnMut(Vec<String>) -> Result<(), String>,
+) -> Result<(), String> {
+    records(path, head, &mut |_, r| row(r))
+}
+
+/// [`for_each_record`], each record with the line it starts on.
+fn records(
+    path: &Path,
+    head: &mut dyn FnMut(&[String]),
+    row: &mut dyn FnMut(u64, Vec<String>) -> Result<(), String>,
 ) -> Result<(), String> {
     let f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut rdr = csv::ReaderBuilder::new()
@@ -42,7 +59,8 @@ pub fn for_each_record(
                     head(&fields);
                     first = false;
                 } else {
-                    row(fields)?;
+                    let line = rec.position().map_or(0, csv::Position::line);
+                    row(line, fields)?;
                 }
             }
             Err(e) => {
