@@ -5,19 +5,51 @@
 use serde::{Deserialize, Serialize};
 
 /// JSON has no NaN or infinity: serde_json writes them as `null`. These
-/// read `null` back as NaN, so that a diverged run's summary loads again.
+/// read `null` back as NaN, so that a diverged run's summary loads again;
+/// they also read the strings `"NaN"`, `"Infinity"` and `"-Infinity"`,
+/// which a summary kept exactly (the Python package's pickles) writes.
 mod nan_null {
+    use serde::de::Error;
     use serde::{Deserialize, Deserializer};
 
+    /// A number as JSON may hold it.
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Loose {
+        Number(f64),
+        Word(String),
+    }
+
+    fn value<E: Error>(v: Option<Loose>) -> Result<f64, E> {
+        match v {
+            None => Ok(f64::NAN),
+            Some(Loose::Number(x)) => Ok(x),
+            Some(Loose::Word(w)) => match w.as_str() {
+                "NaN" => Ok(f64::NAN),
+                "Infinity" => Ok(f64::INFINITY),
+                "-Infinity" => Ok(f64::NEG_INFINITY),
+                _ => Err(E::custom(format!(
+                    "`{w}` is not a number (NaN, Infinity and -Infinity are)"
+                ))),
+            },
+        }
+    }
+
     pub fn f64<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+        value(Option::<Loose>::deserialize(d)?)
     }
 
     pub fn vec<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-        Ok(Vec::<Option<f64>>::deserialize(d)?
+        Vec::<Option<Loose>>::deserialize(d)?
             .into_iter()
-            .map(|v| v.unwrap_or(f64::NAN))
-            .collect())
+            .map(value)
+            .collect()
+    }
+
+    /// A metric that is left out when it does not apply: present, `null`
+    /// is a value that was not finite (`Some(NaN)`), not "does not apply".
+    pub fn opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+        f64(d).map(Some)
     }
 }
 
@@ -61,28 +93,52 @@ pub struct Summary {
     /// 2% settling time of `z1`, if it settled.
     pub settling_time_z1: Option<f64>,
     /// Integral of `|y - y_d|` (trapezoid), with a reference.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "nan_null::opt"
+    )]
     pub iae_ey: Option<f64>,
     /// Integral of `(y - y_d)^2`, with a reference.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "nan_null::opt"
+    )]
     pub ise_ey: Option<f64>,
     /// RMS of `y - y_d` over the recorded rows of the second half of the
     /// run, with a reference.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "nan_null::opt"
+    )]
     pub rms_ey_last_half: Option<f64>,
     /// RMS of `y - y_d` over the recorded span, `sqrt(ISE / span)`, with a
     /// reference.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "nan_null::opt"
+    )]
     pub rms_ey: Option<f64>,
     /// The largest `|y - y_d|` of a recorded row, with a reference.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "nan_null::opt"
+    )]
     pub max_abs_ey: Option<f64>,
     /// RMS of `z1` over the recorded rows of the second half of the run,
     /// without a reference: the regulation error once the start is over,
     /// what a persistent load or noise leaves (absent in summaries written
     /// before it, and with a reference, where `rms_ey_last_half` is its
     /// counterpart).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "nan_null::opt"
+    )]
     pub rms_z1_last_half: Option<f64>,
     /// Last row of `P`.
     pub p1: Vec<f64>,
@@ -217,5 +273,112 @@ impl Summary {
     /// where it does not apply).
     pub fn metric(&self, name: &str) -> Option<Option<f64>> {
         metric_def(name).map(|m| m.value(self))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn diverged() -> Summary {
+        Summary {
+            name: "d".into(),
+            diverged: true,
+            diverged_at: Some(1.5),
+            diverged_component: Some("z1".into()),
+            diverged_reason: Some("became NaN".into()),
+            final_z: vec![f64::NAN, f64::INFINITY],
+            // a number serde_json reads one ulp off without its
+            // float_roundtrip feature (-0.996798376109514)
+            final_e: vec![-0.996_798_376_109_513_9, f64::NEG_INFINITY],
+            final_z_norm: f64::NAN,
+            max_abs_u: f64::INFINITY,
+            iae_z1: 1.0,
+            ise_z1: 2.0,
+            total_variation_u: 3.0,
+            settling_time_z1: None,
+            iae_ey: Some(f64::NAN),
+            ise_ey: Some(f64::INFINITY),
+            rms_ey_last_half: Some(0.25),
+            rms_ey: None,
+            max_abs_ey: Some(f64::NAN),
+            rms_z1_last_half: None,
+            p1: vec![1.0],
+            a_d: vec![-1.0],
+            p: vec![vec![1.0]],
+            a_s_eigenvalues: vec![[-1.0, 0.0]],
+            steps: 10,
+            rows: 3,
+            t_end: 1.5,
+            wall_time_s: 0.0,
+        }
+    }
+
+    /// The bits of every number, so that NaN compares equal to NaN.
+    fn bits(s: &Summary) -> Vec<u64> {
+        let mut v: Vec<f64> = s.final_z.iter().chain(&s.final_e).copied().collect();
+        v.extend([s.final_z_norm, s.max_abs_u, s.ise_ey.unwrap_or(-1.0)]);
+        for m in METRICS {
+            v.push(m.value(s).unwrap_or(-12345.0));
+        }
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn a_metric_that_was_not_finite_reads_back_present() {
+        // summary.json writes null for it: NaN again, not "does not apply"
+        let s = diverged();
+        let text = serde_json::to_string(&s).unwrap();
+        assert!(
+            text.contains("\"iae_ey\":null") && !text.contains("rms_ey\""),
+            "{text}"
+        );
+        let back: Summary = serde_json::from_str(&text).unwrap();
+        assert!(back.iae_ey.is_some_and(f64::is_nan));
+        assert!(back.ise_ey.is_some_and(f64::is_nan), "null reads as NaN");
+        assert_eq!(back.rms_ey, None);
+        assert_eq!(back.rms_z1_last_half, None);
+        assert_eq!(back.rms_ey_last_half, Some(0.25));
+        assert_eq!(back.settling_time_z1, None);
+    }
+
+    #[test]
+    fn the_words_for_non_finite_numbers_read_back_exactly() {
+        let s = diverged();
+        let mut v = serde_json::to_value(&s).unwrap();
+        let word = |x: f64| {
+            serde_json::Value::String(
+                if x.is_nan() {
+                    "NaN"
+                } else if x > 0.0 {
+                    "Infinity"
+                } else {
+                    "-Infinity"
+                }
+                .into(),
+            )
+        };
+        let map = v.as_object_mut().unwrap();
+        for m in METRICS {
+            if let Some(x) = m.value(&s).filter(|x| !x.is_finite()) {
+                map.insert(m.name.into(), word(x));
+            }
+        }
+        map.insert("ise_ey".into(), word(f64::INFINITY));
+        for (k, xs) in [("final_z", &s.final_z), ("final_e", &s.final_e)] {
+            let list = xs
+                .iter()
+                .map(|&x| serde_json::Number::from_f64(x).map_or_else(|| word(x), Into::into))
+                .collect();
+            map.insert(k.into(), serde_json::Value::Array(list));
+        }
+        // through the text, as a file or a pickle holds it
+        let back: Summary = serde_json::from_str(&v.to_string()).unwrap();
+        assert_eq!(bits(&back), bits(&s));
+        v["iae_z1"] = "lots".into();
+        let e = serde_json::from_value::<Summary>(v)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`lots` is not a number"), "{e}");
     }
 }
