@@ -51,6 +51,60 @@ def test_errors_and_scenarios_pickle():
     assert np.array_equal(tsfuzzy.run(pickle.loads(pickle.dumps(s))).data, tsfuzzy.run(s).data)
 
 
+def _same_summary(a, b):
+    """Equal summaries, NaN equal to NaN."""
+    assert a.keys() == b.keys()
+    for k in a:
+        x, y = a[k], b[k]
+        if k == "wall_time_s":
+            continue
+        assert np.array_equal(np.asarray(x, dtype=object if isinstance(x, str) else None),
+                              np.asarray(y, dtype=object if isinstance(y, str) else None),
+                              equal_nan=not isinstance(x, (str, type(None), bool))), k
+
+
+def test_results_pickle_for_process_pools():
+    short = tsfuzzy.Scenario.paper().replace(**{"simulation.duration": 0.5})
+    # a tracking run that diverges: its metrics are NaN or infinite, not absent
+    wild = short.replace(
+        **{
+            "reference.kind": "sine",
+            "reference.amplitude": 0.1,
+            "reference.frequency": 1.0,
+            "plant.params.k": 1e9,
+            "simulation.divergence_limit": 1e300,
+        }
+    )
+    for s in [short, wild]:
+        r = tsfuzzy.run(s)
+        back = pickle.loads(pickle.dumps(r))
+        assert back.columns == r.columns and np.array_equal(back.data, r.data, equal_nan=True)
+        assert not back.data.flags.writeable
+        _same_summary(back.summary, r.summary)
+        assert back.scenario == r.scenario
+        # the run underneath as well: its own summary and its report
+        assert back._out.summary_json() == r._out.summary_json()
+        assert back.report_html() == r.report_html()
+        assert back["z1"][-1] == r["z1"][-1] or math.isnan(r["z1"][-1])
+    assert wild_diverged(r), r.summary
+    # what a user writes: runs on a pool of processes (spawned, so each
+    # result comes back through pickle) equal the same runs in-process
+    from concurrent.futures import ProcessPoolExecutor
+    import multiprocessing
+
+    scenarios = [short.replace(**{"plant.params.k": k}) for k in (40.0, 50.0)]
+    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        remote = list(pool.map(tsfuzzy.run, scenarios))
+    for got, s in zip(remote, scenarios):
+        assert np.array_equal(got.data, tsfuzzy.run(s).data)
+
+
+def wild_diverged(r):
+    # ise_ey, left out of the metrics list, was None (JSON's null) for inf
+    s = r.summary
+    return s["diverged"] and s["ise_ey"] == math.inf and s["rms_ey"] == math.inf
+
+
 def test_numpy_values_are_their_numbers_and_lists():
     paper = tsfuzzy.Scenario.paper()
     plain = paper.replace(**{"controller.poles": [-4.0] * 4, "plant.params.k": 45.0, "simulation.record_every": 5})

@@ -179,6 +179,12 @@ class Result:
         self._index = {c: j for j, c in enumerate(self.columns)}
         self._html: Optional[str] = None
 
+    def __reduce__(self):
+        # pickled as the run underneath (columns, rows as bytes, summary
+        # exactly, scenario), from which a process pool's or Dask's copy is
+        # made as this one was: the same numbers, read-only data
+        return (Result, (self._out,))
+
     def __getitem__(self, name: str) -> np.ndarray:
         try:
             return self.data[:, self._index[name]]

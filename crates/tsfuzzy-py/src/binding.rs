@@ -11,7 +11,7 @@ use numpy::PyArray1;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 use std::path::PathBuf;
 
 // `tsfuzzy.TsfuzzyError`: the class's module is the package, where it is
@@ -198,6 +198,45 @@ impl RunOutput {
     fn report_html(&self, py: Python<'_>) -> PyResult<String> {
         py.detach(|| self.run.report_html()).map_err(py_err)
     }
+
+    /// Pickling (a `ProcessPoolExecutor`'s or Dask's results): the
+    /// scenario, the columns, the rows as bytes and the summary exactly,
+    /// read back to an equal run.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (Scenario, Vec<String>, Bound<'py, PyBytes>, String),
+    )> {
+        let (bytes, summary) = self.run.parts();
+        let f = py
+            .import("tsfuzzy._tsfuzzy")?
+            .getattr("_run_output_from_parts")?;
+        Ok((
+            f,
+            (
+                self.scenario(),
+                self.columns(),
+                PyBytes::new(py, &bytes),
+                summary,
+            ),
+        ))
+    }
+}
+
+/// `RunOutput`'s unpickling.
+#[pyfunction]
+fn _run_output_from_parts(
+    scenario: &Scenario,
+    columns: Vec<String>,
+    rows: &[u8],
+    summary: &str,
+) -> PyResult<RunOutput> {
+    data::Run::from_parts(scenario.inner.clone(), columns, rows, summary)
+        .map(|run| RunOutput { run })
+        .map_err(py_err)
 }
 
 /// Runs a scenario with the GIL released. `progress(done, total)` is called
@@ -530,6 +569,7 @@ fn _tsfuzzy(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(read_table, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario_from_toml_text, m)?)?;
+    m.add_function(wrap_pyfunction!(_run_output_from_parts, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

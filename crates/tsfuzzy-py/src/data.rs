@@ -227,9 +227,27 @@ impl Run {
 pub fn summary_json(s: &Summary) -> String {
     // a marker no summary string holds, replaced by the token after
     const MARK: &str = "\u{0}nonfinite:";
+    let text = summary_words(s, MARK).to_string();
+    ["NaN", "Infinity", "-Infinity"]
+        .iter()
+        .fold(text, |t, word| {
+            t.replace(&format!("\"\\u0000nonfinite:{word}\""), word)
+        })
+}
+
+/// A summary exactly, as JSON that serde reads back (a pickled run): each
+/// number that is not finite as the string `"NaN"`, `"Infinity"` or
+/// `"-Infinity"`, which [`Summary`]'s reader takes.
+pub fn summary_exact(s: &Summary) -> String {
+    summary_words(s, "").to_string()
+}
+
+/// The summary as a JSON tree, each number that is not finite as the
+/// string `prefix` + `NaN`, `Infinity` or `-Infinity`.
+fn summary_words(s: &Summary, prefix: &str) -> serde_json::Value {
     let token = |x: f64| {
         serde_json::Value::String(format!(
-            "{MARK}{}",
+            "{prefix}{}",
             if x.is_nan() {
                 "NaN"
             } else if x > 0.0 {
@@ -240,12 +258,14 @@ pub fn summary_json(s: &Summary) -> String {
         ))
     };
     let Ok(mut v) = serde_json::to_value(s) else {
-        return String::new();
+        return serde_json::Value::Null;
     };
     if let Some(map) = v.as_object_mut() {
-        for m in tsfuzzy::METRICS {
-            if let Some(x) = m.value(s).filter(|x| !x.is_finite()) {
-                map.insert(m.name.to_string(), token(x));
+        // the listed metrics, and ise_ey, which the list leaves to rms_ey
+        let metrics = tsfuzzy::METRICS.iter().map(|m| (m.name, m.value(s)));
+        for (name, x) in metrics.chain([("ise_ey", s.ise_ey)]) {
+            if let Some(x) = x.filter(|x| !x.is_finite()) {
+                map.insert(name.to_string(), token(x));
             }
         }
         for (key, values) in [("final_z", &s.final_z), ("final_e", &s.final_e)] {
@@ -261,12 +281,55 @@ pub fn summary_json(s: &Summary) -> String {
             }
         }
     }
-    let text = v.to_string();
-    ["NaN", "Infinity", "-Infinity"]
-        .iter()
-        .fold(text, |t, word| {
-            t.replace(&format!("\"\\u0000nonfinite:{word}\""), word)
+    v
+}
+
+impl Run {
+    /// A run from what [`Run::parts`] gave (a pickle read back): the
+    /// scenario, the column names, the rows back to back as little-endian
+    /// `f64` bytes and the summary as [`summary_exact`] wrote it.
+    pub fn from_parts(
+        scenario: Scenario,
+        columns: Vec<String>,
+        bytes: &[u8],
+        summary: &str,
+    ) -> Result<Run, Error> {
+        let width = columns.len().max(1) * 8;
+        if !bytes.len().is_multiple_of(width) {
+            return Err(Error::invalid(format!(
+                "a pickled run: {} bytes of rows do not make whole rows of {} columns",
+                bytes.len(),
+                columns.len()
+            )));
+        }
+        let data = bytes
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().unwrap_or([0; 8])))
+            .collect();
+        let summary: Summary = serde_json::from_str(summary)
+            .map_err(|e| Error::invalid(format!("a pickled run: its summary: {e}")))?;
+        Ok(Run {
+            scenario,
+            sink: MemorySink {
+                columns,
+                data,
+                ..MemorySink::default()
+            },
+            summary,
         })
+    }
+
+    /// What [`Run::from_parts`] reads back: the rows as little-endian
+    /// bytes and the summary exactly.
+    pub fn parts(&self) -> (Vec<u8>, String) {
+        let bytes = self
+            .sink
+            .data
+            .iter()
+            .flat_map(|x| x.to_le_bytes())
+            .collect();
+        (bytes, summary_exact(&self.summary))
+    }
 }
 
 /// The design check (`tsfuzzy check`): the report as JSON, and as text.

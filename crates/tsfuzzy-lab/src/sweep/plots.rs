@@ -14,10 +14,13 @@ pub fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), String
     Ok((header, rows.into_iter().map(|(_, r)| r).collect()))
 }
 
+/// A record of a CSV file and the line it starts on.
+pub type Line = (u64, Vec<String>);
+
 /// [`read_table`], each record with the line of the file it starts on
 /// (line 1 is the header; blank lines, which the reader skips, count), for
 /// errors that name where a bad value is.
-pub fn read_table_lines(path: &Path) -> Result<(Vec<String>, Vec<(u64, Vec<String>)>), String> {
+pub fn read_table_lines(path: &Path) -> Result<(Vec<String>, Vec<Line>), String> {
     let mut header = Vec::new();
     let mut rows = Vec::new();
     records(path, &mut |h| header = h.to_vec(), &mut |line, r| {
