@@ -5,6 +5,8 @@
 //! the effective adaptation gains, and warnings for values that are legal
 //! but suspicious. The same validation guards `tsfuzzy run`.
 
+mod stiffness;
+
 use serde::Serialize;
 use std::fmt;
 use tsfuzzy::design::{companion_eigenvalues, Design};
@@ -298,6 +300,10 @@ pub fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
                 dx[j]
             ),
         );
+    } else if let Some(message) = stiffness::warning(setup.plant(), x0, sim.step) {
+        // the step against the true plant's own fastest modes (RK4 may
+        // make a stiff spring's mode grow: divergence from the integration)
+        warn(&mut w, "simulation.step", message);
     }
     if sim.control == ControlMode::Continuous && sim.sample_period.is_some() {
         warn(

@@ -1,0 +1,213 @@
+//! Whether the integration step suits the true plant: the plant linearized
+//! where the run starts (central differences of `x' = f(x, 0)` at `x0`),
+//! its modes `lambda`, and RK4's amplification `R(lambda h)`.
+//!
+//! A mode that RK4 makes grow at the step (`|R(lambda h)| > 1` where the
+//! plant itself does not grow, `Re lambda <= 0`) can make the run diverge
+//! from the integration, not from the controller: a sweep over a stiff
+//! spring then maps the step, not the scheme. The check says so before the run, with a
+//! step that keeps the mode stable. The linearization holds near `x0` and
+//! for the plant's initial parameters (`plant.changes` are not looked at).
+
+use nalgebra::{Complex, DMatrix};
+use tsfuzzy::plant::Plant;
+
+/// RK4's amplification over one step of `z = lambda h` on `x' = lambda x`:
+/// `1 + z + z^2/2 + z^3/6 + z^4/24`.
+pub fn rk4_amplification(z: Complex<f64>) -> f64 {
+    let one = Complex::new(1.0, 0.0);
+    (one + z * (one + z * (one / 2.0 + z * (one / 6.0 + z / 24.0)))).norm()
+}
+
+/// The modes of `plant` linearized at `x0` with the input at rest, or
+/// `None` where the Jacobian is not finite.
+pub fn modes(plant: &dyn Plant, x0: &[f64]) -> Option<Vec<Complex<f64>>> {
+    let n = x0.len();
+    let mut jac = DMatrix::<f64>::zeros(n, n);
+    let (mut up, mut down) = (vec![0.0; n], vec![0.0; n]);
+    let mut x = x0.to_vec();
+    for j in 0..n {
+        let h = 1e-6 * x0[j].abs().max(1.0);
+        x[j] = x0[j] + h;
+        plant.derivative_at(0.0, &x, 0.0, &mut up);
+        x[j] = x0[j] - h;
+        plant.derivative_at(0.0, &x, 0.0, &mut down);
+        x[j] = x0[j];
+        for i in 0..n {
+            jac[(i, j)] = (up[i] - down[i]) / (2.0 * h);
+        }
+    }
+    if jac.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    Some(jac.complex_eigenvalues().iter().copied().collect())
+}
+
+/// The largest step (to within 1%) up to `step` at which RK4 keeps the
+/// mode `lambda` (with `Re lambda <= 0`) from growing.
+fn stable_step(lambda: Complex<f64>, step: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, step);
+    // small steps keep such a mode stable: lo > 0 within a few halvings
+    while hi - lo > 0.01 * hi {
+        let mid = 0.5 * (lo + hi);
+        if rk4_amplification(lambda * mid) <= 1.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// What the check says of `step` for `plant` started at `x0`: `Some`
+/// message when a mode is fast for the step (`|lambda| h > 0.1`, the
+/// bound the check applies to `A_s`), saying whether RK4 makes it grow.
+pub fn warning(plant: &dyn Plant, x0: &[f64], step: f64) -> Option<String> {
+    let modes = modes(plant, x0)?;
+    let fastest = modes
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))?;
+    if fastest.norm() * step <= 0.1 {
+        return None;
+    }
+    // a real part below the differences' noise is 0 (an undamped spring)
+    let clean = |l: Complex<f64>| {
+        if l.re.abs() <= 1e-6 * l.norm() {
+            Complex::new(0.0, l.im)
+        } else {
+            l
+        }
+    };
+    let shown = |l: Complex<f64>| {
+        let re = clean(l).re;
+        if l.im == 0.0 {
+            format!("{re:.4e}")
+        } else {
+            format!(
+                "{:.4e} {} {:.4e}i",
+                l.re,
+                if l.im < 0.0 { '-' } else { '+' },
+                l.im.abs()
+            )
+        }
+    };
+    // the worst mode that RK4 makes grow though the plant does not
+    let grown = modes
+        .iter()
+        .copied()
+        .map(clean)
+        .filter(|l| l.re <= 0.0)
+        .map(|l| (l, rk4_amplification(l * step)))
+        .filter(|&(_, r)| r > 1.0)
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    Some(match grown {
+        Some((l, r)) => format!(
+            "the plant linearized at its initial state (input 0) has a mode {} (|lambda| = {:.4e} 1/s) that RK4 makes grow at this step (|R(lambda h)| = {:.4}, more than 1): a divergence may come from the integration rather than the controller; a step of at most {:.3e} s keeps that mode stable",
+            shown(l),
+            l.norm(),
+            r,
+            stable_step(l, step)
+        ),
+        None => format!(
+            "the plant linearized at its initial state (input 0) has a mode {} (|lambda| = {:.4e} 1/s): |lambda| times the step is {:.3}, more than 0.1, so RK4 may be inaccurate",
+            shown(fastest),
+            fastest.norm(),
+            fastest.norm() * step
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_amplification_is_rk4s_on_the_real_and_imaginary_axes() {
+        // RK4 is stable on the real axis down to about -2.7853 and on the
+        // imaginary axis out to 2 sqrt(2), where |R(iy)|^2 = 1 - y^6/72 + y^8/576
+        assert!(rk4_amplification(Complex::new(-2.78, 0.0)) < 1.0);
+        assert!(rk4_amplification(Complex::new(-2.79, 0.0)) > 1.0);
+        for y in [0.5, 1.0, 2.0, 2.8, 3.0] {
+            let r = rk4_amplification(Complex::new(0.0, y));
+            let closed = (1.0 - y.powi(6) / 72.0 + y.powi(8) / 576.0).sqrt();
+            assert!((r - closed).abs() < 1e-12, "{y}: {r} {closed}");
+        }
+        // the mode that grows least is stable at the step found, and not 2% above it
+        let l = Complex::new(-1000.0, 0.0);
+        let h = stable_step(l, 0.01);
+        assert!((h - 2.7853e-3).abs() < 0.03e-3, "{h}");
+    }
+
+    const Z0: &str = "z0 = [0.6283185307179586, 0.6283185307179586, 0.6283185307179586, 0.0]";
+
+    fn flexible_joint(k: &str, step: &str) -> (tsfuzzy::Setup, f64) {
+        let text = tsfuzzy::Scenario::paper()
+            .to_toml()
+            .unwrap()
+            .replace("k = 40.0", &format!("k = {k}"))
+            // at rest, where the modes have a closed form (a start away
+            // from it linearizes the normal form's coordinates)
+            .replace(Z0, "z0 = [0.0, 0.0, 0.0, 0.0]");
+        let s = tsfuzzy::Scenario::from_toml(&text).unwrap();
+        assert!(text.contains(&format!("k = {k}")) && text.contains("z0 = [0.0, 0.0"));
+        (tsfuzzy::Setup::new(&s).unwrap(), step.parse().unwrap())
+    }
+
+    #[test]
+    fn the_flexible_joints_modes_are_its_closed_form() {
+        // I q1'' + MgL sin q1 + k (q1 - q2) = 0, J q2'' = k (q1 - q2) + u,
+        // linearized at rest: lambda^2 = mu with mu^2 + (a + b + c) mu + a c
+        // = 0, a = MgL/I, b = k/I, c = k/J (MgL = 5, I = J = 1)
+        for k in [40.0_f64, 1e5, 1e7] {
+            let (setup, _) = flexible_joint(&format!("{k:?}"), "0.001");
+            let mut got: Vec<f64> = modes(setup.plant(), setup.x0())
+                .unwrap()
+                .iter()
+                .map(|l| l.norm())
+                .collect();
+            got.sort_by(f64::total_cmp);
+            let (a, b, c) = (5.0, k, k);
+            let (p, q) = (a + b + c, a * c);
+            let root = (p * p - 4.0 * q).sqrt();
+            let mut want = [((p - root) / 2.0).sqrt(), ((p + root) / 2.0).sqrt()];
+            want.sort_by(f64::total_cmp);
+            for (j, g) in got.iter().enumerate() {
+                let w = want[j / 2];
+                assert!(
+                    (g - w).abs() < 1e-4 * w,
+                    "k = {k}: {got:?} against {want:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_stiff_spring_is_named_with_a_step_that_keeps_it_stable() {
+        let (setup, step) = flexible_joint("40.0", "0.001");
+        assert_eq!(warning(setup.plant(), setup.x0(), step), None);
+        let (setup, step) = flexible_joint("1e6", "0.001");
+        let w = warning(setup.plant(), setup.x0(), step).unwrap();
+        assert!(
+            w.contains("0.0000e0 - 1.4142e3i") && w.contains("RK4 may be inaccurate"),
+            "{w}"
+        );
+        let (setup, step) = flexible_joint("1e7", "0.001");
+        let w = warning(setup.plant(), setup.x0(), step).unwrap();
+        assert!(w.contains("RK4 makes grow"), "{w}");
+        // the step it names: 2 sqrt(2) / omega, within the bisection's 1%
+        let omega = (2e7_f64 + 2.5).sqrt();
+        let named: f64 = w
+            .split("a step of at most ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .unwrap()
+            .parse()
+            .unwrap();
+        let edge = 8f64.sqrt() / omega;
+        assert!(
+            named <= edge && named > 0.98 * edge,
+            "{named} against {edge}"
+        );
+    }
+}
