@@ -61,6 +61,7 @@ fn world(h: &mut String, base: &tsfuzzy::Scenario) {
         }
     }
     if let Ok(text) = toml::to_string(&shown) {
+        let text = tsfuzzy::scenario::toml_floats::shorten(&text);
         let _ = writeln!(h, "<pre>{}</pre>", escape(text.trim_end()));
     }
 }

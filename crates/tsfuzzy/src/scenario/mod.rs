@@ -7,6 +7,7 @@
 //! turns it into numbers ready to run.
 
 pub mod from_model;
+pub mod toml_floats;
 mod values;
 
 use serde::{Deserialize, Serialize};
@@ -616,6 +617,8 @@ impl Scenario {
 
     /// The scenario as TOML (an error only if a value has no TOML form).
     pub fn to_toml(&self) -> Result<String, crate::RunError> {
-        toml::to_string(self).map_err(crate::RunError::Toml)
+        toml::to_string(self)
+            .map(|text| toml_floats::shorten(&text))
+            .map_err(crate::RunError::Toml)
     }
 }
