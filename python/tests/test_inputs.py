@@ -63,6 +63,17 @@ def _same_summary(a, b):
                               equal_nan=not isinstance(x, (str, type(None), bool))), k
 
 
+def test_equal_scenarios_hash_alike():
+    paper = tsfuzzy.Scenario.paper()
+    zero = paper.replace(**{"plant.z0[3]": -0.0})
+    assert zero == paper and hash(zero) == hash(paper)
+    other = paper.replace(**{"plant.params.k": 45.0})
+    assert other != paper and hash(other) != hash(paper)
+    cache = {paper: "paper", other: "k = 45"}
+    assert cache[pickle.loads(pickle.dumps(paper))] == "paper" and cache[zero] == "paper"
+    assert len({paper, zero, other, copy.deepcopy(other)}) == 2
+
+
 def test_results_pickle_for_process_pools():
     short = tsfuzzy.Scenario.paper().replace(**{"simulation.duration": 0.5})
     # a tracking run that diverges: its metrics are NaN or infinite, not absent

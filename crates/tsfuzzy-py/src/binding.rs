@@ -160,6 +160,17 @@ impl Scenario {
     fn __eq__(&self, other: &Scenario) -> bool {
         self.inner == other.inner
     }
+
+    /// A hash that equal scenarios share (dict keys, sets, `lru_cache`):
+    /// of the TOML text, each `-0.0` read as `0.0` (the one way two equal
+    /// scenarios write differently; a valid scenario holds no NaN).
+    fn __hash__(&self) -> PyResult<u64> {
+        use std::hash::{Hash, Hasher};
+        let text = self.inner.to_toml().map_err(|e| py_err(Error::from(e)))?;
+        let mut h = std::hash::DefaultHasher::new();
+        text.replace("-0.0", "0.0").hash(&mut h);
+        Ok(h.finish())
+    }
 }
 
 /// A run kept in memory: its columns, rows and summary.
