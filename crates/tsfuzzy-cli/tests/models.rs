@@ -403,9 +403,15 @@ fn a_recorded_run_identifies_a_model_whose_loop_converges() {
     fields[2] = "NaN";
     lines[3] = fields.join(",");
     std::fs::write(dir.join("nan.csv"), lines.join("\n") + "\n").unwrap();
-    // a blank line (which the reader skips) still counts as a line
+    // CRLF line ends count one line each (the reader's own position was
+    // one line short there)
+    std::fs::write(dir.join("crlf.csv"), lines.join("\r\n") + "\r\n").unwrap();
+    // a blank line (which the reader skips) still counts as a line, one
+    // two lines before the bad row and one just before it
     lines.insert(2, String::new());
     std::fs::write(dir.join("blank.csv"), lines.join("\n") + "\n").unwrap();
+    lines.insert(4, String::new());
+    std::fs::write(dir.join("blanks.csv"), lines.join("\n") + "\n").unwrap();
     let twice: String = text
         .lines()
         .enumerate()
@@ -419,8 +425,16 @@ fn a_recorded_run_identifies_a_model_whose_loop_converges() {
             "nan.csv line 4: column z2 is `NaN`, not a finite number".to_string(),
         ),
         (
+            "crlf.csv",
+            "crlf.csv line 4: column z2 is `NaN`, not a finite number".to_string(),
+        ),
+        (
             "blank.csv",
             "blank.csv line 5: column z2 is `NaN`, not a finite number".to_string(),
+        ),
+        (
+            "blanks.csv",
+            "blanks.csv line 6: column z2 is `NaN`, not a finite number".to_string(),
         ),
         (
             "twice.csv",

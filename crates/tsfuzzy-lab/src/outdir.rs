@@ -45,7 +45,7 @@ pub struct OutDir {
     // when the command recorded nothing (a refusal leaves the folder as
     // it found it)
     made_lock: bool,
-    made_dirs: Vec<PathBuf>,
+    made_dir: bool,
 }
 
 /// How a command may treat a name that is already in the folder.
@@ -80,26 +80,40 @@ impl OutDir {
                 ),
             });
         }
-        // the folders this call makes, deepest first
-        let made_dirs: Vec<PathBuf> = dir
-            .ancestors()
-            .take_while(|a| !a.as_os_str().is_empty() && fs::symlink_metadata(a).is_err())
-            .map(Path::to_path_buf)
-            .collect();
-        fs::create_dir_all(dir).map_err(io(dir))?;
+        // the folder itself when this call makes it (only it: its parents
+        // may be shared, as a sweep's runs/ is by the runs it writes)
+        let made_dir = fs::symlink_metadata(dir).is_err();
         let lock_path = dir.join(LOCK);
+        let mut tries = 0;
         let (mut file, made_lock) = loop {
-            let (file, made) = open_lock(dir, &lock_path)?;
-            // a holder that found nothing to write removes the lock file
-            // it made (on drop) while still holding it: a lock taken on
-            // that unlinked file locks nothing, so take the new one
-            if same_inode(&file, &lock_path) {
-                break (file, made);
+            tries += 1;
+            fs::create_dir_all(dir).map_err(io(dir))?;
+            match open_lock(dir, &lock_path) {
+                // a holder that found nothing to write removes the lock
+                // file it made (on drop) while still holding it: a lock
+                // taken on that unlinked file locks nothing, so take the
+                // new one
+                Ok((file, made)) if same_inode(&file, &lock_path) => break (file, made),
+                Ok(_) => {}
+                // removed, with its folder, between our steps: again
+                Err(Error::Io { ref source, .. })
+                    if source.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(e),
+            }
+            if tries == 100 {
+                return Err(Error::io(
+                    &lock_path,
+                    std::io::Error::other(
+                        "the lock file kept being replaced while it was taken (100 tries)",
+                    ),
+                ));
             }
         };
-        let mut previous = String::new();
-        let _ = file.read_to_string(&mut previous);
-        if !previous.trim().bytes().all(|b| b.is_ascii_digit()) {
+        // a user's file of that name is not tsfuzzy's: a process id, or
+        // empty (read as bytes: a file that is not UTF-8 is not ours either)
+        let mut previous = Vec::new();
+        let read = (&mut file).take(64).read_to_end(&mut previous);
+        if read.is_err() || !previous.trim_ascii().iter().all(u8::is_ascii_digit) {
             return Err(Error::Exists {
                 path: lock_path.display().to_string(),
                 why: "holds something other than a process id, so it is not tsfuzzy's lock file; it is left as it is: move it away or use another --out".into(),
@@ -118,7 +132,7 @@ impl OutDir {
             lock: file,
             manifest,
             made_lock,
-            made_dirs,
+            made_dir,
         })
     }
 
@@ -204,7 +218,7 @@ impl OutDir {
 
 impl Drop for OutDir {
     /// A command that recorded nothing here (it was refused, or failed
-    /// before its first file) takes away the lock file and the folders it
+    /// before its first file) takes away the lock file and the folder it
     /// made, so that a refusal leaves a user's folder as it was.
     fn drop(&mut self) {
         if self.made_lock && fs::symlink_metadata(self.dir.join(MANIFEST)).is_err() {
@@ -212,10 +226,9 @@ impl Drop for OutDir {
             // has the lock, that the name no longer leads to its file
             let _ = self.lock.set_len(0);
             let _ = fs::remove_file(self.dir.join(LOCK));
-            for d in &self.made_dirs {
-                if fs::remove_dir(d).is_err() {
-                    break;
-                }
+            if self.made_dir {
+                // only if empty
+                let _ = fs::remove_dir(&self.dir);
             }
         }
     }
@@ -267,8 +280,10 @@ fn same_inode(file: &File, path: &Path) -> bool {
     }
 }
 
-/// Whether `path` still names the file `file` has open (off Unix the
-/// lock file is never removed while held, see [`OutDir`]'s drop).
+/// Whether `path` still names the file `file` has open. Off Unix there is
+/// no inode to compare: a lock file is open for its holder's life, which
+/// Windows does not let another process delete, so a name that is still
+/// a file is taken for the same one.
 #[cfg(not(unix))]
 fn same_inode(_file: &File, path: &Path) -> bool {
     path.is_file()
@@ -497,9 +512,11 @@ pub fn remove_written(dir: &Path, command: &str) -> Result<bool, Error> {
     if others || !out.manifest.written.is_empty() {
         return Ok(false);
     }
-    drop(out);
+    // removed while still held (as on drop): a writer that took the lock
+    // file meanwhile finds its name gone once it has the lock, and retakes
     let _ = fs::remove_file(dir.join(MANIFEST));
     let _ = fs::remove_file(dir.join(LOCK));
+    drop(out);
     Ok(fs::remove_dir(dir).is_ok())
 }
 
@@ -607,9 +624,10 @@ mod tests {
     fn a_holder_that_wrote_nothing_leaves_the_folder_as_it_was() {
         let d = tmp("nothing");
         fs::create_dir_all(&d).unwrap();
-        // folders it made go again, the one that was there stays
+        // the folder it made goes again; its parents, which others may
+        // share (a sweep's runs/), stay
         drop(OutDir::lock(&d.join("a/b")).unwrap());
-        assert!(d.is_dir() && !d.join("a").exists());
+        assert!(d.join("a").is_dir() && !d.join("a/b").exists());
         // a user's folder: no lock file left beside the user's file
         fs::write(d.join("notes.txt"), "a user's").unwrap();
         drop(OutDir::lock(&d).unwrap());
@@ -639,13 +657,16 @@ mod tests {
     fn a_users_file_named_like_the_lock_is_not_overwritten() {
         let d = tmp("userlock");
         fs::create_dir_all(&d).unwrap();
-        fs::write(d.join(LOCK), "my notes").unwrap();
-        let e = OutDir::lock(&d).unwrap_err();
-        assert!(
-            e.to_string().contains("is not tsfuzzy's lock file") && e.is_invalid_input(),
-            "{e}"
-        );
-        assert_eq!(fs::read_to_string(d.join(LOCK)).unwrap(), "my notes");
+        // text, and bytes that are not UTF-8 (which read as no text at all)
+        for mine in [&b"my notes"[..], b"caf\xe9", b"12 34"] {
+            fs::write(d.join(LOCK), mine).unwrap();
+            let e = OutDir::lock(&d).unwrap_err();
+            assert!(
+                e.to_string().contains("is not tsfuzzy's lock file") && e.is_invalid_input(),
+                "{e}"
+            );
+            assert_eq!(fs::read(d.join(LOCK)).unwrap(), mine);
+        }
         // a lock with a (stale) process id in it is tsfuzzy's
         fs::write(d.join(LOCK), "12345").unwrap();
         drop(OutDir::lock(&d).unwrap());

@@ -9,7 +9,7 @@
 //! step that keeps the mode stable. The linearization holds near `x0` and
 //! for the plant's initial parameters (`plant.changes` are not looked at).
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, Schur};
 use tsfuzzy::plant::Plant;
 
 /// RK4's amplification over one step of `z = lambda h` on `x' = lambda x`:
@@ -40,17 +40,35 @@ pub fn modes(plant: &dyn Plant, x0: &[f64]) -> Option<Vec<Complex<f64>>> {
     if jac.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    Some(jac.complex_eigenvalues().iter().copied().collect())
+    // nalgebra's Schur iteration has no exceptional shifts: where every
+    // eigenvalue has the same modulus (the chain x1' = x2, x2' = x3, x3' =
+    // -8 x1: the three cube roots of -8) it does not converge, and without
+    // a bound it would never return. A shift of the matrix gives its
+    // eigenvalues different moduli; it is taken off again after.
+    let scale = jac.norm().max(1.0);
+    [0.0, 0.1 * scale, -0.37 * scale]
+        .into_iter()
+        .find_map(|shift| {
+            let shifted = &jac + DMatrix::<f64>::identity(n, n) * shift;
+            Schur::try_new(shifted, f64::EPSILON, 10_000).map(|schur| {
+                schur
+                    .complex_eigenvalues()
+                    .iter()
+                    .map(|l| l - shift)
+                    .collect()
+            })
+        })
 }
 
-/// The largest step (to within 1%) up to `step` at which RK4 keeps the
-/// mode `lambda` (with `Re lambda <= 0`) from growing.
-fn stable_step(lambda: Complex<f64>, step: f64) -> f64 {
+/// The largest step (to within 1%) up to `step` at which RK4 keeps each
+/// of the modes `lambdas` (each with `Re lambda <= 0`) from growing.
+fn stable_step(lambdas: &[Complex<f64>], step: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, step);
-    // small steps keep such a mode stable: lo > 0 within a few halvings
+    let stable = |h: f64| lambdas.iter().all(|&l| rk4_amplification(l * h) <= 1.0);
+    // small steps keep such modes stable: lo > 0 within a few halvings
     while hi - lo > 0.01 * hi {
         let mid = 0.5 * (lo + hi);
-        if rk4_amplification(lambda * mid) <= 1.0 {
+        if stable(mid) {
             lo = mid;
         } else {
             hi = mid;
@@ -60,8 +78,9 @@ fn stable_step(lambda: Complex<f64>, step: f64) -> f64 {
 }
 
 /// What the check says of `step` for `plant` started at `x0`: `Some`
-/// message when a mode is fast for the step (`|lambda| h > 0.1`, the
-/// bound the check applies to `A_s`), saying whether RK4 makes it grow.
+/// message when a mode is fast for the step (`|lambda| h > 0.1`; the check
+/// of `A_s` asks the same of `|Re lambda|`, its modes being set by the
+/// poles), saying whether RK4 makes it grow.
 pub fn warning(plant: &dyn Plant, x0: &[f64], step: f64) -> Option<String> {
     let modes = modes(plant, x0)?;
     let fastest = modes
@@ -85,29 +104,31 @@ pub fn warning(plant: &dyn Plant, x0: &[f64], step: f64) -> Option<String> {
             format!("{re:.4e}")
         } else {
             format!(
-                "{:.4e} {} {:.4e}i",
-                l.re,
+                "{re:.4e} {} {:.4e}i",
                 if l.im < 0.0 { '-' } else { '+' },
                 l.im.abs()
             )
         }
     };
-    // the worst mode that RK4 makes grow though the plant does not
-    let grown = modes
+    // the modes that RK4 makes grow though the plant does not, the worst
+    // named, the step given for all of them
+    let grows: Vec<Complex<f64>> = modes
         .iter()
         .copied()
         .map(clean)
-        .filter(|l| l.re <= 0.0)
-        .map(|l| (l, rk4_amplification(l * step)))
-        .filter(|&(_, r)| r > 1.0)
+        .filter(|l| l.re <= 0.0 && rk4_amplification(l * step) > 1.0)
+        .collect();
+    let worst = grows
+        .iter()
+        .map(|&l| (l, rk4_amplification(l * step)))
         .max_by(|a, b| a.1.total_cmp(&b.1));
-    Some(match grown {
+    Some(match worst {
         Some((l, r)) => format!(
             "the plant linearized at its initial state (input 0) has a mode {} (|lambda| = {:.4e} 1/s) that RK4 makes grow at this step (|R(lambda h)| = {:.4}, more than 1): a divergence may come from the integration rather than the controller; a step of at most {:.3e} s keeps that mode stable",
             shown(l),
             l.norm(),
             r,
-            stable_step(l, step)
+            stable_step(&grows, step)
         ),
         None => format!(
             "the plant linearized at its initial state (input 0) has a mode {} (|lambda| = {:.4e} 1/s): |lambda| times the step is {:.3}, more than 0.1, so RK4 may be inaccurate",
@@ -135,7 +156,7 @@ mod tests {
         }
         // the mode that grows least is stable at the step found, and not 2% above it
         let l = Complex::new(-1000.0, 0.0);
-        let h = stable_step(l, 0.01);
+        let h = stable_step(&[l], 0.01);
         assert!((h - 2.7853e-3).abs() < 0.03e-3, "{h}");
     }
 
@@ -209,5 +230,54 @@ mod tests {
             named <= edge && named > 0.98 * edge,
             "{named} against {edge}"
         );
+    }
+
+    /// The chain x1' = x2, x2' = x3, x3' = -8 x1 + u: its modes, the cube
+    /// roots of -8, all have modulus 2, where nalgebra's unshifted Schur
+    /// iteration spins.
+    struct Chain;
+
+    impl Plant for Chain {
+        fn name(&self) -> &str {
+            "chain"
+        }
+        fn dim(&self) -> usize {
+            3
+        }
+        fn derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
+            dx[0] = x[1];
+            dx[1] = x[2];
+            dx[2] = -8.0 * x[0] + phi;
+        }
+    }
+
+    #[test]
+    fn modes_of_equal_modulus_are_found_and_the_check_returns() {
+        let mut m = modes(&Chain, &[0.1, 0.0, 0.0]).expect("the shifted matrix converges");
+        m.sort_by(|a, b| a.im.total_cmp(&b.im));
+        let s3 = 3f64.sqrt();
+        let want = [
+            Complex::new(1.0, -s3),
+            Complex::new(-2.0, 0.0),
+            Complex::new(1.0, s3),
+        ];
+        for (g, w) in m.iter().zip(want) {
+            assert!((g - w).norm() < 1e-6, "{m:?}");
+        }
+        // -2 needs h <= 1.39 for RK4 (the pair 1 +- i sqrt(3) grows in the
+        // plant itself)
+        let w = warning(&Chain, &[0.1, 0.0, 0.0], 1.5).unwrap();
+        assert!(
+            w.contains("-2.0000e0") && w.contains("RK4 makes grow"),
+            "{w}"
+        );
+    }
+
+    #[test]
+    fn the_step_named_keeps_every_growing_mode_stable() {
+        let modes = [Complex::new(-1000.0, 0.0), Complex::new(-10.0, 1300.0)];
+        let h = stable_step(&modes, 0.01);
+        assert!(modes.iter().all(|&l| rk4_amplification(l * h) <= 1.0));
+        assert!(modes.iter().any(|&l| rk4_amplification(l * h * 1.02) > 1.0));
     }
 }

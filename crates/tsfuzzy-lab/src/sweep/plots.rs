@@ -10,23 +10,56 @@ use std::path::Path;
 /// (quoted fields holding commas, quotes or newlines included). A record
 /// that cannot be read is an error naming its line.
 pub fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), String> {
-    let (header, rows) = read_table_lines(path)?;
-    Ok((header, rows.into_iter().map(|(_, r)| r).collect()))
+    let mut header = Vec::new();
+    let mut rows = Vec::new();
+    for_each_record(path, &mut |h| header = h.to_vec(), &mut |r| {
+        rows.push(r);
+        Ok(())
+    })?;
+    Ok((header, rows))
 }
 
 /// A record of a CSV file and the line it starts on.
 pub type Line = (u64, Vec<String>);
 
 /// [`read_table`], each record with the line of the file it starts on
-/// (line 1 is the header; blank lines, which the reader skips, count), for
-/// errors that name where a bad value is.
+/// (line 1 is the header; blank lines, which the reader skips, count, and
+/// so do the lines of a CRLF file), for errors that name where a bad value
+/// is. The file is read whole.
 pub fn read_table_lines(path: &Path) -> Result<(Vec<String>, Vec<Line>), String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut header = Vec::new();
     let mut rows = Vec::new();
-    records(path, &mut |h| header = h.to_vec(), &mut |line, r| {
-        rows.push((line, r));
-        Ok(())
-    })?;
+    // the reader's record position is where it began to look for the
+    // record: before the blank lines it skips, and on the '\n' of the
+    // last record's "\r\n". The line is that of the first byte after
+    // those, counted from the newlines before it (the records come in
+    // order, so the count goes on from the last one).
+    let (mut counted, mut newlines) = (0usize, 0u64);
+    let mut line_of = |p: &csv::Position| {
+        let mut at = usize::try_from(p.byte())
+            .unwrap_or(usize::MAX)
+            .min(bytes.len());
+        while at < bytes.len() && matches!(bytes[at], b'\r' | b'\n') {
+            at += 1;
+        }
+        newlines += bytes[counted.min(at)..at]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count() as u64;
+        counted = counted.max(at);
+        newlines + 1
+    };
+    records(
+        path,
+        &bytes[..],
+        &mut line_of,
+        &mut |h| header = h.to_vec(),
+        &mut |line, r| {
+            rows.push((line, r));
+            Ok(())
+        },
+    )?;
     Ok((header, rows))
 }
 
@@ -37,20 +70,29 @@ pub fn for_each_record(
     head: &mut dyn FnMut(&[String]),
     row: &mut dyn FnMut(Vec<String>) -> Result<(), String>,
 ) -> Result<(), String> {
-    records(path, head, &mut |_, r| row(r))
+    let f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    records(
+        path,
+        std::io::BufReader::new(f),
+        &mut |p| p.line(),
+        head,
+        &mut |_, r| row(r),
+    )
 }
 
-/// [`for_each_record`], each record with the line it starts on.
-fn records(
+/// The records of `input` (the file `path`), each with the line
+/// `line_of` makes of its position.
+fn records<R: std::io::Read>(
     path: &Path,
+    input: R,
+    line_of: &mut dyn FnMut(&csv::Position) -> u64,
     head: &mut dyn FnMut(&[String]),
     row: &mut dyn FnMut(u64, Vec<String>) -> Result<(), String>,
 ) -> Result<(), String> {
-    let f = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
-        .from_reader(std::io::BufReader::new(f));
+        .from_reader(input);
     let mut rec = csv::StringRecord::new();
     let mut first = true;
     loop {
@@ -58,11 +100,11 @@ fn records(
             Ok(false) => break,
             Ok(true) => {
                 let fields: Vec<String> = rec.iter().map(String::from).collect();
+                let line = rec.position().map_or(0, &mut *line_of);
                 if first {
                     head(&fields);
                     first = false;
                 } else {
-                    let line = rec.position().map_or(0, csv::Position::line);
                     row(line, fields)?;
                 }
             }

@@ -6,8 +6,9 @@
 //! leaves every other character as it was.
 
 /// Floats written longer than this, whose exponent form is shorter, are
-/// rewritten: `1000000000000000.0` becomes `1e15`, while `0.000001` and
-/// `0.6283185307179586` (whose exponent form is longer) stay as they are.
+/// rewritten: `1000000000000000.0` becomes `1e15`; `0.000001` (short
+/// enough) and `0.6283185307179586` (whose exponent form is longer) stay
+/// as they are.
 const LONG: usize = 17;
 
 /// `text` (TOML written by the `toml` crate) with each long float outside a
@@ -36,6 +37,15 @@ pub fn shorten(text: &str) -> String {
                 };
             }
             i = (i + q.len()).min(bytes.len());
+            // a multi-line string may end in one or two quotes of its
+            // own, written just before its closing three (`""""`)
+            if q.len() == 3 {
+                let mut extra = 0;
+                while extra < 2 && i < bytes.len() && bytes[i] == q[0] {
+                    i += 1;
+                    extra += 1;
+                }
+            }
             continue;
         }
         if bytes[i] == b'#' {
@@ -131,6 +141,26 @@ mod tests {
         assert_eq!(toml::from_str::<T>(&text).unwrap(), t);
         let plain = "n = 123456789012345678\ny = 0.1\n";
         assert_eq!(shorten(plain), plain);
+    }
+
+    #[test]
+    fn a_multi_line_string_that_ends_in_quotes_is_skipped_whole() {
+        let digits = format!("1{}.0", "0".repeat(30));
+        for end in ["\"", "\"\"", "'", "''"] {
+            let t = T {
+                x: 1e300,
+                v: vec![],
+                s: format!("two\nlines {digits} ending in {end}"),
+                m: [("k".to_string(), 1e-30)].into_iter().collect(),
+            };
+            let text = written(&t);
+            assert!(text.contains(&format!("lines {digits} ending")), "{text}");
+            assert!(
+                text.contains("x = 1e300") && text.contains("k = 1e-30"),
+                "{text}"
+            );
+            assert_eq!(toml::from_str::<T>(&text).unwrap(), t);
+        }
     }
 
     proptest! {
