@@ -26,8 +26,8 @@ pub fn escape(s: &str) -> String {
 /// What the columns of a comparison's table measure, without and with a
 /// reference.
 const COLUMNS: [&str; 2] = [
-    "final |z|: the norm of z at the end (one instant); RMS z1, 2nd half: the RMS of z1 over the recorded rows of the second half, the regulation error a load or noise leaves; max |u|: the largest command, before any saturation; IAE and ISE z1: integrals of |z1| and z1^2 over the run, mostly its start; TV u: the total variation of u over the recorded rows, the chattering (it grows with the recording rate); settling z1: when z1 enters and stays in 2% of |z1(0)|. Each variant's name links to its own report.",
-    "RMS ey: the RMS of the tracking error ey = z1 - yd over the run; max |ey|: its largest value; IAE ey: the integral of |ey|; RMS ey, 2nd half: its RMS over the recorded rows of the second half; max |u|: the largest command, before any saturation; TV u: the total variation of u over the recorded rows, the chattering (it grows with the recording rate). Each variant's name links to its own report.",
+    "final |z|: the norm of z at the end (one instant); RMS z1, 2nd half: the RMS of z1 over the recorded rows of the second half, the regulation error a load or noise leaves; max |u|: the largest command, before any saturation; saturated (with a saturation): the share of the recorded rows whose command exceeded u_max; IAE and ISE z1: integrals of |z1| and z1^2 over the run, mostly its start; TV u: the total variation of u over the recorded rows, the chattering (it grows with the recording rate); settling z1: when z1 enters and stays in 2% of |z1(0)|. Each variant's name links to its own report.",
+    "RMS ey: the RMS of the tracking error ey = z1 - yd over the run; max |ey|: its largest value; IAE ey: the integral of |ey|; RMS ey, 2nd half: its RMS over the recorded rows of the second half; max |u|: the largest command, before any saturation; saturated (with a saturation): the share of the recorded rows whose command exceeded u_max; TV u: the total variation of u over the recorded rows, the chattering (it grows with the recording rate). Each variant's name links to its own report.",
 ];
 
 /// The world every variant of a comparison faces, from the base scenario:
@@ -121,6 +121,7 @@ pub fn report_html(run: &RunData) -> Result<String, PlotError> {
     let mut metrics: Vec<&tsfuzzy::MetricDef> = tsfuzzy::METRICS
         .iter()
         .filter(|m| m.quality && (tracking || !m.tracking) && !(tracking && m.regulation))
+        .filter(|m| !m.saturation || s.saturated_share.is_some())
         .collect();
     metrics.sort_by_key(|m| !(m.tracking && tracking));
     for m in metrics {

@@ -1,7 +1,8 @@
 //! Run metrics (scheme §8), accumulated row by row as the run records, so
 //! nothing is stored: IAE and ISE of `z1` by the trapezoid rule, the total
-//! variation of `u`, `max |u|`, the 2% settling time of `z1` and the RMS
-//! of `z1` over the second half, all over the recorded rows.
+//! variation of `u`, `max |u|`, the 2% settling time of `z1`, the RMS
+//! of `z1` over the second half and, with a saturation, the share of rows
+//! whose command is beyond it, all over the recorded rows.
 
 /// Streaming accumulator of the scheme §8 metrics.
 #[derive(Clone, Debug, Default)]
@@ -24,6 +25,10 @@ pub struct Metrics {
     /// Sum of `z1^2` over the rows at or after `half`, and their count.
     late_sq: f64,
     late: u64,
+    /// The saturation `u_max` (scheme §13), and the rows whose `|u|`
+    /// exceeded it.
+    u_max: Option<f64>,
+    saturated: u64,
 }
 
 impl Metrics {
@@ -39,6 +44,12 @@ impl Metrics {
             half,
             ..Metrics::default()
         }
+    }
+
+    /// The same accumulator counting the rows whose command `|u|` exceeds
+    /// `u_max` ([`Metrics::saturated_share`]); `None`: no saturation.
+    pub fn with_limit(self, u_max: Option<f64>) -> Metrics {
+        Metrics { u_max, ..self }
     }
 
     /// Takes one recorded row.
@@ -67,8 +78,18 @@ impl Metrics {
             self.late_sq += z1 * z1;
             self.late += 1;
         }
+        if self.u_max.is_some_and(|m| u.abs() > m) {
+            self.saturated += 1;
+        }
         self.prev = Some((t, z1, u));
         self.rows += 1;
+    }
+
+    /// With a saturation, the share (0 to 1) of the recorded rows whose
+    /// command `|u|` exceeds `u_max`: the plant then received `±u_max`,
+    /// not what the controller asked for.
+    pub fn saturated_share(&self) -> Option<f64> {
+        self.u_max.map(|_| self.saturated as f64 / self.rows as f64)
     }
 
     /// RMS of `z1` over the rows at or after the second half's start (NaN

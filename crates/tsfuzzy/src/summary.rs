@@ -11,20 +11,15 @@ use serde::{Deserialize, Serialize};
 mod nan_null {
     use serde::de::Error;
     use serde::{Deserialize, Deserializer};
+    use serde_json::Value;
 
-    /// A number as JSON may hold it.
-    #[derive(Deserialize)]
-    #[serde(untagged)]
-    enum Loose {
-        Number(f64),
-        Word(String),
-    }
-
-    fn value<E: Error>(v: Option<Loose>) -> Result<f64, E> {
+    fn value<E: Error>(v: Option<Value>) -> Result<f64, E> {
         match v {
-            None => Ok(f64::NAN),
-            Some(Loose::Number(x)) => Ok(x),
-            Some(Loose::Word(w)) => match w.as_str() {
+            None | Some(Value::Null) => Ok(f64::NAN),
+            Some(Value::Number(x)) => x
+                .as_f64()
+                .ok_or_else(|| E::custom(format!("{x} is not a double"))),
+            Some(Value::String(w)) => match w.as_str() {
                 "NaN" => Ok(f64::NAN),
                 "Infinity" => Ok(f64::INFINITY),
                 "-Infinity" => Ok(f64::NEG_INFINITY),
@@ -32,15 +27,18 @@ mod nan_null {
                     "`{w}` is not a number (NaN, Infinity and -Infinity are)"
                 ))),
             },
+            Some(other) => Err(E::custom(format!(
+                "expected a number, null, \"NaN\", \"Infinity\" or \"-Infinity\", got {other}"
+            ))),
         }
     }
 
     pub fn f64<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        value(Option::<Loose>::deserialize(d)?)
+        value(Option::<Value>::deserialize(d)?)
     }
 
     pub fn vec<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-        Vec::<Option<Loose>>::deserialize(d)?
+        Vec::<Option<Value>>::deserialize(d)?
             .into_iter()
             .map(value)
             .collect()
@@ -140,6 +138,15 @@ pub struct Summary {
         deserialize_with = "nan_null::opt"
     )]
     pub rms_z1_last_half: Option<f64>,
+    /// With a saturation (`deadzone.u_max`, scheme §13), the share, from 0
+    /// to 1, of the recorded rows whose command `|u|` exceeds it (absent
+    /// without one, and in summaries written before it).
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "nan_null::opt"
+    )]
+    pub saturated_share: Option<f64>,
     /// Last row of `P`.
     pub p1: Vec<f64>,
     /// Last row of `A_s`.
@@ -177,6 +184,8 @@ pub struct MetricDef {
     pub tracking: bool,
     /// Whether it measures regulation only (absent with a reference).
     pub regulation: bool,
+    /// Whether it measures the saturation (absent without `u_max`).
+    pub saturation: bool,
     get: fn(&Summary) -> Option<f64>,
 }
 
@@ -208,6 +217,7 @@ macro_rules! metric {
             integer: false,
             tracking: false,
             regulation: false,
+            saturation: false,
             get: |$s: &Summary| $get,
         }
     };
@@ -250,6 +260,11 @@ pub const METRICS: &[MetricDef] = &[
         tracking: true,
         ..metric!(rms_ey_last_half, "RMS of ey, second half", true, |s| s
             .rms_ey_last_half)
+    },
+    MetricDef {
+        saturation: true,
+        ..metric!(saturated_share, "share of rows saturated", true, |s| s
+            .saturated_share)
     },
     MetricDef {
         integer: true,
@@ -303,6 +318,7 @@ mod tests {
             rms_ey: None,
             max_abs_ey: Some(f64::NAN),
             rms_z1_last_half: None,
+            saturated_share: Some(f64::NAN),
             p1: vec![1.0],
             a_d: vec![-1.0],
             p: vec![vec![1.0]],
@@ -376,9 +392,14 @@ mod tests {
         let back: Summary = serde_json::from_str(&v.to_string()).unwrap();
         assert_eq!(bits(&back), bits(&s));
         v["iae_z1"] = "lots".into();
-        let e = serde_json::from_value::<Summary>(v)
+        let e = serde_json::from_value::<Summary>(v.clone())
             .unwrap_err()
             .to_string();
         assert!(e.contains("`lots` is not a number"), "{e}");
+        v["iae_z1"] = serde_json::json!([1.0]);
+        let e = serde_json::from_value::<Summary>(v)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("expected a number, null"), "{e}");
     }
 }

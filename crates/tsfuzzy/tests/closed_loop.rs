@@ -238,6 +238,33 @@ fn a_start_beyond_the_limit_diverges_at_step_0() {
     assert_eq!(s.diverged_component.as_deref(), Some("a_hat_1_1"));
 }
 
+/// `saturated_share`: the share of the recorded rows whose command exceeds
+/// `u_max`, counted again from the rows' `u` (and checked against `phi`,
+/// which is `Phi(±u_max)` on exactly those rows); none without a
+/// saturation.
+#[test]
+fn the_saturated_share_is_the_share_of_rows_beyond_u_max() {
+    let (plain, _) = simulate(&Scenario::paper());
+    assert_eq!(plain.saturated_share, None);
+    assert!(!serde_json::to_string(&plain)
+        .unwrap()
+        .contains("saturated_share"));
+    let mut sc = Scenario::paper();
+    sc.deadzone.u_max = Some(5.0);
+    let (s, rows) = simulate(&sc);
+    let u = rows.column("u").unwrap();
+    let beyond = u.iter().filter(|u| u.abs() > 5.0).count();
+    assert!(beyond > 10 && beyond < u.len(), "{beyond} of {}", u.len());
+    let share = s.saturated_share.expect("a saturated run has it");
+    assert_eq!(share, beyond as f64 / u.len() as f64);
+    // the plant got Phi(5) there: the dead-zone's right slope at 5
+    let phi = rows.column("phi").unwrap();
+    let top = phi.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let at_top = phi.iter().filter(|p| **p == top).count();
+    let at_top_u = u.iter().filter(|u| **u > 5.0).count();
+    assert_eq!(at_top, at_top_u);
+}
+
 /// `rms_z1_last_half`: the RMS of `z1` over the recorded rows from half
 /// the run on, computed again from the rows; none with a reference (there
 /// `rms_ey_last_half` is the error), none in a summary written before it.

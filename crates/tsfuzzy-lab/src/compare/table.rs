@@ -80,6 +80,16 @@ pub fn table(rows: &[Row]) -> (Vec<&'static str>, Vec<Vec<String>>) {
             "laws",
         ]
     };
+    // with a saturation, after max |u|: how often the plant got u_max
+    let saturation = rows.iter().any(|row| row.summary.saturated_share.is_some());
+    let mut header = header;
+    let after_u = header
+        .iter()
+        .position(|h| *h == "max |u|")
+        .map_or(2, |p| p + 1);
+    if saturation {
+        header.insert(after_u, "saturated");
+    }
     let opt = |v: Option<f64>| v.map_or("n/a".into(), r);
     let cells = rows
         .iter()
@@ -112,6 +122,12 @@ pub fn table(rows: &[Row]) -> (Vec<&'static str>, Vec<Vec<String>>) {
             };
             let mut c = vec![row.variant.clone(), div];
             c.extend(numbers);
+            if saturation {
+                let share = s
+                    .saturated_share
+                    .map_or("n/a".into(), |x| format!("{:.1} %", 100.0 * x));
+                c.insert(after_u, share);
+            }
             c.push(row.laws.clone());
             c
         })
