@@ -63,6 +63,27 @@ def _same_summary(a, b):
                               equal_nan=not isinstance(x, (str, type(None), bool))), k
 
 
+def test_a_controller_pickles_and_copies_mid_run():
+    c = tsfuzzy.Controller(tsfuzzy.Scenario.paper(), dt=0.001)
+    z = np.array([0.3, -0.1, 0.2, 0.0])
+    for _ in range(50):
+        c.step(z)
+        z = z * 0.99
+    for twin in [pickle.loads(pickle.dumps(c)), copy.deepcopy(c)]:
+        assert twin.dt == c.dt and np.array_equal(twin.theta, c.theta)
+    twin = pickle.loads(pickle.dumps(c))
+    # the copy goes on as the original does, and apart from it
+    for _ in range(20):
+        assert twin.step(z) == c.step(z)
+        z = z * 0.99
+    assert np.array_equal(twin.theta, c.theta)
+    before = twin.theta.copy()
+    c.step(z)
+    assert np.array_equal(twin.theta, before)
+    with pytest.raises(tsfuzzy.TsfuzzyError, match="a pickled Controller: 3 estimates"):
+        tsfuzzy._tsfuzzy._controller_from_state(tsfuzzy.Scenario.paper(), 0.001, [0.0] * 3, [0.0] * 9)
+
+
 def test_equal_scenarios_hash_alike():
     paper = tsfuzzy.Scenario.paper()
     zero = paper.replace(**{"plant.z0[3]": -0.0})

@@ -237,6 +237,30 @@ impl RunOutput {
     }
 }
 
+/// `Controller`'s unpickling: the controller of `scenario` with the
+/// estimates `theta` and the weights `h` it had.
+#[pyfunction]
+fn _controller_from_state(
+    scenario: &Scenario,
+    dt: f64,
+    theta: Vec<f64>,
+    h: Vec<f64>,
+) -> PyResult<Controller> {
+    let mut c = Controller::new(scenario, Some(dt))?;
+    if theta.len() != c.theta.len() || h.len() != c.h.len() {
+        return Err(TsfuzzyError::new_err(format!(
+            "a pickled Controller: {} estimates and {} weights, where its scenario has {} and {}",
+            theta.len(),
+            h.len(),
+            c.theta.len(),
+            c.h.len()
+        )));
+    }
+    c.theta = theta;
+    c.h = h;
+    Ok(c)
+}
+
 /// `RunOutput`'s unpickling.
 #[pyfunction]
 fn _run_output_from_parts(
@@ -365,6 +389,8 @@ pub struct Controller {
     /// The estimates and the weights before a step, to put back after a
     /// step that made them non-finite.
     backup: Vec<f64>,
+    /// The scenario it was made from, for pickling.
+    scenario: tsfuzzy::Scenario,
 }
 
 #[pymethods]
@@ -424,7 +450,33 @@ impl Controller {
             theta,
             h: vec![0.0; r],
             scratch,
+            scenario: scenario.inner.clone(),
         })
+    }
+
+    /// Pickling and `copy.deepcopy` (a controller sent to a worker, or a
+    /// copy to try a what-if on): the scenario, `dt`, the estimates and
+    /// the weights, read back to a controller whose next steps are this
+    /// one's.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Scenario, f64, Vec<f64>, Vec<f64>))> {
+        let f = py
+            .import("tsfuzzy._tsfuzzy")?
+            .getattr("_controller_from_state")?;
+        Ok((
+            f,
+            (
+                Scenario {
+                    inner: self.scenario.clone(),
+                },
+                self.dt,
+                self.theta.clone(),
+                self.h.clone(),
+            ),
+        ))
     }
 
     /// One sample: `u_k` from the measured `z` (n values), then the
@@ -581,6 +633,7 @@ fn _tsfuzzy(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_table, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario_from_toml_text, m)?)?;
     m.add_function(wrap_pyfunction!(_run_output_from_parts, m)?)?;
+    m.add_function(wrap_pyfunction!(_controller_from_state, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
