@@ -112,8 +112,11 @@ impl OutDir {
         // a user's file of that name is not tsfuzzy's: a process id, or
         // empty (read as bytes: a file that is not UTF-8 is not ours either)
         let mut previous = Vec::new();
-        let read = (&mut file).take(64).read_to_end(&mut previous);
-        if read.is_err() || !previous.trim_ascii().iter().all(u8::is_ascii_digit) {
+        let read = (&mut file).take(65).read_to_end(&mut previous);
+        if read.is_err()
+            || previous.len() > 64
+            || !previous.trim_ascii().iter().all(u8::is_ascii_digit)
+        {
             return Err(Error::Exists {
                 path: lock_path.display().to_string(),
                 why: "holds something other than a process id, so it is not tsfuzzy's lock file; it is left as it is: move it away or use another --out".into(),
@@ -219,7 +222,9 @@ impl OutDir {
 impl Drop for OutDir {
     /// A command that recorded nothing here (it was refused, or failed
     /// before its first file) takes away the lock file and the folder it
-    /// made, so that a refusal leaves a user's folder as it was.
+    /// made, so that a refusal leaves a user's folder as it was. Parent
+    /// folders it made stay (`--out new/a/b` leaves `new/a`): others may
+    /// share them, as the runs of a sweep share its `runs/`.
     fn drop(&mut self) {
         if self.made_lock && fs::symlink_metadata(self.dir.join(MANIFEST)).is_err() {
             // still held: a writer that opened it meanwhile sees, once it
@@ -281,9 +286,9 @@ fn same_inode(file: &File, path: &Path) -> bool {
 }
 
 /// Whether `path` still names the file `file` has open. Off Unix there is
-/// no inode to compare: a lock file is open for its holder's life, which
-/// Windows does not let another process delete, so a name that is still
-/// a file is taken for the same one.
+/// no inode to compare here, and a name that is still a file is taken for
+/// the same one: a lock file removed and made again between another
+/// writer's open and its lock goes unnoticed there.
 #[cfg(not(unix))]
 fn same_inode(_file: &File, path: &Path) -> bool {
     path.is_file()
@@ -516,6 +521,9 @@ pub fn remove_written(dir: &Path, command: &str) -> Result<bool, Error> {
     // file meanwhile finds its name gone once it has the lock, and retakes
     let _ = fs::remove_file(dir.join(MANIFEST));
     let _ = fs::remove_file(dir.join(LOCK));
+    // gone already: the drop must not remove a lock file that another
+    // writer has made since
+    out.made_lock = false;
     drop(out);
     Ok(fs::remove_dir(dir).is_ok())
 }

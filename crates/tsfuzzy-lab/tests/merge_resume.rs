@@ -240,3 +240,56 @@ fn a_stopped_force_leaves_nothing_the_new_sweep_resumes() {
         "{e}"
     );
 }
+
+/// A sweep written by an earlier tsfuzzy (fewer metric columns: here
+/// without `saturated_share`) is refused on resume and merge with the
+/// columns named and the version said, not just "not this sweep's".
+#[test]
+fn a_sweep_of_another_version_is_named_as_such() {
+    let dir = temp("version");
+    let sweep = sweep_in(&dir, SIX);
+    let (old, new) = (dir.join("old"), dir.join("new"));
+    go(&sweep, &old, (0, 2));
+    go(&sweep, &new, (1, 2));
+    // drop the column as an earlier version wrote the file
+    let header = read(&old.join("sweep.csv"));
+    let col = header
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "saturated_share")
+        .unwrap();
+    edit_rows(&old, |lines| {
+        for l in lines.iter_mut() {
+            let mut f: Vec<&str> = l.split(',').collect();
+            f.remove(col);
+            *l = f.join(",");
+        }
+    });
+    mark_incomplete(&old);
+    let resume = SweepOptions {
+        shard: (0, 2),
+        resume: true,
+        ..Default::default()
+    };
+    let e = run_sweep(&sweep, &old, resume, &|_, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("its header is not this sweep's (it lacks saturated_share: written by another version of tsfuzzy"),
+        "{e}"
+    );
+    // finished, as it was before the resume was asked
+    let p = old.join("sweep.json");
+    std::fs::write(
+        &p,
+        read(&p).replace("\"complete\": false", "\"complete\": true"),
+    )
+    .unwrap();
+    let e = merge_err(&[new.clone(), old.clone()], &dir.join("merged"));
+    assert!(
+        e.contains("its columns differ from the first shard's (it has saturated_share besides: written by another version"),
+        "{e}"
+    );
+}

@@ -20,7 +20,8 @@ pub fn rk4_amplification(z: Complex<f64>) -> f64 {
 }
 
 /// The modes of `plant` linearized at `x0` with the input at rest, or
-/// `None` where the Jacobian is not finite.
+/// `None` where the Jacobian is not finite or (none known, see the
+/// shifts below) its eigenvalues cannot be found.
 pub fn modes(plant: &dyn Plant, x0: &[f64]) -> Option<Vec<Complex<f64>>> {
     let n = x0.len();
     let mut jac = DMatrix::<f64>::zeros(n, n);
@@ -40,24 +41,28 @@ pub fn modes(plant: &dyn Plant, x0: &[f64]) -> Option<Vec<Complex<f64>>> {
     if jac.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    // nalgebra's Schur iteration has no exceptional shifts: where every
-    // eigenvalue has the same modulus (the chain x1' = x2, x2' = x3, x3' =
-    // -8 x1: the three cube roots of -8) it does not converge, and without
-    // a bound it would never return. A shift of the matrix gives its
-    // eigenvalues different moduli; it is taken off again after.
+    // nalgebra's Schur iteration has no exceptional shifts: on some
+    // spectra (equal moduli, as the chain x1' = x2, x2' = x3, x3' = -8 x1
+    // with the three cube roots of -8; a repeated eigenvalue small beside
+    // its coupling, as equal lags in a cascade) it does not converge, and
+    // without a bound it would never return. A shift of the matrix moves
+    // the eigenvalues (and their ratio to the coupling); it is taken off
+    // again after, at a cost of about eps times the shift. The large
+    // shifts converged in every case a port of nalgebra's iteration was
+    // tried on (Jordan blocks of 3 to 6 over eigenvalue/coupling ratios,
+    // companions such as s^4 + 16, random matrices).
     let scale = jac.norm().max(1.0);
-    [0.0, 0.1 * scale, -0.37 * scale]
-        .into_iter()
-        .find_map(|shift| {
-            let shifted = &jac + DMatrix::<f64>::identity(n, n) * shift;
-            Schur::try_new(shifted, f64::EPSILON, 10_000).map(|schur| {
-                schur
-                    .complex_eigenvalues()
-                    .iter()
-                    .map(|l| l - shift)
-                    .collect()
-            })
+    [0.0, 0.1, -0.37, 2.1, -3.3].into_iter().find_map(|k| {
+        let shift = k * scale;
+        let shifted = &jac + DMatrix::<f64>::identity(n, n) * shift;
+        Schur::try_new(shifted, f64::EPSILON, 10_000).map(|schur| {
+            schur
+                .complex_eigenvalues()
+                .iter()
+                .map(|l| l - shift)
+                .collect()
         })
+    })
 }
 
 /// The largest step (to within 1%) up to `step` at which RK4 keeps each
@@ -124,7 +129,7 @@ pub fn warning(plant: &dyn Plant, x0: &[f64], step: f64) -> Option<String> {
         .max_by(|a, b| a.1.total_cmp(&b.1));
     Some(match worst {
         Some((l, r)) => format!(
-            "the plant linearized at its initial state (input 0) has a mode {} (|lambda| = {:.4e} 1/s) that RK4 makes grow at this step (|R(lambda h)| = {:.4}, more than 1): a divergence may come from the integration rather than the controller; a step of at most {:.3e} s keeps that mode stable",
+            "the plant linearized at its initial state (input 0) has a mode {} (|lambda| = {:.4e} 1/s) that RK4 makes grow at this step (|R(lambda h)| = {:.4}, more than 1): a divergence may come from the integration rather than the controller; a step of at most {:.3e} s keeps every such mode stable",
             shown(l),
             l.norm(),
             r,
@@ -273,11 +278,57 @@ mod tests {
         );
     }
 
+    /// `x' = A x + b u` for a 3 x 3 `A` (row-major).
+    struct Linear([f64; 9]);
+
+    impl Plant for Linear {
+        fn name(&self) -> &str {
+            "linear"
+        }
+        fn dim(&self) -> usize {
+            3
+        }
+        fn derivative(&self, x: &[f64], phi: f64, dx: &mut [f64]) {
+            for (d, row) in dx.iter_mut().zip(self.0.chunks(3)) {
+                *d = row.iter().zip(x).map(|(a, x)| a * x).sum::<f64>();
+            }
+            dx[2] += phi;
+        }
+    }
+
+    #[test]
+    fn a_repeated_eigenvalue_that_stalls_the_iteration_is_found_shifted() {
+        // three equal lags in a cascade: the unshifted iteration (nalgebra
+        // 0.35) does not converge on it, nor with the two small shifts
+        let a = [0.127, 0.0, 0.0, 1.0, 0.127, 0.0, 0.0, 1.0, 0.127];
+        let m = DMatrix::from_row_slice(3, 3, &a);
+        assert!(Schur::try_new(m, f64::EPSILON, 10_000).is_none());
+        let found = modes(&Linear(a), &[0.0; 3]).expect("a larger shift converges");
+        for l in &found {
+            // a triple root: found to about the cube root of eps
+            assert!((l - Complex::new(0.127, 0.0)).norm() < 1e-4, "{found:?}");
+        }
+    }
+
     #[test]
     fn the_step_named_keeps_every_growing_mode_stable() {
         let modes = [Complex::new(-1000.0, 0.0), Complex::new(-10.0, 1300.0)];
         let h = stable_step(&modes, 0.01);
         assert!(modes.iter().all(|&l| rk4_amplification(l * h) <= 1.0));
         assert!(modes.iter().any(|&l| rk4_amplification(l * h * 1.02) > 1.0));
+        // and the warning names that step, not the worst mode's alone
+        // (-1000 grows most at 0.01, but -10 +- 1300i needs the smaller step)
+        let plant = Linear([-1000.0, 0.0, 0.0, 0.0, -10.0, 1300.0, 0.0, -1300.0, -10.0]);
+        let w = warning(&plant, &[0.0; 3], 0.01).unwrap();
+        let named: f64 = w
+            .split("a step of at most ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .unwrap()
+            .parse()
+            .unwrap();
+        let alone = stable_step(&[Complex::new(-1000.0, 0.0)], 0.01);
+        assert!(named < 0.9 * alone, "{w}");
+        assert!((named - h).abs() <= 0.01 * h, "{named} against {h}");
     }
 }

@@ -213,8 +213,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<u64, Error> {
             None => header = Some(h.clone()),
             Some(h0) if *h0 != h => {
                 return Err(invalid(format!(
-                    "{}: its columns differ from the first shard's",
-                    p.display()
+                    "{}: its columns differ from the first shard's{}",
+                    p.display(),
+                    super::column_difference(h0, &h)
                 )))
             }
             Some(_) => {}

@@ -183,6 +183,40 @@ pub struct Sweep {
     pub base_path: Option<std::path::PathBuf>,
 }
 
+/// How the columns `new` differ from `old`, for a message (`" (it lacks
+/// a, b; it has c besides)"`), with a word on versions when only metric
+/// columns differ (a sweep started by an earlier tsfuzzy, which wrote
+/// fewer metrics, cannot be resumed or merged with a later one's).
+pub(crate) fn column_difference(old: &[String], new: &[String]) -> String {
+    let missing: Vec<&str> = new
+        .iter()
+        .filter(|c| !old.contains(c))
+        .map(String::as_str)
+        .collect();
+    let extra: Vec<&str> = old
+        .iter()
+        .filter(|c| !new.contains(c))
+        .map(String::as_str)
+        .collect();
+    let mut parts = Vec::new();
+    if !missing.is_empty() {
+        parts.push(format!("it lacks {}", missing.join(", ")));
+    }
+    if !extra.is_empty() {
+        parts.push(format!("it has {} besides", extra.join(", ")));
+    }
+    if parts.is_empty() {
+        return " (the same columns in another order)".into();
+    }
+    let metric = |c: &&str| tsfuzzy::METRICS.iter().any(|m| m.name == *c);
+    let versions = if missing.iter().chain(&extra).all(metric) {
+        ": written by another version of tsfuzzy, with other metric columns"
+    } else {
+        ""
+    };
+    format!(" ({}{versions})", parts.join("; "))
+}
+
 /// FNV-1a (64-bit) of `text`: the sweep's fingerprint, and the checksum
 /// of an FLL that `tsfuzzy model export` writes (not cryptographic: it
 /// tells an edit from an unchanged file).

@@ -109,7 +109,7 @@ fn records<R: std::io::Read>(
                 }
             }
             Err(e) => {
-                let line = e.position().map_or(0, csv::Position::line);
+                let line = e.position().map_or(0, &mut *line_of);
                 return Err(format!("{} line {line}: {e}", path.display()));
             }
         }

@@ -43,9 +43,11 @@ pub(super) fn scan_existing(
     let header_ok = matches!(rdr.read_record(&mut rec), Ok(true))
         && rec.iter().eq(head.iter().map(String::as_str));
     if !header_ok {
+        let old: Vec<String> = rec.iter().map(String::from).collect();
         return Err(Error::sweep(format!(
-            "{}: its header is not this sweep's; use another --out or --force",
-            path.display()
+            "{}: its header is not this sweep's{}; use another --out or --force",
+            path.display(),
+            super::column_difference(&old, head)
         )));
     }
     let mut at = Scanned {
