@@ -246,16 +246,7 @@ pub fn summary_exact(s: &Summary) -> String {
 /// string `prefix` + `NaN`, `Infinity` or `-Infinity`.
 fn summary_words(s: &Summary, prefix: &str) -> serde_json::Value {
     let token = |x: f64| {
-        serde_json::Value::String(format!(
-            "{prefix}{}",
-            if x.is_nan() {
-                "NaN"
-            } else if x > 0.0 {
-                "Infinity"
-            } else {
-                "-Infinity"
-            }
-        ))
+        serde_json::Value::String(format!("{prefix}{}", tsfuzzy::summary::non_finite_word(x)))
     };
     let Ok(mut v) = serde_json::to_value(s) else {
         return serde_json::Value::Null;

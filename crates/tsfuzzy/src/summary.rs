@@ -51,6 +51,19 @@ mod nan_null {
     }
 }
 
+/// The word for a number that is not finite, as JavaScript and Python's
+/// `json` write it and [`Summary`]'s reader takes it: `NaN`, `Infinity`
+/// or `-Infinity`.
+pub fn non_finite_word(x: f64) -> &'static str {
+    if x.is_nan() {
+        "NaN"
+    } else if x > 0.0 {
+        "Infinity"
+    } else {
+        "-Infinity"
+    }
+}
+
 /// What `summary.json` holds (`docs/format.md`, plus a few extras). Numbers that
 /// are not finite (a diverged run's last state) are written as `null`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -362,18 +375,7 @@ mod tests {
     fn the_words_for_non_finite_numbers_read_back_exactly() {
         let s = diverged();
         let mut v = serde_json::to_value(&s).unwrap();
-        let word = |x: f64| {
-            serde_json::Value::String(
-                if x.is_nan() {
-                    "NaN"
-                } else if x > 0.0 {
-                    "Infinity"
-                } else {
-                    "-Infinity"
-                }
-                .into(),
-            )
-        };
+        let word = |x: f64| serde_json::Value::String(non_finite_word(x).into());
         let map = v.as_object_mut().unwrap();
         for m in METRICS {
             if let Some(x) = m.value(&s).filter(|x| !x.is_finite()) {

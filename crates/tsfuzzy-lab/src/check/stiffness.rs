@@ -165,6 +165,15 @@ mod tests {
         assert!((h - 2.7853e-3).abs() < 0.03e-3, "{h}");
     }
 
+    /// The step a warning names ("a step of at most H s").
+    fn named_step(w: &str) -> f64 {
+        w.split("a step of at most ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|h| h.parse().ok())
+            .unwrap_or_else(|| panic!("no step named: {w}"))
+    }
+
     const Z0: &str = "z0 = [0.6283185307179586, 0.6283185307179586, 0.6283185307179586, 0.0]";
 
     fn flexible_joint(k: &str, step: &str) -> (tsfuzzy::Setup, f64) {
@@ -223,13 +232,7 @@ mod tests {
         assert!(w.contains("RK4 makes grow"), "{w}");
         // the step it names: 2 sqrt(2) / omega, within the bisection's 1%
         let omega = (2e7_f64 + 2.5).sqrt();
-        let named: f64 = w
-            .split("a step of at most ")
-            .nth(1)
-            .and_then(|r| r.split(' ').next())
-            .unwrap()
-            .parse()
-            .unwrap();
+        let named = named_step(&w);
         let edge = 8f64.sqrt() / omega;
         assert!(
             named <= edge && named > 0.98 * edge,
@@ -320,13 +323,7 @@ mod tests {
         // (-1000 grows most at 0.01, but -10 +- 1300i needs the smaller step)
         let plant = Linear([-1000.0, 0.0, 0.0, 0.0, -10.0, 1300.0, 0.0, -1300.0, -10.0]);
         let w = warning(&plant, &[0.0; 3], 0.01).unwrap();
-        let named: f64 = w
-            .split("a step of at most ")
-            .nth(1)
-            .and_then(|r| r.split(' ').next())
-            .unwrap()
-            .parse()
-            .unwrap();
+        let named = named_step(&w);
         let alone = stable_step(&[Complex::new(-1000.0, 0.0)], 0.01);
         assert!(named < 0.9 * alone, "{w}");
         assert!((named - h).abs() <= 0.01 * h, "{named} against {h}");

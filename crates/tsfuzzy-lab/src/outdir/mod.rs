@@ -14,10 +14,14 @@
 //!   user's `scenario.toml` or a folder of other results stays as it was,
 //!   `--force` or not.
 
+mod lock;
+
 use crate::Error;
+pub use lock::not_in_use;
+use lock::{open_lock, same_inode};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::fs::{self, File, OpenOptions};
+use std::fs::{self, File};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
@@ -239,61 +243,6 @@ impl Drop for OutDir {
     }
 }
 
-/// Opens (creating it where it is missing) and locks `DIR/.tsfuzzy.lock`;
-/// says whether this call created it.
-fn open_lock(dir: &Path, lock_path: &Path) -> Result<(File, bool), Error> {
-    if fs::symlink_metadata(lock_path).is_ok_and(|m| !m.is_file()) {
-        return Err(Error::Exists {
-            path: lock_path.display().to_string(),
-            why: "is not a plain file (a link?); tsfuzzy will not write through it".into(),
-        });
-    }
-    let (mut file, made) = match OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create_new(true)
-        .open(lock_path)
-    {
-        Ok(f) => (f, true),
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => (
-            OpenOptions::new()
-                .read(true)
-                .write(true)
-                .open(lock_path)
-                .map_err(io(lock_path))?,
-            false,
-        ),
-        Err(e) => return Err(Error::io(lock_path, e)),
-    };
-    match file.try_lock() {
-        Ok(()) => Ok((file, made)),
-        Err(fs::TryLockError::WouldBlock) => Err(Error::Busy {
-            dir: dir.display().to_string(),
-            pid: holder(&mut file),
-        }),
-        Err(fs::TryLockError::Error(e)) => Err(Error::io(lock_path, e)),
-    }
-}
-
-/// Whether `path` still names the file `file` has open.
-#[cfg(unix)]
-fn same_inode(file: &File, path: &Path) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    match (file.metadata(), fs::metadata(path)) {
-        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
-        _ => false,
-    }
-}
-
-/// Whether `path` still names the file `file` has open. Off Unix there is
-/// no inode to compare here, and a name that is still a file is taken for
-/// the same one: a lock file removed and made again between another
-/// writer's open and its lock goes unnoticed there.
-#[cfg(not(unix))]
-fn same_inode(_file: &File, path: &Path) -> bool {
-    path.is_file()
-}
-
 /// Why `command` may not write `name` in `dir` (`writer`: who the manifest
 /// says wrote it), or `None` where it may: the answer of
 /// [`OutDir::claim`] for one name.
@@ -365,38 +314,6 @@ pub fn precheck(dir: &Path, command: &str, writes: impl Fn(&str) -> bool) -> Res
         }
     }
     Ok(())
-}
-
-/// The process id the holder of a folder's lock wrote into it, when it
-/// can be read.
-fn holder(lock: &mut File) -> Option<u32> {
-    let mut text = String::new();
-    lock.read_to_string(&mut text).ok()?;
-    text.trim().parse().ok()
-}
-
-/// Refuses to read `dir` while another process writes it (holds its lock):
-/// `plot`, `report` and `model export` of a run folder that a `run --force`
-/// is still writing would read the run it is replacing, or call it
-/// interrupted. A folder never locked, or one this process holds, reads.
-pub fn not_in_use(dir: &Path) -> Result<(), Error> {
-    let Ok(mut file) = File::open(dir.join(LOCK)) else {
-        return Ok(());
-    };
-    match file.try_lock_shared() {
-        Err(fs::TryLockError::WouldBlock) => {
-            let pid = holder(&mut file);
-            if pid == Some(std::process::id()) {
-                return Ok(());
-            }
-            Err(Error::Busy {
-                dir: dir.display().to_string(),
-                pid,
-            })
-        }
-        // unlocked at once (the file closes); an error tells nothing
-        Ok(()) | Err(fs::TryLockError::Error(_)) => Ok(()),
-    }
 }
 
 /// `DIR/.NAME.PID.partial`.
