@@ -386,6 +386,59 @@ fn check_json_of_an_unreadable_file_is_still_json() {
 }
 
 #[test]
+fn poles_too_fast_for_the_step_are_named() {
+    // a lightly damped pair: the step is small against its decay (|Re| h =
+    // 0.001) but not against its oscillation, and past RK4's stability
+    // at step = 0.01 (|lambda| h = 3 > 2 sqrt(2))
+    let dir = temp_dir("poles");
+    let check = |step: &str| {
+        let text = paper()
+            .replace(
+                "poles = [-5.0, -5.0, -5.0, -5.0]",
+                "poles = [[-0.1, 300.0], [-0.1, -300.0], -5.0, -5.0]",
+            )
+            .replace("step = 0.001", step);
+        assert!(text.contains("[-0.1, 300.0]") && text.contains(step));
+        std::fs::write(dir.join("p.toml"), text).unwrap();
+        let out = bin()
+            .args([
+                "check",
+                dir.join("p.toml").to_str().unwrap(),
+                "--format",
+                "json",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        r["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["key"] == "simulation.step")
+            .map(|e| e["message"].as_str().unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
+    let w = check("step = 0.001");
+    assert!(
+        w.len() == 1
+            && w[0].starts_with("A_s (the design's error dynamics) has a mode")
+            && w[0].contains("may be inaccurate"),
+        "{w:?}"
+    );
+    let w = check("step = 0.01");
+    assert!(
+        w.iter()
+            .any(|m| m.contains("A_s") && m.contains("RK4 makes grow")),
+        "{w:?}"
+    );
+}
+
+#[test]
 fn warnings_for_legal_but_suspicious_values() {
     let dir = temp_dir("warn");
     let text = paper()

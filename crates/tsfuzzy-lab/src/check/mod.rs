@@ -203,22 +203,18 @@ pub fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
         );
     }
     let sim = &s.simulation;
-    let fastest = setup
+    // the step against A_s's modes (the estimation error's dynamics, which
+    // the poles place), as against the plant's below
+    let a_s: Vec<_> = setup
         .design()
         .eigenvalues
         .iter()
-        .map(|e| e.re.abs())
-        .fold(0.0, f64::max);
-    if fastest > 0.0 && sim.step > 0.1 / fastest {
-        warn(
-            &mut w,
-            "simulation.step",
-            format!(
-                "{} s is more than a tenth of the fastest time constant of A_s ({:.4e} s): RK4 may be inaccurate",
-                sim.step,
-                1.0 / fastest
-            ),
-        );
+        .map(|e| nalgebra::Complex::new(e.re, e.im))
+        .collect();
+    if let Some(message) =
+        stiffness::step_warning(&a_s, sim.step, "A_s (the design's error dynamics)")
+    {
+        warn(&mut w, "simulation.step", message);
     }
     let rows = setup.steps() / setup.record_every() + 2;
     if rows > 1_000_000 {

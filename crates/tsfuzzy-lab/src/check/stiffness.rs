@@ -1,6 +1,7 @@
-//! Whether the integration step suits the true plant: the plant linearized
-//! where the run starts (central differences of `x' = f(x, 0)` at `x0`),
-//! its modes `lambda`, and RK4's amplification `R(lambda h)`.
+//! Whether the integration step suits the true plant and the design: the
+//! plant linearized where the run starts (central differences of `x' =
+//! f(x, 0)` at `x0`), its modes `lambda` and those of `A_s`, and RK4's
+//! amplification `R(lambda h)`.
 //!
 //! A mode that RK4 makes grow at the step (`|R(lambda h)| > 1` where the
 //! plant itself does not grow, `Re lambda <= 0`) can make the run diverge
@@ -83,11 +84,24 @@ fn stable_step(lambdas: &[Complex<f64>], step: f64) -> f64 {
 }
 
 /// What the check says of `step` for `plant` started at `x0`: `Some`
-/// message when a mode is fast for the step (`|lambda| h > 0.1`; the check
-/// of `A_s` asks the same of `|Re lambda|`, its modes being set by the
-/// poles), saying whether RK4 makes it grow.
+/// message when a mode is fast for the step (`|lambda| h > 0.1`), saying
+/// whether RK4 makes it grow ([`step_warning`]).
 pub fn warning(plant: &dyn Plant, x0: &[f64], step: f64) -> Option<String> {
-    let modes = modes(plant, x0)?;
+    step_warning(
+        &modes(plant, x0)?,
+        step,
+        "the plant linearized at its initial state (input 0)",
+    )
+}
+
+/// What the check says of `step` for the modes `modes` of `what` (the
+/// plant linearized, or `A_s`): `Some` message when one is fast for the
+/// step (`|lambda| h > 0.1`, the modulus: an oscillation of `|Im lambda|`
+/// rad/s is as fast as a decay of that rate), naming the worst mode that
+/// RK4 makes grow though it does not (`|R(lambda h)| > 1`, `Re lambda <=
+/// 0`) and the largest step that keeps every such mode stable, or else the
+/// fastest mode.
+pub fn step_warning(modes: &[Complex<f64>], step: f64, what: &str) -> Option<String> {
     let fastest = modes
         .iter()
         .copied()
@@ -129,14 +143,14 @@ pub fn warning(plant: &dyn Plant, x0: &[f64], step: f64) -> Option<String> {
         .max_by(|a, b| a.1.total_cmp(&b.1));
     Some(match worst {
         Some((l, r)) => format!(
-            "the plant linearized at its initial state (input 0) has a mode {} (|lambda| = {:.4e} 1/s) that RK4 makes grow at this step (|R(lambda h)| = {:.4}, more than 1): a divergence may come from the integration rather than the controller; a step of at most {:.3e} s keeps every such mode stable",
+            "{what} has a mode {} (|lambda| = {:.4e} 1/s) that RK4 makes grow at this step (|R(lambda h)| = {:.4}, more than 1): a divergence may come from the integration rather than the controller; a step of at most {:.3e} s keeps every such mode stable",
             shown(l),
             l.norm(),
             r,
             stable_step(&grows, step)
         ),
         None => format!(
-            "the plant linearized at its initial state (input 0) has a mode {} (|lambda| = {:.4e} 1/s): |lambda| times the step is {:.3}, more than 0.1, so RK4 may be inaccurate",
+            "{what} has a mode {} (|lambda| = {:.4e} 1/s): |lambda| times the step is {:.3}, more than 0.1, so RK4 may be inaccurate",
             shown(fastest),
             fastest.norm(),
             fastest.norm() * step
@@ -237,6 +251,34 @@ mod tests {
         assert!(
             named <= edge && named > 0.98 * edge,
             "{named} against {edge}"
+        );
+    }
+
+    #[test]
+    fn a_modes_modulus_decides_not_its_real_part() {
+        let c = Complex::new;
+        // the paper's poles at its step: nothing to say
+        assert_eq!(step_warning(&[c(-5.0, 0.0); 4], 0.001, "A_s"), None);
+        // a lightly damped pair: |Re lambda| h = 0.01 but |lambda| h = 0.5
+        let pair = [c(-1.0, 50.0), c(-1.0, -50.0)];
+        let w = step_warning(&pair, 0.01, "A_s").unwrap();
+        assert!(
+            w.starts_with("A_s has a mode -1.0000e0 ")
+                && w.contains(" 5.0000e1i")
+                && w.contains("RK4 may be inaccurate"),
+            "{w}"
+        );
+        // past RK4's stability (2 sqrt(2) on the imaginary axis): the mode
+        // grows, and the step named keeps it stable, 2% more does not
+        let pair = [c(-1.0, 300.0), c(-1.0, -300.0)];
+        let w = step_warning(&pair, 0.01, "A_s").unwrap();
+        assert!(w.contains("that RK4 makes grow at this step"), "{w}");
+        let h = named_step(&w);
+        assert!(pair.iter().all(|&l| rk4_amplification(l * h) <= 1.0), "{h}");
+        assert!(
+            pair.iter()
+                .all(|&l| rk4_amplification(l * (1.02 * h)) > 1.0),
+            "{h}"
         );
     }
 
