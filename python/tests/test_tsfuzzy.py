@@ -139,9 +139,22 @@ def test_to_pandas_and_plot():
 
 
 def test_compare_and_sweep_tables(tmp_path, root):
-    t = tsfuzzy.compare(tsfuzzy.Scenario.paper().replace(**{"simulation.duration": 1.0}))
+    short = tsfuzzy.Scenario.paper().replace(**{"simulation.duration": 1.0})
+    t = tsfuzzy.compare(short)
     assert t["variant"][0] == "adaptive" and len(t["variant"]) >= 8
     assert t["iae_z1"].dtype == np.float64
+    # compare.csv's columns, in its order, then the summary's other numbers
+    cols = list(t.columns)
+    assert cols[:3] == ["variant", "diverged", "diverged_at"]
+    assert cols[3:11] == [f"final_z{j}" for j in range(1, 5)] + [f"final_e{j}" for j in range(1, 5)]
+    assert cols.index("laws") < cols.index("wall_time_s")
+    alone = tsfuzzy.run(short).summary
+    assert t["final_z3"][0] == alone["final_z"][2] and t["final_e1"][0] == alone["final_e"][0]
+    # a variant left out is named, with why
+    mixed = short.replace(**{"estimator.b_hat0[0]": -1.9})
+    with pytest.warns(UserWarning, match="certainty-equivalence is left out: .*mixed signs"):
+        m = tsfuzzy.compare(mixed)
+    assert "certainty-equivalence" not in list(m["variant"]) and len(m["variant"]) == len(t["variant"]) - 1
     sweep = {
         "base": str(root / "scenarios" / "chen-yu.toml"),
         "axis": [{"key": "deadzone.br", "values": [0.5, 1.0]}, {"key": "simulation.duration", "values": [0.5]}],

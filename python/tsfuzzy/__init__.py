@@ -327,24 +327,49 @@ def run(scenario: ScenarioLike, progress: Union[None, bool, Callable[[int, int],
 
 def compare(scenario: ScenarioLike) -> Table:
     """``tsfuzzy compare`` in memory: the scheme, its ablations and the
-    conventional designs on the same world, one row per variant
-    (``variant``, ``laws``, then every summary metric). With
-    ``control = "discrete"`` the two conventional designs, which run with
-    continuous control only, have no row."""
-    rows = _tsfuzzy.compare(_scenario(scenario))
+    conventional designs on the same world, one row per variant. The
+    columns are ``compare.csv``'s, in its order (``variant``, ``diverged``,
+    ``diverged_at``, ``final_z1``.., ``final_e1``.., the metrics, ``laws``),
+    then the run summary's other numbers (``rows``, ``steps``, ``t_end``,
+    ``wall_time_s``, ``diverged_component``, ``diverged_reason``, ...). A
+    variant the scenario leaves out (the other law with ``b_hat0`` of mixed
+    signs; the conventional designs with ``control = "discrete"``) has no
+    row, and a ``UserWarning`` says which and why, as the CLI says under
+    its table."""
+    import warnings
+
+    rows, left_out, header = _tsfuzzy.compare(_scenario(scenario))
+    for name, why in left_out:
+        warnings.warn(f"{name} is left out: {why}", UserWarning, stacklevel=2)
     summaries = [json.loads(s) for _, _, s in rows]
-    keys = [k for k, v in summaries[0].items() if not isinstance(v, (list, dict)) and k != "name"]
-    header = ["variant", "laws"] + keys
-    cols = [np.array([r[0] for r in rows], dtype=object), np.array([r[1] for r in rows], dtype=object)]
-    for k in keys:
-        vals = [s.get(k) for s in summaries]
-        if all(isinstance(v, bool) for v in vals):
+
+    def cell(r: Tuple[str, str, str], s: Dict[str, Any], key: str) -> Any:
+        if key == "variant":
+            return r[0]
+        if key == "laws":
+            return r[1]
+        for vector in ("final_z", "final_e"):
+            if key.startswith(vector) and key[len(vector):].isdigit():
+                return s[vector][int(key[len(vector):]) - 1]
+        return s.get(key)
+
+    extra = [
+        k
+        for k, v in summaries[0].items()
+        if not isinstance(v, (list, dict)) and k != "name" and k not in header
+    ]
+    cols = []
+    for k in list(header) + extra:
+        vals = [cell(r, s, k) for r, s in zip(rows, summaries)]
+        if k in ("variant", "laws"):
+            cols.append(np.array(vals, dtype=object))
+        elif all(isinstance(v, bool) for v in vals):
             cols.append(np.array(vals))
-        elif all(v is None or isinstance(v, (int, float)) for v in vals):
+        elif all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in vals):
             cols.append(np.array([np.nan if v is None else float(v) for v in vals]))
         else:
             cols.append(np.array(vals, dtype=object))
-    return Table(header, cols)
+    return Table(list(header) + extra, cols)
 
 
 # ---------------------------------------------------------------- sweep

@@ -6,7 +6,7 @@
 use std::collections::BTreeSet;
 use tsfuzzy::output::NullSink;
 use tsfuzzy::{run, Scenario, Setup};
-use tsfuzzy_lab::compare::{csv_header, markdown_table, run_compare, variants, VARIANTS};
+use tsfuzzy_lab::compare::{csv_header, left_out, markdown_table, run_compare, variants, VARIANTS};
 
 /// The dotted paths of every leaf where two TOML values differ.
 fn diff(a: &toml::Value, b: &toml::Value, path: &str, out: &mut BTreeSet<String>) {
@@ -197,6 +197,62 @@ fn mixed_sign_gains_leave_out_the_certainty_equivalence_variant() {
         assert!(Setup::new(sc).is_ok(), "{name}");
     }
     assert_eq!(variants(&Scenario::paper()).len(), VARIANTS.len());
+    // and says why, as the CLI prints under its table
+    let left = left_out(&base);
+    assert_eq!(left.len(), 1, "{left:?}");
+    assert_eq!(left[0].0, "certainty-equivalence");
+    assert!(left[0].1.contains("mixed signs"), "{}", left[0].1);
+    assert!(left_out(&Scenario::paper()).is_empty());
+    // discrete control leaves out the two conventional designs, and says so
+    let mut discrete = Scenario::paper();
+    discrete.simulation.control = tsfuzzy::scenario::ControlMode::Discrete;
+    discrete.simulation.sample_period = Some(0.01);
+    let names: Vec<String> = left_out(&discrete).into_iter().map(|(n, _)| n).collect();
+    assert_eq!(names, ["linear-feedback", "feedback-linearization"]);
+}
+
+/// A comparison written again with `force` over an earlier one that had a
+/// variant this one leaves out: that variant's run goes (a user's note in
+/// its folder stays), and so does the earlier comparison's report, so that
+/// the folder holds this comparison only.
+#[test]
+fn a_comparison_replaced_keeps_nothing_of_the_variants_it_left_out() {
+    let dir = std::env::temp_dir().join(format!("tsfuzzy-compare-stale-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut base = Scenario::paper();
+    base.simulation.duration = 0.2;
+    let mut first = run_compare(&base, &dir, false, None).unwrap();
+    tsfuzzy_lab::write_owned(&mut first.dir, "compare", "report.html", "<html></html>").unwrap();
+    drop(first);
+    let ce = dir.join("certainty-equivalence");
+    assert!(ce.join("summary.json").is_file());
+    std::fs::write(ce.join("notes.txt"), "mine").unwrap();
+    let mixed = Scenario::from_toml(
+        &base
+            .to_toml()
+            .unwrap()
+            .replace("b_hat0 = [1.9,", "b_hat0 = [-1.9,"),
+    )
+    .unwrap();
+    let rows = run_compare(&mixed, &dir, true, None).unwrap().rows;
+    assert!(rows.iter().all(|r| r.variant != "certainty-equivalence"));
+    for f in ["summary.json", "trajectory.csv", "scenario.toml"] {
+        assert!(
+            !ce.join(f).exists(),
+            "{f} of the variant left out is still there"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(ce.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    assert!(!dir.join("report.html").exists());
+    // the variants it ran are in place, and a third comparison with the
+    // variant again writes it (the user's note still beside it)
+    assert!(dir.join("adaptive").join("summary.json").is_file());
+    run_compare(&base, &dir, true, None).unwrap();
+    assert!(ce.join("summary.json").is_file() && ce.join("notes.txt").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

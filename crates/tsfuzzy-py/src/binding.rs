@@ -310,9 +310,10 @@ fn check(scenario: &Scenario) -> (String, String, bool) {
     data::check(&scenario.inner)
 }
 
-/// `tsfuzzy compare` in memory: per variant `(name, laws, summary JSON)`.
+/// `tsfuzzy compare` in memory: per variant `(name, laws, summary JSON)`,
+/// the variants left out `(name, why)`, and `compare.csv`'s header.
 #[pyfunction]
-fn compare(py: Python<'_>, scenario: &Scenario) -> PyResult<Vec<(String, String, String)>> {
+fn compare(py: Python<'_>, scenario: &Scenario) -> PyResult<data::Comparison> {
     let sc = scenario.inner.clone();
     py.detach(|| data::compare(&sc)).map_err(py_err)
 }

@@ -333,9 +333,17 @@ pub fn check(scenario: &Scenario) -> (String, String, bool) {
     )
 }
 
-/// `tsfuzzy compare` with the runs kept in memory: per variant, its name,
-/// its laws and its summary as JSON.
-pub fn compare(base: &Scenario) -> Result<Vec<(String, String, String)>, Error> {
+/// A comparison in memory ([`compare`]): per variant its name, its laws
+/// and its summary as JSON; the variants left out, with why; and
+/// `compare.csv`'s header.
+pub type Comparison = (
+    Vec<(String, String, String)>,
+    Vec<(String, String)>,
+    Vec<String>,
+);
+
+/// `tsfuzzy compare` with the runs kept in memory.
+pub fn compare(base: &Scenario) -> Result<Comparison, Error> {
     Setup::new(base)?;
     if base.controller.kind != tsfuzzy::scenario::ControllerKind::AdaptiveFuzzy {
         return Err(Error::invalid(
@@ -343,16 +351,19 @@ pub fn compare(base: &Scenario) -> Result<Vec<(String, String, String)>, Error> 
         ));
     }
     let mut rows = Vec::new();
+    let mut states = 0;
     for (variant, scenario) in tsfuzzy_lab::compare::variants(base) {
         let setup = Setup::new(&scenario)?;
         let summary = tsfuzzy::run(&setup, &mut tsfuzzy::output::NullSink)?;
+        states = summary.final_z.len();
         rows.push((
             variant,
             tsfuzzy_lab::compare::laws(&scenario),
             summary_json(&summary),
         ));
     }
-    Ok(rows)
+    let header = tsfuzzy_lab::compare::csv_header(states);
+    Ok((rows, tsfuzzy_lab::compare::left_out(base), header))
 }
 
 /// A sweep file's path or its TOML text; a text's `base` is relative to

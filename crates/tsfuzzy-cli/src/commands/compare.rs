@@ -30,10 +30,15 @@ pub fn run(
         dir: mut folder,
     } = tsfuzzy_lab::compare::run_compare(&sc, &dir, force, scenario)?;
     crate::out!("{}", tsfuzzy_lab::compare::markdown_table(&rows));
-    if tsfuzzy_lab::compare::conventional_left_out(&sc) {
-        crate::outln!(
-            "linear-feedback and feedback-linearization are left out: control = \"discrete\" runs the adaptive-fuzzy controller only"
-        );
+    // the variants left out, those with one reason together
+    let mut left = tsfuzzy_lab::compare::left_out(&sc).into_iter().peekable();
+    while let Some((name, why)) = left.next() {
+        let mut names = vec![name];
+        while let Some((n, _)) = left.next_if(|(_, w)| *w == why) {
+            names.push(n);
+        }
+        let verb = if names.len() == 1 { "is" } else { "are" };
+        crate::outln!("{} {verb} left out: {why}", names.join(" and "));
     }
     let overlays = tsfuzzy_lab::compare::overlay_figures(&dir, &rows);
     let fail = |e: &dyn std::fmt::Display| Failure::Other(e.to_string());

@@ -14,7 +14,9 @@ mod variants;
 
 pub use figures::{drift, overlay_figures};
 pub use table::{csv_header, csv_line, markdown_table, table};
-pub use variants::{conventional_left_out, laws, variants, DEFAULT_SIGMA, VARIANTS};
+pub use variants::{
+    conventional_left_out, laws, left_out, variants, DEFAULT_SIGMA, FOLDERS, VARIANTS,
+};
 
 use crate::outdir::{OutDir, Replace};
 use crate::rundir::RunDir;
@@ -211,6 +213,7 @@ pub fn run_compare(
             summary,
         });
     }
+    remove_stale(&mut out, &names)?;
     let n = rows.first().map_or(0, |r| r.summary.final_z.len());
     let mut csv = csv_header(n).join(",") + "\n";
     for r in &rows {
@@ -221,6 +224,36 @@ pub fn run_compare(
     let _ = std::fs::remove_file(&aside);
     out.record("compare", &["compare.csv"])?;
     Ok(Compared { rows, dir: out })
+}
+
+/// What an earlier comparison wrote into `out` that describes it and not
+/// this one: its `report.html` (`compare --report` writes a new one after
+/// the runs), and the variant folders this one (`names`) has not (its
+/// scenario left out the other law, say), whose runs go with their reports
+/// and figures, as a run replaced goes, so that none sits beside the new
+/// table as if it belonged to it. A user's file in such a folder stays,
+/// and so does the folder then.
+fn remove_stale(out: &mut OutDir, names: &[String]) -> Result<(), Error> {
+    let report = out.path().join("report.html");
+    if out.written_by("report.html") == Some("compare") && report.is_file() {
+        std::fs::remove_file(&report).map_err(|e| Error::io(&report, e))?;
+        out.forget(&["report.html"])?;
+    }
+    for name in FOLDERS {
+        if names.iter().any(|n| n == name) || out.written_by(name) != Some("compare") {
+            continue;
+        }
+        let dir = out.path().join(name);
+        let figures = dir.join("figures");
+        if !crate::outdir::same_file(&figures, &dir) {
+            crate::outdir::remove_written(&figures, "plot")?;
+        }
+        crate::outdir::remove_written(&dir, "report")?;
+        if crate::outdir::remove_written(&dir, "run")? {
+            out.forget(&[name])?;
+        }
+    }
+    Ok(())
 }
 
 /// Asked before `compare --report` runs: each variant's folder must take

@@ -50,6 +50,42 @@ pub const DEFAULT_SIGMA: f64 = 0.05;
 ///    model has no dead band (`br = bl = 0`), the actuator's own band is
 ///    widened instead, so that the variant still differs.
 pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
+    candidates(base).0
+}
+
+/// The variants [`variants`] leaves out of `base`'s comparison, each with
+/// why: the other law with `b_hat0` of mixed signs, the conventional
+/// designs with discrete control, an estimator variant whose set-up fails.
+pub fn left_out(base: &Scenario) -> Vec<(String, String)> {
+    candidates(base).1
+}
+
+/// Every name a comparison may give a variant's folder: [`VARIANTS`] and
+/// the names of the variants that undo what the base does
+/// (`certainty-equivalence` is `paper-law` when the base already uses
+/// that law, and so on).
+pub const FOLDERS: [&str; 13] = [
+    "adaptive",
+    "fixed-model",
+    "no-compensation",
+    "smooth-inverse",
+    "certainty-equivalence",
+    "paper-law",
+    "linear-feedback",
+    "feedback-linearization",
+    "dead-zone-mismatch",
+    "sigma-modification",
+    "pure-laws",
+    "affine",
+    "linear-consequents",
+];
+
+/// The variants a comparison runs and those it leaves out with why.
+type Candidates = (Vec<(String, Scenario)>, Vec<(String, String)>);
+
+/// [`variants`] and [`left_out`].
+fn candidates(base: &Scenario) -> Candidates {
+    let mut left = Vec::new();
     let model = base.controller.deadzone.unwrap_or(base.deadzone.model());
     let named = |suffix: &str, s: &mut Scenario| {
         s.name = format!("{}-{suffix}", base.name);
@@ -96,10 +132,22 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
     named(label, &mut v);
     if !(mixed_signs && v.controller.law == LawSpec::CertaintyEquivalence) {
         out.push((label.into(), v));
+    } else {
+        left.push((
+            label.to_string(),
+            "the scenario's b_hat0 have mixed signs, which the certainty-equivalence law cannot take (it divides by sum_i h_i b_hat_i)".to_string(),
+        ));
     }
 
     // the conventional designs run with continuous control only
-    if !conventional_left_out(base) {
+    if conventional_left_out(base) {
+        for name in ["linear-feedback", "feedback-linearization"] {
+            left.push((
+                name.to_string(),
+                "control = \"discrete\" runs the adaptive-fuzzy controller only".to_string(),
+            ));
+        }
+    } else {
         let mut v = base.clone();
         v.controller.kind = ControllerKind::LinearFeedback;
         named("linear-feedback", &mut v);
@@ -132,8 +180,13 @@ pub fn variants(base: &Scenario) -> Vec<(String, Scenario)> {
     };
     named("dead-zone-mismatch", &mut v);
     out.push(("dead-zone-mismatch".into(), v));
-    out.extend(estimator_variants(base));
-    out
+    for (label, v) in estimator_variants(base) {
+        match Setup::new(&v) {
+            Ok(_) => out.push((label, v)),
+            Err(e) => left.push((label, format!("its scenario is not valid: {e}"))),
+        }
+    }
+    (out, left)
 }
 
 /// Whether [`variants`] leaves out the two conventional designs
@@ -147,8 +200,9 @@ pub fn conventional_left_out(base: &Scenario) -> bool {
 /// modification (the scenario's `sigma`, else [`DEFAULT_SIGMA`]; "pure-laws"
 /// when the scenario already uses a modification) and affine consequents
 /// (`gamma_c` the scenario's, else `gamma_a`, `c_hat0` linearized;
-/// "linear-consequents" when it is already affine). A variant whose set-up
-/// fails (e.g. a plant without `a(z)` for linearized constants) is left out.
+/// "linear-consequents" when it is already affine). [`candidates`] leaves
+/// out one whose set-up fails (e.g. a plant without `a(z)` for linearized
+/// constants).
 fn estimator_variants(base: &Scenario) -> Vec<(String, Scenario)> {
     let named = |label: &str, mut s: Scenario| {
         s.name = format!("{}-{label}", base.name);
@@ -182,7 +236,6 @@ fn estimator_variants(base: &Scenario) -> Vec<(String, Scenario)> {
         "linear-consequents"
     };
     out.push(named(label, v));
-    out.retain(|(_, s)| Setup::new(s).is_ok());
     out
 }
 
