@@ -82,7 +82,7 @@ impl ExpressionPlant {
             ));
         }
         check_state_names(states, params)?;
-        check_params(params, derivatives, measurement, inverse)?;
+        check_params(states, params, derivatives, measurement, inverse)?;
         if derivatives.len() != n {
             return Err(err(
                 "plant.derivatives",
@@ -284,8 +284,12 @@ impl ExpressionPlant {
 /// `plant.params`: no parameter may be named `u`, `t` or `pi` (the input,
 /// the time and the constant would be shadowed) or like a function, and
 /// each must be used by one of the plant's expressions (an unused one is a
-/// typo, or a sweep axis that changes nothing).
+/// typo, or a sweep axis that changes nothing). Where an expression names
+/// something unknown, no parameter is called unused: that name is likely
+/// the parameter misspelt, and the expression's parse says so, suggesting
+/// it (`gg` for `g`).
 fn check_params(
+    states: &[String],
     params: &[(String, f64)],
     derivatives: &[String],
     measurement: Option<&[String]>,
@@ -303,6 +307,19 @@ fn check_params(
             all.extend(ids?);
             Some(all)
         });
+    // the names an expression may use: states, parameters, u, t, pi, the
+    // functions, and the inverse's z1..zn
+    let known = |id: &str| {
+        states.iter().any(|s| s == id)
+            || params.iter().any(|(p, _)| p == id)
+            || ["u", "t", "pi"].contains(&id)
+            || crate::expr::is_function(id)
+            || id
+                .strip_prefix('z')
+                .and_then(|j| j.parse::<usize>().ok())
+                .is_some_and(|j| (1..=states.len()).contains(&j))
+    };
+    let used = used.filter(|ids| ids.iter().all(|id| known(id)));
     for (name, _) in params {
         let key = format!("plant.params.{name}");
         if ["u", "t", "pi"].contains(&name.as_str()) {
@@ -564,5 +581,33 @@ mod tests {
         let e = ExpressionPlant::new(&s(&["x"]), &p, &s(&["k*x + u"]), None, None).unwrap_err();
         assert_eq!(e[0].key, "plant.params.kk");
         assert!(e[0].message.contains("is not used"), "{e:?}");
+    }
+
+    #[test]
+    fn a_misspelt_parameter_is_named_not_the_one_it_leaves_unused() {
+        // `gg` for `g`: the parse names it and suggests `g`; "g is not
+        // used" would send the user the wrong way
+        let p = [("g".to_string(), 9.8), ("l".to_string(), 1.0)];
+        let states = s(&["theta", "omega"]);
+        let f = s(&["omega", "(gg/l)*sin(theta) + u"]);
+        let e = ExpressionPlant::new(&states, &p, &f, None, None).unwrap_err();
+        assert_eq!(e.len(), 1, "{e:?}");
+        assert_eq!(e[0].key, "plant.derivatives[1]");
+        assert!(
+            e[0].message.contains("unknown name `gg`") && e[0].message.contains("did you mean `g`"),
+            "{e:?}"
+        );
+        // the names of the inverse (z1..zn) are known ones: an unused
+        // parameter beside an inverse is still named
+        let p = [("k".to_string(), 2.0), ("c".to_string(), 1.0)];
+        let e = ExpressionPlant::new(
+            &s(&["x"]),
+            &p,
+            &s(&["k*x + u"]),
+            Some(&s(&["x"])),
+            Some(&s(&["z1"])),
+        )
+        .unwrap_err();
+        assert_eq!(e[0].key, "plant.params.c", "{e:?}");
     }
 }
