@@ -137,6 +137,38 @@ fn the_printed_a_d_is_refused_with_its_eigenvalues() {
     }
 }
 
+/// Poles all in the left half plane whose polynomial the Routh-Hurwitz
+/// test cannot take in floating point are not called "not Hurwitz" (with
+/// eigenvalues of rounding in the right half plane): the error says what
+/// is out of reach, and a spread it can take is Hurwitz and named by the
+/// Lyapunov solve instead.
+#[test]
+fn poles_out_of_floating_points_reach_are_not_called_unstable() {
+    let with = |poles: &str| {
+        paper_text().replace(
+            "poles = [-5.0, -5.0, -5.0, -5.0]",
+            &format!("poles = {poles}"),
+        )
+    };
+    for huge in ["-1e200", "-1e300"] {
+        let errs = errors_of(&with(&format!("[{huge}, -5.0, -5.0, -5.0]")));
+        let e = errs
+            .iter()
+            .find(|e| e.starts_with("controller.poles:"))
+            .expect("a poles error");
+        assert!(!e.contains("not Hurwitz"), "{e}");
+        assert!(
+            e.contains("every pole has a negative real part") && e.contains("5e0 to 1e"),
+            "{e}"
+        );
+    }
+    assert_error(
+        &with("[-1e100, -5.0, -5.0, -5.0]"),
+        "controller.poles",
+        "A_s is Hurwitz, but",
+    );
+}
+
 #[test]
 fn syntax_unknown_keys_and_types_name_the_key() {
     let errs = errors_of("name = \"x\"\n[simulation\nduration = 1");

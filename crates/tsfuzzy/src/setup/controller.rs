@@ -172,6 +172,32 @@ fn design(
         };
         match Design::new(a_d, q) {
             Ok(d) => design = q_checked.then_some(d),
+            // every pole in the left half plane (checked before a_d was
+            // built), yet the polynomial with these roots, in floating
+            // point, fails the test: its eigenvalues are rounding's, not
+            // the poles', and "not Hurwitz" would send the user the wrong way
+            Err(DesignError::NotHurwitz { .. }) if ctl.poles.is_some() => {
+                let moduli: Vec<f64> = ctl
+                    .poles
+                    .iter()
+                    .flatten()
+                    .map(|p| pole_value(p).abs())
+                    .collect();
+                let (lo, hi) = moduli
+                    .iter()
+                    .fold((f64::INFINITY, 0.0f64), |(l, h), m| (l.min(*m), h.max(*m)));
+                let what = if a_d.iter().any(|x| !x.is_finite() || x.abs() > 1e150) {
+                    "are too large for the products of the Routh-Hurwitz test"
+                } else {
+                    "round too far for the Routh-Hurwitz test to hold"
+                };
+                c.bad(
+                    key,
+                    format!(
+                        "every pole has a negative real part, but in floating point the coefficients of A_s (the polynomial with these roots) {what}: bring the poles' moduli (here {lo:e} to {hi:e}) within a few decades of one another, and their real parts away from 0"
+                    ),
+                )
+            }
             Err(e @ DesignError::NotHurwitz { .. }) => c.bad(
                 key,
                 format!("{e}; no positive definite P solves A_s^T P + P A_s = -Q otherwise"),
