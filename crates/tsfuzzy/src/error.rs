@@ -207,6 +207,24 @@ fn in_toml_words(message: &str) -> String {
     out
 }
 
+/// [`with_suggestion`] for the value at `key`, whose type error says the
+/// key's own lower limit where the type's (`>= 0`) is not the one the
+/// check asks: `simulation.record_every` and a sweep's `samples` count
+/// from 1, and `fuzzy.premises` names states from 1.
+pub fn with_suggestion_at(key: &str, message: &str) -> String {
+    let message = with_suggestion(message);
+    let own = match key {
+        "simulation.record_every" => Some("a whole number >= 1 (1 records every step)"),
+        "samples" => Some("a whole number >= 1"),
+        k if k.starts_with("fuzzy.premises[") => Some("a state's number, a whole number from 1"),
+        _ => None,
+    };
+    match own {
+        Some(words) => message.replacen("a whole number >= 0", words, 1),
+        None => message,
+    }
+}
+
 /// Adds "did you mean" to serde's "unknown field `x`, expected one of `a`,
 /// `b`" and "unknown variant" messages, and puts serde's Rust type names in
 /// TOML's words (`expected a number`, not `expected f64`).
@@ -233,6 +251,19 @@ pub fn with_suggestion(message: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_count_that_starts_at_one_says_so() {
+        let serde = "invalid value: integer `-5`, expected u64";
+        assert_eq!(
+            with_suggestion_at("simulation.record_every", serde),
+            "invalid value: integer `-5`, expected a whole number >= 1 (1 records every step)"
+        );
+        assert!(with_suggestion_at("samples", serde).ends_with("expected a whole number >= 1"));
+        assert!(with_suggestion_at("fuzzy.premises[0]", serde).contains("from 1"));
+        // other keys keep the type's own limit
+        assert!(with_suggestion_at("seed", serde).ends_with("expected a whole number >= 0"));
+    }
 
     #[test]
     fn suggestions() {

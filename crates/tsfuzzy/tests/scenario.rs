@@ -169,6 +169,24 @@ fn poles_out_of_floating_points_reach_are_not_called_unstable() {
     );
 }
 
+/// A negative count is refused with the limit the check then asks, not
+/// the type's `>= 0` (which 0 would then fail).
+#[test]
+fn counts_from_one_say_so_when_negative() {
+    let t = paper_text();
+    assert!(t.contains("record_every = 10") && t.contains("premises = [1, 2]"));
+    assert_error(
+        &t.replace("record_every = 10", "record_every = -5"),
+        "simulation.record_every",
+        "expected a whole number >= 1",
+    );
+    assert_error(
+        &t.replace("premises = [1, 2]", "premises = [-1, 2]"),
+        "fuzzy.premises[0]",
+        "a whole number from 1",
+    );
+}
+
 #[test]
 fn syntax_unknown_keys_and_types_name_the_key() {
     let errs = errors_of("name = \"x\"\n[simulation\nduration = 1");

@@ -297,7 +297,7 @@ impl Sweep {
             let p = e.path().to_string();
             parse_err(
                 if p == "." { "" } else { &p },
-                tsfuzzy::error::with_suggestion(e.inner().message()),
+                tsfuzzy::error::with_suggestion_at(&p, e.inner().message()),
             )
         })?;
         let base_text = match &spec.base {
@@ -516,7 +516,7 @@ pub fn scenario_from_value(v: Value) -> Result<Scenario, ScenarioError> {
         ScenarioError::Parse {
             issues: vec![Issue::new(
                 if p == "." { "" } else { &p },
-                &tsfuzzy::error::with_suggestion(e.inner().message()),
+                &tsfuzzy::error::with_suggestion_at(&p, e.inner().message()),
             )],
         }
     })

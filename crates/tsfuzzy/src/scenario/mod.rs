@@ -566,7 +566,7 @@ impl Scenario {
             let path = e.path().to_string();
             let path = if path == "." { String::new() } else { path };
             let inner = e.into_inner();
-            let message = crate::error::with_suggestion(inner.message());
+            let message = crate::error::with_suggestion_at(&path, inner.message());
             let location = inner
                 .span()
                 .map(|s| {
@@ -600,7 +600,7 @@ impl Scenario {
             ScenarioError::Parse {
                 issues: vec![Issue::new(
                     if p == "." { "" } else { &p },
-                    &crate::error::with_suggestion(e.inner().message()),
+                    &crate::error::with_suggestion_at(&p, e.inner().message()),
                 )],
             }
         })
