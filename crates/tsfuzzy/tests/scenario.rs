@@ -169,6 +169,36 @@ fn poles_out_of_floating_points_reach_are_not_called_unstable() {
     );
 }
 
+/// A bad `[deadzone]` without a `[controller.deadzone]` is named once,
+/// under its own key: the model it stands for is not blamed as well.
+#[test]
+fn a_bad_actuator_is_not_blamed_on_the_model_it_stands_for() {
+    let model = "deadzone = { m = 1.0, br = 0.75, bl = -0.75 }\n";
+    let t = paper_text();
+    assert!(t.contains(model));
+    let t = t.replace(model, "");
+    for (from, to, key) in [
+        ("m = 1.0", "m = -1.0", "deadzone.m"),
+        ("br = 0.75", "br = -0.75", "deadzone.br"),
+    ] {
+        let errs = errors_of(&t.replacen(from, to, 1));
+        assert!(
+            errs.iter().any(|e| e.starts_with(&format!("{key}:"))),
+            "{errs:?}"
+        );
+        assert!(
+            !errs.iter().any(|e| e.starts_with("controller.deadzone")),
+            "{errs:?}"
+        );
+    }
+    // a model given is checked under its own key
+    let errs = errors_of(&paper_text().replace(model, &model.replace("m = 1.0", "m = -2.0")));
+    assert!(
+        errs.iter().any(|e| e.starts_with("controller.deadzone.m:")),
+        "{errs:?}"
+    );
+}
+
 /// A negative count is refused with the limit the check then asks, not
 /// the type's `>= 0` (which 0 would then fail).
 #[test]

@@ -18,9 +18,13 @@ pub(super) fn check(sc: &mut Scenario, c: &mut Checker) -> DeadZones {
     if let (Some(b), Some(t)) = (&sc.deadzone.bounds, truth) {
         c.bounds(b, &t);
     }
-    let model_spec = sc.controller.deadzone.unwrap_or(sc.deadzone.model());
-    let model = c.deadzone("controller.deadzone", &model_spec);
-    sc.controller.deadzone = Some(model_spec);
+    // a model not given is the truth's: its problems are `[deadzone]`'s,
+    // already named (not again under a key the file does not have)
+    let model = match sc.controller.deadzone {
+        Some(spec) => c.deadzone("controller.deadzone", &spec),
+        None => truth,
+    };
+    sc.controller.deadzone = Some(sc.controller.deadzone.unwrap_or(sc.deadzone.model()));
     DeadZones { truth, model }
 }
 
