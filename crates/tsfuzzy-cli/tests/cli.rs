@@ -209,7 +209,7 @@ fn run_says_what_check_warns_of_unless_quiet() {
     assert_eq!(out.status.code(), Some(3));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("warning: plant.derivatives[1]: x2' is inf at the initial state"),
+        err.contains("warning: plant.derivatives[1]: v' is inf at the initial state"),
         "{err}"
     );
     let out = run_in(&dir, &["run", "inf.toml", "--out", "b", "--quiet"]);

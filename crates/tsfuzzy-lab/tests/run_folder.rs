@@ -67,7 +67,7 @@ fn check_warns_where_the_plants_derivative_is_not_finite_at_the_start() {
             .warnings
             .iter()
             .any(|w| w.key == "plant.derivatives[1]"
-                && w.message.starts_with("x2' is inf at the initial state")),
+                && w.message.starts_with("v' is inf at the initial state")),
         "{:?}",
         report.warnings
     );

@@ -287,12 +287,18 @@ pub fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
         } else {
             "plant".to_string()
         };
+        // the state by the name the file gives it, if it names them
+        let state = s
+            .plant
+            .states
+            .as_ref()
+            .and_then(|n| n.get(j).cloned())
+            .unwrap_or_else(|| format!("x{}", j + 1));
         warn(
             &mut w,
             &key,
             format!(
-                "x{}' is {} at the initial state (t = 0, input 0): the run likely diverges at its first step",
-                j + 1,
+                "{state}' is {} at the initial state (t = 0, input 0): the run likely diverges at its first step",
                 dx[j]
             ),
         );
