@@ -33,6 +33,15 @@ def test_controller_refuses_bad_measurements_and_keeps_its_estimates():
         with pytest.raises(tsfuzzy.TsfuzzyError, match=words):
             c.step(z)
         assert np.array_equal(c.theta, before), z
+    # not numbers at all: a TypeError that names z, with nothing changed
+    for z, got in [("abcd", "str"), (None, "NoneType"), ([0.1, "x", 0.0, 0.0], "list"), (3.0, "float")]:
+        with pytest.raises(TypeError, match=rf"z: expected a sequence of 4 numbers \(one per state\), got {got}"):
+            c.step(z)
+        assert np.array_equal(c.theta, before), z
+    # NumPy arrays and tuples are sequences of numbers
+    a = tsfuzzy.Controller(tsfuzzy.Scenario.paper(), dt=0.001)
+    b = tsfuzzy.Controller(tsfuzzy.Scenario.paper(), dt=0.001)
+    assert a.step(np.array([0.3, -0.1, 0.2, 0.0])) == b.step((0.3, -0.1, 0.2, 0.0))
     # the refused steps left nothing behind: the next step is a fresh one's
     z = [0.3, -0.1, 0.2, 0.0]
     assert c.step(z) == fresh.step(z)

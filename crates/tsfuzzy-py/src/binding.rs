@@ -9,7 +9,7 @@ use crate::convert;
 use crate::data::{self, Error};
 use numpy::PyArray1;
 use pyo3::create_exception;
-use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use std::path::PathBuf;
@@ -485,8 +485,18 @@ impl Controller {
     /// of another length or with a NaN or infinite value is refused, and a
     /// step that makes `u` or an estimate non-finite raises with the
     /// estimates (and weights) kept as they were before it.
-    fn step(&mut self, z: Vec<f64>) -> PyResult<f64> {
+    fn step(&mut self, z: &Bound<'_, PyAny>) -> PyResult<f64> {
         let n = self.data.n;
+        // (PyO3's own words, "Can't extract str to Vec", name no argument)
+        let z: Vec<f64> = z.extract().map_err(|_| {
+            let got = z
+                .get_type()
+                .name()
+                .map_or_else(|_| "another type".to_string(), |t| t.to_string());
+            PyTypeError::new_err(format!(
+                "z: expected a sequence of {n} numbers (one per state), got {got}"
+            ))
+        })?;
         if z.len() != n {
             return Err(TsfuzzyError::new_err(format!(
                 "z: expected {n} values (one per state), got {}",
