@@ -170,13 +170,24 @@ impl RunData {
             path: cp.display().to_string(),
             message: e.to_string(),
         })?;
-        Ok(RunData::new(
-            dir.to_path_buf(),
-            columns,
-            data,
-            summary,
-            scenario,
-        ))
+        let run = RunData::new(dir.to_path_buf(), columns, data, summary, scenario);
+        // the scenario must be the trajectory's: a scenario.toml copied in
+        // from another run drew (and exported) this run's numbers under
+        // that one's states and rules
+        if let Ok(setup) = tsfuzzy::Setup::new(&run.scenario) {
+            let (n, r) = (setup.n(), setup.r());
+            if (run.n(), run.r()) != (n, r) {
+                return Err(RunDataError::Format {
+                    path: cp.display().to_string(),
+                    message: format!(
+                        "describes a run of {n} states and {r} rules, but trajectory.csv has {} and {}: the two files are from different runs; run the scenario again",
+                        run.n(),
+                        run.r()
+                    ),
+                });
+            }
+        }
+        Ok(run)
     }
 
     /// A run's data from its parts (`data` column-major, one column per
@@ -274,6 +285,42 @@ mod tests {
         run.data.swap(1, 2);
         assert_eq!(run.col("z1"), Some(&[1.0][..]));
         assert_eq!(run.col("h_1"), Some(&[2.0][..]));
+    }
+
+    /// A `scenario.toml` from another run (the inverted pendulum's, two
+    /// states and nine rules, in the paper run's folder) is refused, with
+    /// both counts; the run's own reads back.
+    #[test]
+    fn a_scenario_of_another_run_is_refused() {
+        let dir = std::env::temp_dir().join(format!("tsfuzzy-rundata-mix-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let short = |mut s: Scenario| {
+            s.simulation.duration = 0.05;
+            s
+        };
+        let paper = short(Scenario::paper());
+        let pendulum = short(
+            Scenario::from_path(
+                &Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("../../scenarios/inverted-pendulum.toml"),
+            )
+            .unwrap(),
+        );
+        for (name, s) in [("paper", &paper), ("pendulum", &pendulum)] {
+            crate::run_to_dir(&tsfuzzy::Setup::new(s).unwrap(), &dir.join(name)).unwrap();
+        }
+        assert!(RunData::load(&dir.join("paper")).is_ok());
+        std::fs::copy(
+            dir.join("pendulum").join(SCENARIO),
+            dir.join("paper").join(SCENARIO),
+        )
+        .unwrap();
+        let e = RunData::load(&dir.join("paper")).unwrap_err().to_string();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(
+            e.contains("describes a run of 2 states and 9 rules, but trajectory.csv has 4 and 9"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -373,7 +373,7 @@ fn distributions_take_exactly_their_numbers_and_axes_only_values_their_key_holds
         (
             "[[axis]]\nkey = \"simulation.record_every\"\nvalues = [2.0, 2.5]\n",
             "axis[0].values[1]",
-            "`simulation.record_every` cannot be 2.5: invalid type: floating point `2.5`, expected a whole number >= 0",
+            "`simulation.record_every` cannot be 2.5: invalid type: floating point `2.5`, expected a whole number >= 1 (1 records every step)",
         ),
         (
             "[[axis]]\nkey = \"simulation.record_every\"\nvalues = [2, 1e30]\n",
