@@ -255,6 +255,51 @@ fn a_comparison_replaced_keeps_nothing_of_the_variants_it_left_out() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// What a replaced comparison keeps of a variant it leaves out: a run the
+/// user put in its folder since (their own scenario), and whatever a link
+/// in its place leads to.
+#[cfg(unix)]
+#[test]
+fn a_comparison_replaced_leaves_a_users_run_and_a_link_alone() {
+    let dir = std::env::temp_dir().join(format!("tsfuzzy-compare-keep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut base = Scenario::paper();
+    base.simulation.duration = 0.2;
+    let mixed = Scenario::from_toml(
+        &base
+            .to_toml()
+            .unwrap()
+            .replace("b_hat0 = [1.9,", "b_hat0 = [-1.9,"),
+    )
+    .unwrap();
+    let files = ["summary.json", "trajectory.csv", "scenario.toml"];
+    // a run of the user's own in the variant's folder
+    run_compare(&base, &dir, false, None).unwrap();
+    let ce = dir.join("certainty-equivalence");
+    let mut mine = base.clone();
+    mine.name = "mine".into();
+    let opts = tsfuzzy_lab::RunDirOptions {
+        force: true,
+        input: None,
+    };
+    tsfuzzy_lab::run_to_dir_with(&Setup::new(&mine).unwrap(), &ce, &opts, &mut |_, _| {}).unwrap();
+    run_compare(&mixed, &dir, true, None).unwrap();
+    for f in files {
+        assert!(ce.join(f).is_file(), "the user's {f} is gone");
+    }
+    // the variant's folder a link to a run elsewhere
+    let elsewhere = dir.join("elsewhere");
+    let _ = std::fs::remove_dir_all(&dir);
+    run_compare(&base, &dir, false, None).unwrap();
+    std::fs::rename(&ce, &elsewhere).unwrap();
+    std::os::unix::fs::symlink(&elsewhere, &ce).unwrap();
+    run_compare(&mixed, &dir, true, None).unwrap();
+    for f in files {
+        assert!(elsewhere.join(f).is_file(), "{f} behind the link is gone");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn tracking_overlays_show_the_reference_and_the_error_on_a_log_scale() {
     let dir = std::env::temp_dir().join(format!("tsfuzzy-compare-track-{}", std::process::id()));

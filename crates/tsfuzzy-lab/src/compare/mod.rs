@@ -213,7 +213,6 @@ pub fn run_compare(
             summary,
         });
     }
-    remove_stale(&mut out, &names)?;
     let n = rows.first().map_or(0, |r| r.summary.final_z.len());
     let mut csv = csv_header(n).join(",") + "\n";
     for r in &rows {
@@ -223,6 +222,10 @@ pub fn run_compare(
     out.write("compare.csv", csv.as_bytes())?;
     let _ = std::fs::remove_file(&aside);
     out.record("compare", &["compare.csv"])?;
+    // the comparison is in place: what describes the earlier one goes
+    // after it, best effort (a failure leaves an old file, never a
+    // comparison without its table)
+    remove_stale(&mut out, &names);
     Ok(Compared { rows, dir: out })
 }
 
@@ -231,29 +234,39 @@ pub fn run_compare(
 /// the runs), and the variant folders this one (`names`) has not (its
 /// scenario left out the other law, say), whose runs go with their reports
 /// and figures, as a run replaced goes, so that none sits beside the new
-/// table as if it belonged to it. A user's file in such a folder stays,
-/// and so does the folder then.
-fn remove_stale(out: &mut OutDir, names: &[String]) -> Result<(), Error> {
+/// table as if it belonged to it. Only a real folder (not a link) that the
+/// earlier comparison recorded, holding a variant's run (its scenario
+/// named `<base>-<variant>`, as compare names them: not a run of the
+/// user's own put there since); a user's file in it stays, and so does the
+/// folder then. Best effort: what cannot be removed stays.
+fn remove_stale(out: &mut OutDir, names: &[String]) {
     let report = out.path().join("report.html");
-    if out.written_by("report.html") == Some("compare") && report.is_file() {
-        std::fs::remove_file(&report).map_err(|e| Error::io(&report, e))?;
-        out.forget(&["report.html"])?;
+    if out.written_by("report.html") == Some("compare")
+        && std::fs::symlink_metadata(&report).is_ok_and(|m| m.is_file())
+        && std::fs::remove_file(&report).is_ok()
+    {
+        let _ = out.forget(&["report.html"]);
     }
+    let real_dir = |p: &Path| std::fs::symlink_metadata(p).is_ok_and(|m| m.is_dir());
     for name in FOLDERS {
         if names.iter().any(|n| n == name) || out.written_by(name) != Some("compare") {
             continue;
         }
         let dir = out.path().join(name);
-        let figures = dir.join("figures");
-        if !crate::outdir::same_file(&figures, &dir) {
-            crate::outdir::remove_written(&figures, "plot")?;
+        let variant_run = Scenario::from_path(&dir.join(crate::rundir::SCENARIO))
+            .is_ok_and(|s| s.name.ends_with(&format!("-{name}")));
+        if !real_dir(&dir) || !variant_run {
+            continue;
         }
-        crate::outdir::remove_written(&dir, "report")?;
-        if crate::outdir::remove_written(&dir, "run")? {
-            out.forget(&[name])?;
+        let figures = dir.join("figures");
+        if real_dir(&figures) {
+            let _ = crate::outdir::remove_written(&figures, "plot");
+        }
+        let _ = crate::outdir::remove_written(&dir, "report");
+        if crate::outdir::remove_written(&dir, "run").unwrap_or(false) {
+            let _ = out.forget(&[name]);
         }
     }
-    Ok(())
 }
 
 /// Asked before `compare --report` runs: each variant's folder must take
