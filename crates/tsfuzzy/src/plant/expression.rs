@@ -82,7 +82,7 @@ impl ExpressionPlant {
             ));
         }
         check_state_names(states, params)?;
-        check_params(states, params, derivatives, measurement, inverse)?;
+        check_params(params)?;
         if derivatives.len() != n {
             return Err(err(
                 "plant.derivatives",
@@ -105,6 +105,7 @@ impl ExpressionPlant {
             },
         )?;
         let z_names: Vec<String> = (1..=n).map(|j| format!("z{j}")).collect();
+        let inverse_src = inverse;
         let (measure, inverse, g) = match (measurement, inverse) {
             (None, None) => (None, None, f[n - 1].clone()),
             (Some(m), Some(inv)) => {
@@ -178,6 +179,10 @@ impl ExpressionPlant {
                 ))
             }
         };
+        // every expression parsed (an unknown name, likely a parameter
+        // misspelt, was named there with its suggestion): now a parameter
+        // none of them uses is refused
+        check_unused(params, derivatives, measurement, inverse_src)?;
         if measure.is_none() {
             // the states are the normal form: a chain of integrators
             for (j, fj) in f.iter().enumerate().take(n - 1) {
@@ -282,44 +287,9 @@ impl ExpressionPlant {
 }
 
 /// `plant.params`: no parameter may be named `u`, `t` or `pi` (the input,
-/// the time and the constant would be shadowed) or like a function, and
-/// each must be used by one of the plant's expressions (an unused one is a
-/// typo, or a sweep axis that changes nothing). Where an expression names
-/// something unknown, no parameter is called unused: that name is likely
-/// the parameter misspelt, and the expression's parse says so, suggesting
-/// it (`gg` for `g`).
-fn check_params(
-    states: &[String],
-    params: &[(String, f64)],
-    derivatives: &[String],
-    measurement: Option<&[String]>,
-    inverse: Option<&[String]>,
-) -> Result<(), Vec<ExpressionError>> {
+/// the time and the constant would be shadowed) or like a function.
+fn check_params(params: &[(String, f64)]) -> Result<(), Vec<ExpressionError>> {
     let mut errs = Vec::new();
-    // None where an expression does not lex: its parse names the error,
-    // and no parameter is called unused because of it
-    let used: Option<Vec<String>> = derivatives
-        .iter()
-        .chain(measurement.unwrap_or_default())
-        .chain(inverse.unwrap_or_default())
-        .map(|src| crate::expr::identifiers(src))
-        .try_fold(Vec::new(), |mut all, ids| {
-            all.extend(ids?);
-            Some(all)
-        });
-    // the names an expression may use: states, parameters, u, t, pi, the
-    // functions, and the inverse's z1..zn
-    let known = |id: &str| {
-        states.iter().any(|s| s == id)
-            || params.iter().any(|(p, _)| p == id)
-            || ["u", "t", "pi"].contains(&id)
-            || crate::expr::is_function(id)
-            || id
-                .strip_prefix('z')
-                .and_then(|j| j.parse::<usize>().ok())
-                .is_some_and(|j| (1..=states.len()).contains(&j))
-    };
-    let used = used.filter(|ids| ids.iter().all(|id| known(id)));
     for (name, _) in params {
         let key = format!("plant.params.{name}");
         if ["u", "t", "pi"].contains(&name.as_str()) {
@@ -334,16 +304,42 @@ fn check_params(
                 key,
                 message: format!("`{name}` is a function's name; rename the parameter"),
             });
-        } else if used
-            .as_ref()
-            .is_some_and(|used| !used.iter().any(|u| u == name))
-        {
-            errs.push(ExpressionError {
-                key,
-                message: "is not used by any of plant.derivatives, plant.measurement or plant.inverse; remove it (or use it)".into(),
-            });
         }
     }
+    if errs.is_empty() {
+        Ok(())
+    } else {
+        Err(errs)
+    }
+}
+
+/// `plant.params`, once every expression has parsed: each parameter must
+/// be used by one of them (an unused one is a typo, or a sweep axis that
+/// changes nothing). Asked after the parses, so that a misspelt name (`gg`
+/// for `g`) is named by its expression, with the suggestion, rather than
+/// hidden behind "`g` is not used".
+fn check_unused(
+    params: &[(String, f64)],
+    derivatives: &[String],
+    measurement: Option<&[String]>,
+    inverse: Option<&[String]>,
+) -> Result<(), Vec<ExpressionError>> {
+    // (every expression lexes here: each has parsed)
+    let used: Vec<String> = derivatives
+        .iter()
+        .chain(measurement.unwrap_or_default())
+        .chain(inverse.unwrap_or_default())
+        .filter_map(|src| crate::expr::identifiers(src))
+        .flatten()
+        .collect();
+    let errs: Vec<ExpressionError> = params
+        .iter()
+        .filter(|(name, _)| !used.iter().any(|u| u == name))
+        .map(|(name, _)| ExpressionError {
+            key: format!("plant.params.{name}"),
+            message: "is not used by any of plant.derivatives, plant.measurement or plant.inverse; remove it (or use it)".into(),
+        })
+        .collect();
     if errs.is_empty() {
         Ok(())
     } else {
@@ -597,8 +593,18 @@ mod tests {
             e[0].message.contains("unknown name `gg`") && e[0].message.contains("did you mean `g`"),
             "{e:?}"
         );
-        // the names of the inverse (z1..zn) are known ones: an unused
-        // parameter beside an inverse is still named
+        // the same where the unknown name is a function's (`ln` without
+        // its parentheses): the parse names it, not "l is not used"
+        let f = s(&["omega", "(g/ln)*sin(theta) + u"]);
+        let e = ExpressionPlant::new(&states, &p, &f, None, None).unwrap_err();
+        assert!(
+            e.len() == 1
+                && e[0].key == "plant.derivatives[1]"
+                && !e[0].message.contains("not used"),
+            "{e:?}"
+        );
+        // an unused parameter beside an inverse (whose names are z1..zn)
+        // is still named
         let p = [("k".to_string(), 2.0), ("c".to_string(), 1.0)];
         let e = ExpressionPlant::new(
             &s(&["x"]),
