@@ -158,10 +158,22 @@ fn poles_out_of_floating_points_reach_are_not_called_unstable() {
             .expect("a poles error");
         assert!(!e.contains("not Hurwitz"), "{e}");
         assert!(
-            e.contains("every pole has a negative real part") && e.contains("5e0 to 1e"),
+            e.contains("every pole has a negative real part")
+                && e.contains("within a few decades of one another (here 5e0 to 1e")
+                && e.contains("smaller moduli"),
             "{e}"
         );
     }
+    // all alike but huge: the moduli, not their spread, are at fault
+    let errs = errors_of(&with("[-1e70, -1e70, -1e70, -1e70]"));
+    let e = errs
+        .iter()
+        .find(|e| e.starts_with("controller.poles:"))
+        .expect("a poles error");
+    assert!(
+        e.contains("smaller moduli (they reach 1e70") && !e.contains("a few decades"),
+        "{e}"
+    );
     assert_error(
         &with("[-1e100, -5.0, -5.0, -5.0]"),
         "controller.poles",

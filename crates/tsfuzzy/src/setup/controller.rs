@@ -177,24 +177,38 @@ fn design(
             // point, fails the test: its eigenvalues are rounding's, not
             // the poles', and "not Hurwitz" would send the user the wrong way
             Err(DesignError::NotHurwitz { .. }) if ctl.poles.is_some() => {
-                let moduli: Vec<f64> = ctl
-                    .poles
-                    .iter()
-                    .flatten()
-                    .map(|p| pole_value(p).abs())
-                    .collect();
-                let (lo, hi) = moduli
-                    .iter()
-                    .fold((f64::INFINITY, 0.0f64), |(l, h), m| (l.min(*m), h.max(*m)));
+                let poles: Vec<Complex> = ctl.poles.iter().flatten().map(pole_value).collect();
+                let moduli = poles.iter().map(|p| p.abs());
+                let lo = moduli.clone().fold(f64::INFINITY, f64::min);
+                let hi = moduli.fold(0.0, f64::max);
                 let what = if a_d.iter().any(|x| !x.is_finite() || x.abs() > 1e150) {
                     "are too large for the products of the Routh-Hurwitz test"
                 } else {
                     "round too far for the Routh-Hurwitz test to hold"
                 };
+                // what to change, as far as these poles show it
+                let mut advice = Vec::new();
+                if hi > 1e30 {
+                    advice.push(format!("smaller moduli (they reach {hi:e}: rescale time)"));
+                }
+                if lo > 0.0 && hi / lo > 1e6 {
+                    advice.push(format!(
+                        "moduli within a few decades of one another (here {lo:e} to {hi:e})"
+                    ));
+                }
+                if poles.iter().any(|p| p.re.abs() < 1e-6 * p.abs()) {
+                    advice.push("real parts further from 0 beside their imaginary parts".into());
+                }
+                if advice.is_empty() {
+                    advice.push(format!(
+                        "moduli closer to 1 and to one another (here {lo:e} to {hi:e})"
+                    ));
+                }
                 c.bad(
                     key,
                     format!(
-                        "every pole has a negative real part, but in floating point the coefficients of A_s (the polynomial with these roots) {what}: bring the poles' moduli (here {lo:e} to {hi:e}) within a few decades of one another, and their real parts away from 0"
+                        "every pole has a negative real part, but in floating point the coefficients of A_s (the polynomial with these roots) {what}: give the poles {}",
+                        advice.join("; ")
                     ),
                 )
             }
