@@ -439,6 +439,42 @@ fn poles_too_fast_for_the_step_are_named() {
 }
 
 #[test]
+fn the_discrete_controllers_sample_period_is_judged_against_a_s() {
+    // the paper's poles (-5) and forward Euler, the discrete controller's
+    // default: stable up to a sample period of 0.4 s, not at 0.5 s
+    let dir = temp_dir("discrete-as");
+    let text = paper().replace(
+        "control = \"continuous\"",
+        "control = \"discrete\"\nsample_period = 0.5",
+    );
+    assert!(text.contains("sample_period = 0.5"));
+    std::fs::write(dir.join("d.toml"), text).unwrap();
+    let out = bin()
+        .args([
+            "check",
+            dir.join("d.toml").to_str().unwrap(),
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let w: Vec<&str> = r["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["key"] == "simulation.sample_period")
+        .map(|e| e["message"].as_str().unwrap())
+        .collect();
+    assert!(
+        w.iter().any(|m| m.starts_with("A_s")
+            && m.contains("forward Euler makes grow")
+            && m.contains("a sample period of at most 3.9")),
+        "{w:?}"
+    );
+}
+
+#[test]
 fn warnings_for_legal_but_suspicious_values() {
     let dir = temp_dir("warn");
     let text = paper()

@@ -211,10 +211,31 @@ pub fn warnings(s: &Scenario, setup: &Setup) -> Vec<Issue> {
         .iter()
         .map(|e| nalgebra::Complex::new(e.re, e.im))
         .collect();
-    if let Some(message) =
-        stiffness::step_warning(&a_s, sim.step, "A_s (the design's error dynamics)")
-    {
-        warn(&mut w, "simulation.step", message);
+    // (the discrete controller advances its estimates, whose error follows
+    // A_s, by one estimator_integrator step per sample; the others by the
+    // loop's RK4 at each step)
+    let discrete = sim.control == ControlMode::Discrete;
+    let (key, h, method, what, a_step) = match (discrete, sim.sample_period) {
+        (true, Some(tp)) => (
+            "simulation.sample_period",
+            tp,
+            match sim.estimator_integrator.unwrap_or_default() {
+                tsfuzzy::scenario::IntegratorSpec::Euler => stiffness::Method::Euler,
+                tsfuzzy::scenario::IntegratorSpec::Rk4 => stiffness::Method::Rk4,
+            },
+            "A_s (the design's error dynamics, advanced one estimator_integrator step per sample)",
+            "a sample period",
+        ),
+        _ => (
+            "simulation.step",
+            sim.step,
+            stiffness::Method::Rk4,
+            "A_s (the design's error dynamics)",
+            "a step",
+        ),
+    };
+    if let Some(message) = stiffness::step_warning(&a_s, h, what, method, a_step) {
+        warn(&mut w, key, message);
     }
     let rows = setup.steps() / setup.record_every() + 2;
     if rows > 1_000_000 {

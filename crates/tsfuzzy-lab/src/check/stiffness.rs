@@ -66,11 +66,38 @@ pub fn modes(plant: &dyn Plant, x0: &[f64]) -> Option<Vec<Complex<f64>>> {
     })
 }
 
-/// The largest step (to within 1%) up to `step` at which RK4 keeps each
-/// of the modes `lambdas` (each with `Re lambda <= 0`) from growing.
-fn stable_step(lambdas: &[Complex<f64>], step: f64) -> f64 {
+/// The one-step method a mode is advanced by, with its amplification
+/// `R(z)` on `x' = lambda x` (`z = lambda h`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Classic RK4 (the plant, and the estimator in continuous time).
+    Rk4,
+    /// Forward Euler (the discrete controller's estimates by default).
+    Euler,
+}
+
+impl Method {
+    /// `|R(z)|`.
+    pub fn amplification(self, z: Complex<f64>) -> f64 {
+        match self {
+            Method::Rk4 => rk4_amplification(z),
+            Method::Euler => (Complex::new(1.0, 0.0) + z).norm(),
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Method::Rk4 => "RK4",
+            Method::Euler => "forward Euler",
+        }
+    }
+}
+
+/// The largest step (to within 1%) up to `step` at which `method` keeps
+/// each of the modes `lambdas` (each with `Re lambda <= 0`) from growing.
+fn stable_step(lambdas: &[Complex<f64>], step: f64, method: Method) -> f64 {
     let (mut lo, mut hi) = (0.0, step);
-    let stable = |h: f64| lambdas.iter().all(|&l| rk4_amplification(l * h) <= 1.0);
+    let stable = |h: f64| lambdas.iter().all(|&l| method.amplification(l * h) <= 1.0);
     // small steps keep such modes stable: lo > 0 within a few halvings
     while hi - lo > 0.01 * hi {
         let mid = 0.5 * (lo + hi);
@@ -91,17 +118,26 @@ pub fn warning(plant: &dyn Plant, x0: &[f64], step: f64) -> Option<String> {
         &modes(plant, x0)?,
         step,
         "the plant linearized at its initial state (input 0)",
+        Method::Rk4,
+        "a step",
     )
 }
 
 /// What the check says of `step` for the modes `modes` of `what` (the
-/// plant linearized, or `A_s`): `Some` message when one is fast for the
-/// step (`|lambda| h > 0.1`, the modulus: an oscillation of `|Im lambda|`
-/// rad/s is as fast as a decay of that rate), naming the worst mode that
-/// RK4 makes grow though it does not (`|R(lambda h)| > 1`, `Re lambda <=
-/// 0`) and the largest step that keeps every such mode stable, or else the
-/// fastest mode.
-pub fn step_warning(modes: &[Complex<f64>], step: f64, what: &str) -> Option<String> {
+/// plant linearized, or `A_s`) advanced by `method`: `Some` message when
+/// one is fast for the step (`|lambda| h > 0.1`, the modulus: an
+/// oscillation of `|Im lambda|` rad/s is as fast as a decay of that rate),
+/// naming the worst mode that `method` makes grow though it does not
+/// (`|R(lambda h)| > 1`, `Re lambda <= 0`) and the largest step (`a_step`:
+/// "a step", "a sample period") that keeps every such mode stable, or else
+/// the fastest mode.
+pub fn step_warning(
+    modes: &[Complex<f64>],
+    step: f64,
+    what: &str,
+    method: Method,
+    a_step: &str,
+) -> Option<String> {
     let fastest = modes
         .iter()
         .copied()
@@ -135,25 +171,27 @@ pub fn step_warning(modes: &[Complex<f64>], step: f64, what: &str) -> Option<Str
         .iter()
         .copied()
         .map(clean)
-        .filter(|l| l.re <= 0.0 && rk4_amplification(l * step) > 1.0)
+        .filter(|l| l.re <= 0.0 && method.amplification(l * step) > 1.0)
         .collect();
     let worst = grows
         .iter()
-        .map(|&l| (l, rk4_amplification(l * step)))
+        .map(|&l| (l, method.amplification(l * step)))
         .max_by(|a, b| a.1.total_cmp(&b.1));
     Some(match worst {
         Some((l, r)) => format!(
-            "{what} has a mode {} (|lambda| = {:.4e} 1/s) that RK4 makes grow at this step (|R(lambda h)| = {:.4}, more than 1): a divergence may come from the integration rather than the controller; a step of at most {:.3e} s keeps every such mode stable",
+            "{what} has a mode {} (|lambda| = {:.4e} 1/s) that {} makes grow at this step (|R(lambda h)| = {:.4}, more than 1): a divergence may come from the integration rather than the controller; {a_step} of at most {:.3e} s keeps every such mode stable",
             shown(l),
             l.norm(),
+            method.name(),
             r,
-            stable_step(&grows, step)
+            stable_step(&grows, step, method)
         ),
         None => format!(
-            "{what} has a mode {} (|lambda| = {:.4e} 1/s): |lambda| times the step is {:.3}, more than 0.1, so RK4 may be inaccurate",
+            "{what} has a mode {} (|lambda| = {:.4e} 1/s): |lambda| times the step is {:.3}, more than 0.1, so {} may be inaccurate",
             shown(fastest),
             fastest.norm(),
-            fastest.norm() * step
+            fastest.norm() * step,
+            method.name()
         ),
     })
 }
@@ -175,7 +213,7 @@ mod tests {
         }
         // the mode that grows least is stable at the step found, and not 2% above it
         let l = Complex::new(-1000.0, 0.0);
-        let h = stable_step(&[l], 0.01);
+        let h = stable_step(&[l], 0.01, Method::Rk4);
         assert!((h - 2.7853e-3).abs() < 0.03e-3, "{h}");
     }
 
@@ -258,10 +296,13 @@ mod tests {
     fn a_modes_modulus_decides_not_its_real_part() {
         let c = Complex::new;
         // the paper's poles at its step: nothing to say
-        assert_eq!(step_warning(&[c(-5.0, 0.0); 4], 0.001, "A_s"), None);
+        assert_eq!(
+            step_warning(&[c(-5.0, 0.0); 4], 0.001, "A_s", Method::Rk4, "a step"),
+            None
+        );
         // a lightly damped pair: |Re lambda| h = 0.01 but |lambda| h = 0.5
         let pair = [c(-1.0, 50.0), c(-1.0, -50.0)];
-        let w = step_warning(&pair, 0.01, "A_s").unwrap();
+        let w = step_warning(&pair, 0.01, "A_s", Method::Rk4, "a step").unwrap();
         assert!(
             w.starts_with("A_s has a mode -1.0000e0 ")
                 && w.contains(" 5.0000e1i")
@@ -271,7 +312,7 @@ mod tests {
         // past RK4's stability (2 sqrt(2) on the imaginary axis): the mode
         // grows, and the step named keeps it stable, 2% more does not
         let pair = [c(-1.0, 300.0), c(-1.0, -300.0)];
-        let w = step_warning(&pair, 0.01, "A_s").unwrap();
+        let w = step_warning(&pair, 0.01, "A_s", Method::Rk4, "a step").unwrap();
         assert!(w.contains("that RK4 makes grow at this step"), "{w}");
         let h = named_step(&w);
         assert!(pair.iter().all(|&l| rk4_amplification(l * h) <= 1.0), "{h}");
@@ -280,6 +321,21 @@ mod tests {
                 .all(|&l| rk4_amplification(l * (1.02 * h)) > 1.0),
             "{h}"
         );
+    }
+
+    #[test]
+    fn forward_euler_is_judged_by_its_own_amplification() {
+        // |1 + lambda h| <= 1: for lambda = -5, h <= 0.4
+        let l = [Complex::new(-5.0, 0.0)];
+        assert!(Method::Euler.amplification(l[0] * 0.39) < 1.0);
+        assert!(Method::Euler.amplification(l[0] * 0.41) > 1.0);
+        let w = step_warning(&l, 0.5, "A_s", Method::Euler, "a sample period").unwrap();
+        assert!(w.contains("that forward Euler makes grow"), "{w}");
+        let h = named_step(&w.replace("a sample period of at most", "a step of at most"));
+        assert!(h <= 0.4 && h > 0.396, "{h}");
+        // RK4 keeps the same mode at that step (-2.5 is inside its region)
+        let w = step_warning(&l, 0.5, "A_s", Method::Rk4, "a step").unwrap();
+        assert!(w.contains("RK4 may be inaccurate"), "{w}");
     }
 
     /// The chain x1' = x2, x2' = x3, x3' = -8 x1 + u: its modes, the cube
@@ -358,7 +414,7 @@ mod tests {
     #[test]
     fn the_step_named_keeps_every_growing_mode_stable() {
         let modes = [Complex::new(-1000.0, 0.0), Complex::new(-10.0, 1300.0)];
-        let h = stable_step(&modes, 0.01);
+        let h = stable_step(&modes, 0.01, Method::Rk4);
         assert!(modes.iter().all(|&l| rk4_amplification(l * h) <= 1.0));
         assert!(modes.iter().any(|&l| rk4_amplification(l * h * 1.02) > 1.0));
         // and the warning names that step, not the worst mode's alone
@@ -366,7 +422,7 @@ mod tests {
         let plant = Linear([-1000.0, 0.0, 0.0, 0.0, -10.0, 1300.0, 0.0, -1300.0, -10.0]);
         let w = warning(&plant, &[0.0; 3], 0.01).unwrap();
         let named = named_step(&w);
-        let alone = stable_step(&[Complex::new(-1000.0, 0.0)], 0.01);
+        let alone = stable_step(&[Complex::new(-1000.0, 0.0)], 0.01, Method::Rk4);
         assert!(named < 0.9 * alone, "{w}");
         assert!((named - h).abs() <= 0.01 * h, "{named} against {h}");
     }
