@@ -34,10 +34,20 @@ def test_controller_refuses_bad_measurements_and_keeps_its_estimates():
             c.step(z)
         assert np.array_equal(c.theta, before), z
     # not numbers at all: a TypeError that names z, with nothing changed
-    for z, got in [("abcd", "str"), (None, "NoneType"), ([0.1, "x", 0.0, 0.0], "list"), (3.0, "float")]:
-        with pytest.raises(TypeError, match=rf"z: expected a sequence of 4 numbers \(one per state\), got {got}"):
+    for z, words in [
+        ("abcd", r"z: expected a sequence of 4 numbers \(one per state\), got str"),
+        (None, "got NoneType"),
+        (3.0, "got float"),
+        ([0.1, "x", 0.0, 0.0], r"z\[1\]: expected a number, got str"),
+        ([0.1, 0.0, 0.0, None], r"z\[3\]: expected a number, got NoneType"),
+    ]:
+        with pytest.raises(TypeError, match=words):
             c.step(z)
         assert np.array_equal(c.theta, before), z
+    # an int too large for a float is Python's own OverflowError
+    with pytest.raises(OverflowError):
+        c.step([10**400, 0, 0, 0])
+    assert np.array_equal(c.theta, before)
     # NumPy arrays and tuples are sequences of numbers
     a = tsfuzzy.Controller(tsfuzzy.Scenario.paper(), dt=0.001)
     b = tsfuzzy.Controller(tsfuzzy.Scenario.paper(), dt=0.001)

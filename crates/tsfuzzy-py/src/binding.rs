@@ -487,16 +487,38 @@ impl Controller {
     /// estimates (and weights) kept as they were before it.
     fn step(&mut self, z: &Bound<'_, PyAny>) -> PyResult<f64> {
         let n = self.data.n;
-        // (PyO3's own words, "Can't extract str to Vec", name no argument)
-        let z: Vec<f64> = z.extract().map_err(|_| {
-            let got = z
-                .get_type()
+        // (PyO3's own words, "Can't extract str to Vec", name no argument;
+        // an error other than a type's, an int too large for a float, is
+        // Python's own)
+        let type_of = |v: &Bound<'_, PyAny>| {
+            v.get_type()
                 .name()
-                .map_or_else(|_| "another type".to_string(), |t| t.to_string());
-            PyTypeError::new_err(format!(
-                "z: expected a sequence of {n} numbers (one per state), got {got}"
-            ))
-        })?;
+                .map_or_else(|_| "another type".to_string(), |t| t.to_string())
+        };
+        let z: Vec<f64> = match z.extract() {
+            Ok(z) => z,
+            Err(e) if !e.is_instance_of::<PyTypeError>(z.py()) => return Err(e),
+            Err(_) => {
+                // a sequence with an element that is not a number: that one
+                if !z.is_instance_of::<pyo3::types::PyString>() {
+                    if let Ok(items) = z.try_iter() {
+                        for (i, item) in items.enumerate() {
+                            let item = item?;
+                            if item.extract::<f64>().is_err() {
+                                return Err(PyTypeError::new_err(format!(
+                                    "z[{i}]: expected a number, got {}",
+                                    type_of(&item)
+                                )));
+                            }
+                        }
+                    }
+                }
+                return Err(PyTypeError::new_err(format!(
+                    "z: expected a sequence of {n} numbers (one per state), got {}",
+                    type_of(z)
+                )));
+            }
+        };
         if z.len() != n {
             return Err(TsfuzzyError::new_err(format!(
                 "z: expected {n} values (one per state), got {}",
