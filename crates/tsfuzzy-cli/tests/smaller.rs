@@ -81,6 +81,21 @@ fn check_applies_the_f32_checks_that_run_needs() {
     let peaks = d.replace("peaks = [[-3.141592653589793,", "peaks = [[-1e39,");
     assert_ne!(peaks, d);
     refused(&dir, "peaks", &peaks, "fuzzy.peaks", "overflows f32");
+    // the dead-zone model under the key the file gives it: the controller's
+    // own, or the actuator's where that one stands for it
+    let model = "deadzone = { m = 1.0, br = 0.75, bl = -0.75 }\n";
+    assert!(d.contains(model));
+    let own = d.replace(model, &model.replace("br = 0.75", "br = 1e39"));
+    refused(&dir, "own", &own, "controller.deadzone.br", "overflows f32");
+    let actuator = d.replace(model, "").replacen("br = 0.75", "br = 1e39", 1);
+    assert!(actuator.contains("br = 1e39"));
+    refused(&dir, "actuator", &actuator, "deadzone.br", "overflows f32");
+    let o = run_in(&dir, &["check", "actuator.toml"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("- deadzone.br:") && !text.contains("controller.deadzone"),
+        "{text}"
+    );
     // in f64 the same numbers are the scenario's business, not f32's
     let f64 = gamma.replace(
         "controller_precision = \"f32\"",

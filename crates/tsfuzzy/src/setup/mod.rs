@@ -92,6 +92,9 @@ impl Setup {
         let mut c = Checker::default();
         let mut sc = scenario.clone();
         let timing = simulation::check(&sc, &mut c);
+        // (the check fills in the model: whether the file gave one is
+        // asked first, for the keys of the f32 check below)
+        let model_given = sc.controller.deadzone.is_some();
         let dz = deadzone::check(&mut sc, &mut c);
 
         // [plant]: everything below depends on its dimension
@@ -228,7 +231,12 @@ impl Setup {
         if setup.control == ControlMode::Discrete
             && setup.scenario.simulation.controller_precision == Some(Precision::F32)
         {
-            precision::check(&setup.controller, &mut c);
+            let model_key = if model_given {
+                "controller.deadzone"
+            } else {
+                "deadzone"
+            };
+            precision::check(&setup.controller, model_key, &mut c);
             if !c.issues.is_empty() {
                 return Err(ScenarioError::Invalid { issues: c.issues });
             }

@@ -23,18 +23,32 @@ fn in_f32(x: f64) -> Option<String> {
 }
 
 /// Checks every number of the controller for `f32`, each under the key
-/// it comes from, then the controller itself as rounded.
-pub(super) fn check(data: &ControllerData<f64>, c: &mut Checker) {
+/// it comes from (the dead-zone model's under `model_key`:
+/// `controller.deadzone`, or `deadzone` where the file gives no model and
+/// the actuator's stands for it), then the controller itself as rounded.
+pub(super) fn check(data: &ControllerData<f64>, model_key: &str, c: &mut Checker) {
     let l = data.layout();
     let theta = |r: core::ops::Range<usize>| data.theta0.get(r).unwrap_or_default();
-    let model = [data.model.m, data.model.br, data.model.bl];
-    let fields: [(&str, &[f64]); 13] = [
+    let mut ok = true;
+    for (name, x) in [
+        ("m", data.model.m),
+        ("br", data.model.br),
+        ("bl", data.model.bl),
+    ] {
+        if let Some(why) = in_f32(x) {
+            c.bad(
+                format!("{model_key}.{name}"),
+                format!("{why}: simulation.controller_precision = \"f32\" cannot hold it"),
+            );
+            ok = false;
+        }
+    }
+    let fields: [(&str, &[f64]); 12] = [
         ("fuzzy.peaks", &data.peaks),
         ("fuzzy.widths", &data.widths),
         ("fuzzy.slopes", &data.slopes),
         ("controller.poles (the last row of A_s)", &data.a_d),
         ("controller.Q (the last row of P)", &data.p1),
-        ("controller.deadzone", &model),
         ("estimator.gamma_a", &data.gamma_a),
         ("estimator.gamma_b", &data.gamma_b),
         ("estimator.b_min", &data.b_min),
@@ -43,7 +57,6 @@ pub(super) fn check(data: &ControllerData<f64>, c: &mut Checker) {
         ("estimator.b_hat0", theta(l.b_hat())),
         ("estimator.c_hat0", theta(l.c_hat())),
     ];
-    let mut ok = true;
     let scalars = [
         ("estimator.a_hat_max", data.a_hat_max.unwrap_or(0.0)),
         ("estimator.adapt_deadzone", data.adapt_deadzone),
