@@ -59,6 +59,28 @@ fn merge_err(dirs: &[PathBuf], out: &Path) -> String {
     e
 }
 
+/// A job array wider than the sweep (eight shards of six runs): the
+/// shards past the last run are empty, and the merge of all eight, or of
+/// the six that hold runs, is the unsharded sweep.
+#[test]
+fn more_shards_than_runs_merge() {
+    let dir = temp("wide");
+    let sweep = sweep_in(&dir, SIX);
+    go(&sweep, &dir.join("whole"), (0, 1));
+    for k in 0..8 {
+        go(&sweep, &dir.join(format!("s{k}")), (k, 8));
+    }
+    let all: Vec<PathBuf> = (0..8).map(|k| dir.join(format!("s{k}"))).collect();
+    let rows = merge(&all, &dir.join("m8"), false).unwrap();
+    assert_eq!(rows, 6);
+    let whole = read(&dir.join("whole").join("sweep.csv"));
+    assert_eq!(read(&dir.join("m8").join("sweep.csv")), whole);
+    let rows = merge(&all[..6], &dir.join("m6"), false).unwrap();
+    assert_eq!(rows, 6);
+    assert_eq!(read(&dir.join("m6").join("sweep.csv")), whole);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn merge_names_duplicates_gaps_shards_and_bad_rows() {
     let dir = temp("merge");

@@ -138,7 +138,9 @@ fn check_shards(dirs: &[PathBuf]) -> Result<Vec<Manifest>, Error> {
     }
     let n = first.shard[1];
     for (d, m) in dirs.iter().zip(&manifests) {
-        if !(m.shard[1] >= 1 && m.shard[0] < m.shard[1] && m.shard[1] <= first.total.max(1)) {
+        // (more shards than runs is fine: the shards past the last run
+        // hold none, as a job array wider than the sweep leaves them)
+        if !(m.shard[1] >= 1 && m.shard[0] < m.shard[1]) {
             return Err(invalid(format!(
                 "{}: its sweep.json names shard {}/{}, which is not a shard of {} runs",
                 d.display(),
