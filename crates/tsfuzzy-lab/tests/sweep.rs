@@ -680,6 +680,26 @@ fn one_value_axis_with_draws_shows_the_median_and_spread_and_skips_are_said() {
         "{:?}",
         pics.notes
     );
+    // a metric empty in every run (no [reference], no u_max, nothing
+    // diverged): no blank picture, a note instead
+    let empty = ["rms_ey", "saturated_share", "diverged_at"].map(String::from);
+    let pics = tsfuzzy_lab::sweep::sweep_figures(
+        &out,
+        &["deadzone.br".to_string(), "plant.params.k".to_string()],
+        &[true, false],
+        &empty,
+    )
+    .unwrap();
+    assert!(pics.figures.is_empty(), "{:?}", pics.figures.len());
+    for m in &empty {
+        assert!(
+            pics.notes
+                .iter()
+                .any(|n| n.starts_with(&format!("{m} has no value in any run"))),
+            "{m}: {:?}",
+            pics.notes
+        );
+    }
     // three value axes: nothing drawn, and it says why
     let pics = tsfuzzy_lab::sweep::sweep_figures(
         &out,

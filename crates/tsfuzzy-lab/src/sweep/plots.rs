@@ -232,6 +232,19 @@ pub fn sweep_figures(
     let metrics: Vec<(&String, usize)> = metrics
         .iter()
         .filter_map(|m| match col(m) {
+            // a column empty in every run (a tracking metric without a
+            // [reference], saturated_share without deadzone.u_max,
+            // diverged_at where nothing diverged) would be a blank picture
+            Some(j)
+                if !rows
+                    .iter()
+                    .any(|r| r.get(j).is_some_and(|v| metric_value(m, v).is_finite())) =>
+            {
+                out.notes.push(format!(
+                    "{m} has no value in any run (sweep.csv leaves it empty): not drawn"
+                ));
+                None
+            }
             Some(j) => Some((m, j)),
             None => {
                 out.notes
