@@ -121,6 +121,52 @@ fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
+/// How an axis writes its tick labels: as plotters does, or, for a range
+/// whose numbers are large or small, with three significant digits and an
+/// exponent (`1.6e11`, `-4e10`, `2.5e-5`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Tick {
+    Plain,
+    Exponent,
+}
+
+impl Tick {
+    fn for_range((lo, hi): (f64, f64)) -> Tick {
+        let m = lo.abs().max(hi.abs());
+        if m >= 1e5 || (m > 0.0 && m < 1e-3) {
+            Tick::Exponent
+        } else {
+            Tick::Plain
+        }
+    }
+
+    fn label(self, v: f64) -> String {
+        match self {
+            Tick::Plain => plotters::data::float::FloatPrettyPrinter {
+                allow_scientific: false,
+                min_decimal: 1,
+                max_decimal: 5,
+            }
+            .print(v),
+            Tick::Exponent if v == 0.0 => "0".into(),
+            Tick::Exponent => {
+                let s = format!("{v:.2e}");
+                match s.split_once('e') {
+                    Some((m, e)) => {
+                        let m = if m.contains('.') {
+                            m.trim_end_matches('0').trim_end_matches('.')
+                        } else {
+                            m
+                        };
+                        format!("{m}e{e}")
+                    }
+                    None => s,
+                }
+            }
+        }
+    }
+}
+
 fn draw_on<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &Figure,
@@ -160,10 +206,15 @@ fn draw_on<DB: DrawingBackend>(
         .y_label_area_size(84)
         .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
         .map_err(err)?;
+    // ticks of a range beyond 1e5 (or within 1e-3) in exponent form:
+    // written out in full (`160000000000.0`) they run past the image
+    let (x_tick, y_tick) = (Tick::for_range(x_range), Tick::for_range(y_range));
     chart
         .configure_mesh()
         .x_desc(&fig.x_label)
         .y_desc(&fig.y_label)
+        .x_label_formatter(&|v| x_tick.label(*v))
+        .y_label_formatter(&|v| y_tick.label(*v))
         .label_style((FAMILY, 14))
         .axis_desc_style((FAMILY, 16))
         .light_line_style(RGBColor(235, 235, 235))
@@ -504,4 +555,28 @@ pub fn save_heat(hm: &HeatMap, dir: &Path, size: (u32, u32)) -> Result<[PathBuf;
     write_atomic(&svg, render_heat_svg(hm, size)?.as_bytes())?;
     write_atomic(&png, &render_heat_png(hm, size)?)?;
     Ok([svg, png])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Tick;
+
+    #[test]
+    fn large_and_small_ranges_tick_in_exponent_form() {
+        // a diverged run's z4 (up to 1.6e11), a tracking error (2.5e-5)
+        let big = Tick::for_range((-4e10, 1.6e11));
+        assert_eq!(big, Tick::Exponent);
+        assert_eq!(big.label(1.6e11), "1.6e11");
+        assert_eq!(big.label(-4e10), "-4e10");
+        assert_eq!(big.label(1.234e11), "1.23e11");
+        assert_eq!(big.label(0.0), "0");
+        let small = Tick::for_range((0.0, 5e-4));
+        assert_eq!(small, Tick::Exponent);
+        assert_eq!(small.label(2.5e-5), "2.5e-5");
+        // an everyday range keeps plotters' labels
+        let plain = Tick::for_range((-1.0, 3.0));
+        assert_eq!(plain, Tick::Plain);
+        assert_eq!(plain.label(0.25), "0.25");
+        assert_eq!(Tick::for_range((0.0, 0.0)), Tick::Plain);
+    }
 }
