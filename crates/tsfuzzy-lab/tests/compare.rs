@@ -106,6 +106,10 @@ fn the_table_says_which_laws_each_variant_used() {
         .collect();
     assert_eq!(laws[0], "paper law, exact inverse, pure gradient, linear");
     assert_eq!(laws[1], "paper law, exact inverse, frozen, linear");
+    assert_eq!(
+        laws[2],
+        "paper law, no inverse (identity model), pure gradient, linear"
+    );
     assert_eq!(laws[8], "paper law, exact inverse, sigma 0.05, linear");
     assert_eq!(laws[9], "paper law, exact inverse, pure gradient, affine");
     assert!(laws[5].starts_with("linear feedback"));

@@ -258,10 +258,15 @@ pub fn laws(s: &Scenario) -> String {
         }
         .into(),
     );
+    // a model with no dead band and unit slope (no-compensation) has no
+    // inverse to speak of: the command goes to the actuator as it is
+    let model = s.controller.deadzone.unwrap_or(s.deadzone.model());
+    let identity = model.m == 1.0 && model.br == 0.0 && model.bl == 0.0;
     parts.push(
-        match s.controller.inverse {
-            InverseSpec::Exact => "exact inverse",
-            InverseSpec::Smooth => "smooth inverse",
+        match (identity, s.controller.inverse) {
+            (true, _) => "no inverse (identity model)",
+            (false, InverseSpec::Exact) => "exact inverse",
+            (false, InverseSpec::Smooth) => "smooth inverse",
         }
         .into(),
     );
