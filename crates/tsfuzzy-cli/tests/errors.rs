@@ -385,6 +385,38 @@ fn check_json_of_an_unreadable_file_is_still_json() {
     }
 }
 
+/// `tsfuzzy check FILE --format json` on `text` written to `dir/name`: the
+/// report, the check having passed.
+fn check_json(dir: &std::path::Path, name: &str, text: &str) -> serde_json::Value {
+    std::fs::write(dir.join(name), text).unwrap();
+    let out = bin()
+        .args([
+            "check",
+            dir.join(name).to_str().unwrap(),
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// The messages of `report`'s warnings under `key`.
+fn warnings_at(report: &serde_json::Value, key: &str) -> Vec<String> {
+    report["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["key"] == key)
+        .map(|e| e["message"].as_str().unwrap().to_string())
+        .collect()
+}
+
 #[test]
 fn poles_too_fast_for_the_step_are_named() {
     // a lightly damped pair: the step is small against its decay (|Re| h =
@@ -399,29 +431,7 @@ fn poles_too_fast_for_the_step_are_named() {
             )
             .replace("step = 0.001", step);
         assert!(text.contains("[-0.1, 300.0]") && text.contains(step));
-        std::fs::write(dir.join("p.toml"), text).unwrap();
-        let out = bin()
-            .args([
-                "check",
-                dir.join("p.toml").to_str().unwrap(),
-                "--format",
-                "json",
-            ])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stdout)
-        );
-        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        r["warnings"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|e| e["key"] == "simulation.step")
-            .map(|e| e["message"].as_str().unwrap().to_string())
-            .collect::<Vec<_>>()
+        warnings_at(&check_json(&dir, "p.toml", &text), "simulation.step")
     };
     let w = check("step = 0.001");
     assert!(
@@ -448,24 +458,10 @@ fn the_discrete_controllers_sample_period_is_judged_against_a_s() {
         "control = \"discrete\"\nsample_period = 0.5",
     );
     assert!(text.contains("sample_period = 0.5"));
-    std::fs::write(dir.join("d.toml"), text).unwrap();
-    let out = bin()
-        .args([
-            "check",
-            dir.join("d.toml").to_str().unwrap(),
-            "--format",
-            "json",
-        ])
-        .output()
-        .unwrap();
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let w: Vec<&str> = r["warnings"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|e| e["key"] == "simulation.sample_period")
-        .map(|e| e["message"].as_str().unwrap())
-        .collect();
+    let w = warnings_at(
+        &check_json(&dir, "d.toml", &text),
+        "simulation.sample_period",
+    );
     assert!(
         w.iter().any(|m| m.starts_with("A_s")
             && m.contains("forward Euler makes grow")

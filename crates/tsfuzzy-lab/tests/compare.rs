@@ -215,6 +215,17 @@ fn mixed_sign_gains_leave_out_the_certainty_equivalence_variant() {
     assert_eq!(names, ["linear-feedback", "feedback-linearization"]);
 }
 
+/// The paper scenario cut to 0.2 s, and the same with `b_hat0` of mixed
+/// signs (whose comparison leaves out the certainty-equivalence variant).
+fn short_and_mixed() -> (Scenario, Scenario) {
+    let mut base = Scenario::paper();
+    base.simulation.duration = 0.2;
+    let text = base.to_toml().unwrap();
+    assert!(text.contains("b_hat0 = [1.9,"));
+    let mixed = Scenario::from_toml(&text.replace("b_hat0 = [1.9,", "b_hat0 = [-1.9,")).unwrap();
+    (base, mixed)
+}
+
 /// A comparison written again with `force` over an earlier one that had a
 /// variant this one leaves out: that variant's run goes (a user's note in
 /// its folder stays), and so does the earlier comparison's report, so that
@@ -223,21 +234,13 @@ fn mixed_sign_gains_leave_out_the_certainty_equivalence_variant() {
 fn a_comparison_replaced_keeps_nothing_of_the_variants_it_left_out() {
     let dir = std::env::temp_dir().join(format!("tsfuzzy-compare-stale-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let mut base = Scenario::paper();
-    base.simulation.duration = 0.2;
+    let (base, mixed) = short_and_mixed();
     let mut first = run_compare(&base, &dir, false, None).unwrap();
     tsfuzzy_lab::write_owned(&mut first.dir, "compare", "report.html", "<html></html>").unwrap();
     drop(first);
     let ce = dir.join("certainty-equivalence");
     assert!(ce.join("summary.json").is_file());
     std::fs::write(ce.join("notes.txt"), "mine").unwrap();
-    let mixed = Scenario::from_toml(
-        &base
-            .to_toml()
-            .unwrap()
-            .replace("b_hat0 = [1.9,", "b_hat0 = [-1.9,"),
-    )
-    .unwrap();
     let rows = run_compare(&mixed, &dir, true, None).unwrap().rows;
     assert!(rows.iter().all(|r| r.variant != "certainty-equivalence"));
     for f in ["summary.json", "trajectory.csv", "scenario.toml"] {
@@ -267,15 +270,7 @@ fn a_comparison_replaced_keeps_nothing_of_the_variants_it_left_out() {
 fn a_comparison_replaced_leaves_a_users_run_and_a_link_alone() {
     let dir = std::env::temp_dir().join(format!("tsfuzzy-compare-keep-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let mut base = Scenario::paper();
-    base.simulation.duration = 0.2;
-    let mixed = Scenario::from_toml(
-        &base
-            .to_toml()
-            .unwrap()
-            .replace("b_hat0 = [1.9,", "b_hat0 = [-1.9,"),
-    )
-    .unwrap();
+    let (base, mixed) = short_and_mixed();
     let files = ["summary.json", "trajectory.csv", "scenario.toml"];
     // a run of the user's own in the variant's folder
     run_compare(&base, &dir, false, None).unwrap();
