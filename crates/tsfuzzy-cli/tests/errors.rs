@@ -483,22 +483,7 @@ fn warnings_for_legal_but_suspicious_values() {
             "inverse = \"exact\"",
             "inverse = \"exact\"\nsmooth_width = 0.1",
         );
-    std::fs::write(dir.join("w.toml"), text).unwrap();
-    let out = bin()
-        .args([
-            "check",
-            dir.join("w.toml").to_str().unwrap(),
-            "--format",
-            "json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = check_json(&dir, "w.toml", &text);
     let keys: Vec<&str> = r["warnings"]
         .as_array()
         .unwrap()
