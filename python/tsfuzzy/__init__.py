@@ -24,6 +24,7 @@ import operator
 import os
 import shutil
 import tempfile
+import warnings
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -336,8 +337,6 @@ def compare(scenario: ScenarioLike) -> Table:
     signs; the conventional designs with ``control = "discrete"``) has no
     row, and a ``UserWarning`` says which and why, as the CLI says under
     its table."""
-    import warnings
-
     rows, left_out, header = _tsfuzzy.compare(_scenario(scenario))
     for name, why in left_out:
         warnings.warn(f"{name} is left out: {why}", UserWarning, stacklevel=2)

@@ -217,9 +217,10 @@ mod tests {
         assert!((h - 2.7853e-3).abs() < 0.03e-3, "{h}");
     }
 
-    /// The step a warning names ("a step of at most H s").
+    /// The step a warning names ("a step of at most H s", or "a sample
+    /// period of at most H s").
     fn named_step(w: &str) -> f64 {
-        w.split("a step of at most ")
+        w.split(" of at most ")
             .nth(1)
             .and_then(|r| r.split(' ').next())
             .and_then(|h| h.parse().ok())
@@ -331,7 +332,7 @@ mod tests {
         assert!(Method::Euler.amplification(l[0] * 0.41) > 1.0);
         let w = step_warning(&l, 0.5, "A_s", Method::Euler, "a sample period").unwrap();
         assert!(w.contains("that forward Euler makes grow"), "{w}");
-        let h = named_step(&w.replace("a sample period of at most", "a step of at most"));
+        let h = named_step(&w);
         assert!(h <= 0.4 && h > 0.396, "{h}");
         // RK4 keeps the same mode at that step (-2.5 is inside its region)
         let w = step_warning(&l, 0.5, "A_s", Method::Rk4, "a step").unwrap();

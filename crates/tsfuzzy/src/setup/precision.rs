@@ -22,6 +22,11 @@ fn in_f32(x: f64) -> Option<String> {
     }
 }
 
+/// Why a number is refused for `f32`.
+fn cannot_hold(why: impl std::fmt::Display) -> String {
+    format!("{why}: simulation.controller_precision = \"f32\" cannot hold it")
+}
+
 /// Checks every number of the controller for `f32`, each under the key
 /// it comes from (the dead-zone model's under `model_key`:
 /// `controller.deadzone`, or `deadzone` where the file gives no model and
@@ -36,10 +41,7 @@ pub(super) fn check(data: &ControllerData<f64>, model_key: &str, c: &mut Checker
         ("bl", data.model.bl),
     ] {
         if let Some(why) = in_f32(x) {
-            c.bad(
-                format!("{model_key}.{name}"),
-                format!("{why}: simulation.controller_precision = \"f32\" cannot hold it"),
-            );
+            c.bad(format!("{model_key}.{name}"), cannot_hold(why));
             ok = false;
         }
     }
@@ -71,19 +73,13 @@ pub(super) fn check(data: &ControllerData<f64>, model_key: &str, c: &mut Checker
             .enumerate()
             .find_map(|(i, x)| in_f32(*x).map(|w| (i, w)))
         {
-            c.bad(
-                format!("{key}[{i}]"),
-                format!("{why}: simulation.controller_precision = \"f32\" cannot hold it"),
-            );
+            c.bad(format!("{key}[{i}]"), cannot_hold(why));
             ok = false;
         }
     }
     for (key, x) in scalars {
         if let Some(why) = in_f32(x) {
-            c.bad(
-                key,
-                format!("{why}: simulation.controller_precision = \"f32\" cannot hold it"),
-            );
+            c.bad(key, cannot_hold(why));
             ok = false;
         }
     }
